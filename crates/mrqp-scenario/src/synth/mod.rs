@@ -1,0 +1,1 @@
+//! Synthetic human motions on the generated human model, written as MVNX v4.
