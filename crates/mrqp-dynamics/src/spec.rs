@@ -29,6 +29,20 @@ pub struct InertialSpec {
     pub inertia: Mat3,
 }
 
+impl InertialSpec {
+    /// A solid cylinder of `mass` (kg), `radius` and `length` (m) whose axis is the link frame's y axis,
+    /// centred on the link origin: `I_yy = m r²/2`, `I_xx = I_zz = m (3 r² + L²)/12` (kg·m²).
+    pub fn solid_cylinder_y(mass: f64, radius: f64, length: f64) -> Self {
+        let axial = 0.5 * mass * radius * radius;
+        let transverse = mass * (3.0 * radius * radius + length * length) / 12.0;
+        InertialSpec {
+            mass,
+            com: Vec3::ZERO,
+            inertia: Mat3::diag(Vec3::new(transverse, axial, transverse)),
+        }
+    }
+}
+
 /// A link (rigid body).
 #[derive(Clone, Debug, PartialEq)]
 pub struct LinkSpec {
@@ -168,6 +182,11 @@ impl ModelSpec {
             gravity: Vec3::new(0.0, 0.0, -9.81),
         }
     }
+    /// A single free-floating rigid body (an object such as a pole): one link `link` on a free-flyer root.
+    pub fn rigid_body(name: impl Into<String>, link: impl Into<String>, inertial: InertialSpec) -> Self {
+        ModelSpec::new(name).with_link(link, Some(inertial))
+    }
+
     /// Adds a link; returns `self` for chaining.
     pub fn with_link(mut self, name: impl Into<String>, inertial: Option<InertialSpec>) -> Self {
         self.links.push(LinkSpec {

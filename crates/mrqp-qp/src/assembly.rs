@@ -101,6 +101,8 @@ pub struct QpAssembler {
     force_columns: Vec<Range<usize>>,
     n_eq_used: usize,
     n_in_used: usize,
+    /// Per column of `x`: the rows `[first, end)` holding the nonzeros of the task being added.
+    spans: Vec<(usize, usize)>,
 }
 
 impl QpAssembler {
@@ -115,6 +117,7 @@ impl QpAssembler {
             force_columns,
             n_eq_used: 0,
             n_in_used: 0,
+            spans: vec![(0, 0); layout.n()],
         }
     }
 
@@ -173,21 +176,38 @@ impl QpAssembler {
         let w = &task.weights;
         let r = &task.rhs;
         let blocks = j.blocks();
+        // The nonzero row span of every column: task Jacobians are often sparse (a posture task is a
+        // selection), and products of columns whose spans do not overlap are skipped.
+        for p in blocks {
+            for (a, c) in p.columns.clone().enumerate() {
+                let col = p.matrix.col_as_slice(a);
+                let first = col.iter().position(|&v| v != 0.0).unwrap_or(k);
+                let end = col.iter().rposition(|&v| v != 0.0).map_or(first, |e| e + 1);
+                self.spans[c] = (first, end);
+            }
+        }
+        let spans = &self.spans;
         let mut h = self.problem.hessian_mut();
         for (bi, pi) in blocks.iter().enumerate() {
             for pj in &blocks[..=bi] {
                 // H[cols_i, cols_j] += P_iᵀ diag(w) P_j, mirrored into H[cols_j, cols_i].
                 let same = std::ptr::eq(pi, pj);
                 for (b, cb) in pj.columns.clone().enumerate() {
-                    let col_j = pj.matrix.col_as_slice(b);
-                    if col_j.iter().all(|&v| v == 0.0) {
+                    let (fj, ej) = spans[cb];
+                    if fj >= ej {
                         continue;
                     }
+                    let col_j = pj.matrix.col_as_slice(b);
                     let a_end = if same { b + 1 } else { pi.columns.len() };
                     for (a, ca) in pi.columns.clone().enumerate().take(a_end) {
-                        let col_i = pi.matrix.col_as_slice(a);
+                        let (fi, ei) = spans[ca];
+                        let (lo, hi) = (fi.max(fj), ei.min(ej));
+                        if lo >= hi {
+                            continue;
+                        }
+                        let col_i = &pi.matrix.col_as_slice(a)[lo..hi];
                         let mut s = 0.0;
-                        for ((x, y), wt) in col_i.iter().zip(col_j).zip(w) {
+                        for ((x, y), wt) in col_i.iter().zip(&col_j[lo..hi]).zip(&w[lo..hi]) {
                             s += x * wt * y;
                         }
                         if s != 0.0 {

@@ -197,6 +197,26 @@ impl TaskRows {
             .map(|((a, r), w)| w * (a - r) * (a - r))
             .sum())
     }
+    /// The cost `Σ_i weights_i (J x − r)_i²` at `x` (n), with `scratch` (at least k entries) for `J x`.
+    /// Allocation-free.
+    pub fn cost_with(&self, x: &[f64], scratch: &mut [f64]) -> Result<f64, TaskError> {
+        let k = self.nrows();
+        if scratch.len() < k {
+            return Err(TaskError::WrongSize {
+                what: "cost scratch",
+                expected: k,
+                got: scratch.len(),
+            });
+        }
+        let jx = &mut scratch[..k];
+        self.jacobian.mul(x, jx)?;
+        Ok(jx
+            .iter()
+            .zip(&self.rhs)
+            .zip(&self.weights)
+            .map(|((a, r), w)| w * (a - r) * (a - r))
+            .sum())
+    }
     /// Sets the weights to `w · W_i` from a task weight and per-row weights `dim_weights` (k).
     pub(crate) fn set_weights(&mut self, w: f64, dim_weights: &[f64]) {
         for (o, d) in self.weights.iter_mut().zip(dim_weights) {

@@ -3,11 +3,11 @@
 
 use std::sync::Arc;
 
-use mrqp_contact::{BodyRef, Contact, ContactKind, ContactSurface};
+use mrqp_contact::{ContactKind, ContactSurface};
 use mrqp_dynamics::spatial::{Se3, Vec3};
 use mrqp_dynamics::{JointType, Model};
 use mrqp_qp::{ActiveSetSettings, ClarabelSettings};
-use mrqp_tasks::{Gains, TorqueLimits};
+use mrqp_tasks::{DamperParams, Gains, TorqueLimits};
 
 use crate::controller::Controller;
 use crate::error::ControllerError;
@@ -50,6 +50,20 @@ impl EntitySpec {
         let torque_limits = TorqueLimits::symmetric(&model.effort_limit, &idx);
         EntitySpec::new(name, model, actuated, torque_limits)
     }
+
+    /// An unactuated object (the pole): no coordinate actuated, moved only by its contacts and gravity.
+    pub fn object(name: impl Into<String>, model: Arc<Model>) -> Self {
+        let actuated = vec![false; model.nv];
+        EntitySpec::new(
+            name,
+            model,
+            actuated,
+            TorqueLimits {
+                lower: Vec::new(),
+                upper: Vec::new(),
+            },
+        )
+    }
 }
 
 /// A contact of an entity's frame with the fixed environment (a foot on the ground).
@@ -70,6 +84,8 @@ pub struct EnvironmentContactSpec {
     pub surface: ContactSurface,
     /// Unilateral friction cone or bilateral grasp.
     pub kind: ContactKind,
+    /// Whether the contact is active at the first step (see [`Controller::set_contact_active`]).
+    pub active: bool,
 }
 
 impl EnvironmentContactSpec {
@@ -87,6 +103,116 @@ impl EnvironmentContactSpec {
             frame: frame.into(),
             surface,
             kind,
+            active: true,
+        }
+    }
+
+    /// The same contact, inactive until [`Controller::set_contact_active`] makes it.
+    pub fn initially_inactive(mut self) -> Self {
+        self.active = false;
+        self
+    }
+}
+
+/// A contact between a frame of one entity (side A, carrying the surface) and a frame of another entity
+/// (side B): a hand on the pole. One force block is shared: A receives `+G λ` at the surface points, B
+/// receives `−G λ` at the same points (Newton's third law by construction).
+///
+/// The surface's points and contact frame are given in `frame` (side A). The kinematic rows hold
+/// `frame_b_from_frame_a` at its anchor: the relative placement at the step where the contact becomes
+/// active (so making a grasp never jerks the hand).
+#[derive(Clone, Debug)]
+pub struct EntityContactSpec {
+    /// Unique contact name.
+    pub name: String,
+    /// Side A: the entity carrying the surface.
+    pub entity: String,
+    /// The frame of side A the surface is attached to.
+    pub frame: String,
+    /// Side B: the other entity.
+    pub other_entity: String,
+    /// The frame of side B the contact is held relative to.
+    pub other_frame: String,
+    /// Contact points and contact frame, in `frame`.
+    pub surface: ContactSurface,
+    /// Unilateral friction cone or bilateral grasp.
+    pub kind: ContactKind,
+    /// Whether the contact is active at the first step.
+    pub active: bool,
+}
+
+impl EntityContactSpec {
+    /// A contact named `name` of `entity`'s frame `frame` with `other_entity`'s frame `other_frame`.
+    pub fn new(
+        name: impl Into<String>,
+        entity: impl Into<String>,
+        frame: impl Into<String>,
+        other_entity: impl Into<String>,
+        other_frame: impl Into<String>,
+        surface: ContactSurface,
+        kind: ContactKind,
+    ) -> Self {
+        EntityContactSpec {
+            name: name.into(),
+            entity: entity.into(),
+            frame: frame.into(),
+            other_entity: other_entity.into(),
+            other_frame: other_frame.into(),
+            surface,
+            kind,
+            active: true,
+        }
+    }
+
+    /// The same contact, inactive until [`Controller::set_contact_active`] makes it.
+    pub fn initially_inactive(mut self) -> Self {
+        self.active = false;
+        self
+    }
+}
+
+/// Either kind of contact, in the builder's order.
+#[derive(Clone, Debug)]
+pub(crate) enum ContactSpec {
+    Environment(EnvironmentContactSpec),
+    Entity(EntityContactSpec),
+}
+
+impl ContactSpec {
+    pub(crate) fn name(&self) -> &str {
+        match self {
+            ContactSpec::Environment(c) => &c.name,
+            ContactSpec::Entity(c) => &c.name,
+        }
+    }
+    pub(crate) fn entity(&self) -> &str {
+        match self {
+            ContactSpec::Environment(c) => &c.entity,
+            ContactSpec::Entity(c) => &c.entity,
+        }
+    }
+    pub(crate) fn frame(&self) -> &str {
+        match self {
+            ContactSpec::Environment(c) => &c.frame,
+            ContactSpec::Entity(c) => &c.frame,
+        }
+    }
+    pub(crate) fn surface(&self) -> &ContactSurface {
+        match self {
+            ContactSpec::Environment(c) => &c.surface,
+            ContactSpec::Entity(c) => &c.surface,
+        }
+    }
+    pub(crate) fn kind(&self) -> &ContactKind {
+        match self {
+            ContactSpec::Environment(c) => &c.kind,
+            ContactSpec::Entity(c) => &c.kind,
+        }
+    }
+    pub(crate) fn active(&self) -> bool {
+        match self {
+            ContactSpec::Environment(c) => c.active,
+            ContactSpec::Entity(c) => c.active,
         }
     }
 }
@@ -137,6 +263,47 @@ pub enum TaskSpec {
         /// Weight.
         weight: f64,
     },
+    /// Position of frame `frame` of `entity` towards `target` (world, m).
+    FramePosition {
+        /// Task name.
+        name: String,
+        /// Entity.
+        entity: String,
+        /// Frame name.
+        frame: String,
+        /// Target position (m).
+        target: Vec3,
+        /// PD gains.
+        gains: Gains,
+        /// Weight.
+        weight: f64,
+    },
+    /// The mirrored hand of the paper (eqs. 8–12) on the robot hand frame `frame` of `entity`; its inputs
+    /// (robot reference frame, human hand in the human reference frame) are set every tick with
+    /// [`Controller::mirrored_hand_task_mut`].
+    MirroredHand {
+        /// Task name.
+        name: String,
+        /// The robot entity.
+        entity: String,
+        /// The robot hand frame.
+        frame: String,
+        /// Track the position only (`true`) or the full pose.
+        position_only: bool,
+        /// PD gains.
+        gains: Gains,
+        /// Weight.
+        weight: f64,
+    },
+    /// `w ‖τ_actuated(x)‖²`: the simulated human's joint torques, so the robot takes load off them.
+    JointTorque {
+        /// Task name.
+        name: String,
+        /// Entity (the human).
+        entity: String,
+        /// Weight (1/(N·m)²).
+        weight: f64,
+    },
     /// `w ‖λ‖²` over every contact's coefficients.
     ForceRegularisation {
         /// Task name.
@@ -152,6 +319,9 @@ impl TaskSpec {
             TaskSpec::Com { name, .. }
             | TaskSpec::Posture { name, .. }
             | TaskSpec::FramePose { name, .. }
+            | TaskSpec::FramePosition { name, .. }
+            | TaskSpec::MirroredHand { name, .. }
+            | TaskSpec::JointTorque { name, .. }
             | TaskSpec::ForceRegularisation { name, .. } => name,
         }
     }
@@ -197,9 +367,12 @@ impl Default for ContactGains {
 pub struct ControllerBuilder {
     pub(crate) dt: f64,
     pub(crate) entities: Vec<EntitySpec>,
-    pub(crate) contacts: Vec<EnvironmentContactSpec>,
+    pub(crate) contacts: Vec<ContactSpec>,
     pub(crate) tasks: Vec<TaskSpec>,
     pub(crate) dampers: Vec<String>,
+    pub(crate) com_dampers: Vec<ComDamperSpec>,
+    pub(crate) kinematic_only: bool,
+    pub(crate) cascade: Option<(String, Box<ControllerBuilder>)>,
     pub(crate) backend: BackendChoice,
     pub(crate) contact_gains: ContactGains,
     pub(crate) diagonal_regularisation: f64,
@@ -214,6 +387,9 @@ impl ControllerBuilder {
             contacts: Vec::new(),
             tasks: Vec::new(),
             dampers: Vec::new(),
+            com_dampers: Vec::new(),
+            kinematic_only: false,
+            cascade: None,
             backend: BackendChoice::default(),
             contact_gains: ContactGains::default(),
             diagonal_regularisation: 0.0,
@@ -228,7 +404,13 @@ impl ControllerBuilder {
 
     /// Adds a contact with the environment.
     pub fn environment_contact(mut self, contact: EnvironmentContactSpec) -> Self {
-        self.contacts.push(contact);
+        self.contacts.push(ContactSpec::Environment(contact));
+        self
+    }
+
+    /// Adds a contact between two entities (one shared force block).
+    pub fn entity_contact(mut self, contact: EntityContactSpec) -> Self {
+        self.contacts.push(ContactSpec::Entity(contact));
         self
     }
 
@@ -296,6 +478,26 @@ impl ControllerBuilder {
         })
     }
 
+    /// Adds a frame position task.
+    pub fn frame_position_task(
+        self,
+        name: impl Into<String>,
+        entity: impl Into<String>,
+        frame: impl Into<String>,
+        target: Vec3,
+        gains: Gains,
+        weight: f64,
+    ) -> Self {
+        self.task(TaskSpec::FramePosition {
+            name: name.into(),
+            entity: entity.into(),
+            frame: frame.into(),
+            target,
+            gains,
+            weight,
+        })
+    }
+
     /// Adds the force regularisation `w ‖λ‖²` over every contact.
     pub fn force_regularisation(self, name: impl Into<String>, weight: f64) -> Self {
         self.task(TaskSpec::ForceRegularisation {
@@ -307,6 +509,40 @@ impl ControllerBuilder {
     /// Adds joint-limit velocity dampers (bounds on the accelerations) to `entity`.
     pub fn joint_limit_dampers(mut self, entity: impl Into<String>) -> Self {
         self.dampers.push(entity.into());
+        self
+    }
+
+    /// Adds the CoM bound damper of eq. 7 to `entity`: its CoM's ground projection stays inside the support
+    /// polygon of the active contacts among `support` (their surface points projected on the ground,
+    /// recomputed whenever one of them is made or broken).
+    pub fn com_bound_damper(
+        mut self,
+        entity: impl Into<String>,
+        support: &[&str],
+        params: DamperParams,
+    ) -> Self {
+        self.com_dampers.push(ComDamperSpec {
+            entity: entity.into(),
+            support: support.iter().map(|s| s.to_string()).collect(),
+            params,
+        });
+        self
+    }
+
+    /// A kinematic controller: no dynamics rows and no contact forces (the force coefficients are held at
+    /// zero); the contacts only constrain the motion. The first stage of the cascaded reconstruction.
+    pub fn kinematic_only(mut self) -> Self {
+        self.kinematic_only = true;
+        self
+    }
+
+    /// The cascaded QP-MRQP of the paper (section III-B, method 2): every step first runs `stage` (a
+    /// controller on `entity` alone, e.g. [`kinematic_only`](Self::kinematic_only) mocap tracking), then
+    /// imposes its accelerations of `entity` as equalities on this controller's acceleration block of
+    /// `entity`. When the first stage fails, or the imposed motion is infeasible for the multi-robot QP,
+    /// the step reports the status and the fallback command.
+    pub fn cascade(mut self, entity: impl Into<String>, stage: ControllerBuilder) -> Self {
+        self.cascade = Some((entity.into(), Box::new(stage)));
         self
     }
 
@@ -340,6 +576,14 @@ impl ControllerBuilder {
     }
 }
 
+/// A CoM bound damper (see [`ControllerBuilder::com_bound_damper`]).
+#[derive(Clone, Debug)]
+pub(crate) struct ComDamperSpec {
+    pub(crate) entity: String,
+    pub(crate) support: Vec<String>,
+    pub(crate) params: DamperParams,
+}
+
 /// Checks an entity spec against its model.
 pub(crate) fn check_entity(e: &EntitySpec) -> Result<(), ControllerError> {
     let bad = |reason| ControllerError::InvalidEntity {
@@ -350,13 +594,4 @@ pub(crate) fn check_entity(e: &EntitySpec) -> Result<(), ControllerError> {
         return Err(bad("the actuation mask must have nv entries"));
     }
     Ok(())
-}
-
-/// The contact of `spec` between `entity`'s `frame` and the environment.
-pub(crate) fn environment_contact(spec: &EnvironmentContactSpec, entity: usize, frame: usize) -> Contact {
-    Contact::with_environment(
-        BodyRef::new(entity, frame),
-        spec.surface.clone(),
-        spec.kind.clone(),
-    )
 }

@@ -5,22 +5,23 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use faer::{Mat, MatRef};
-use mrqp_contact::{Contact, Side};
-use mrqp_dynamics::spatial::{Force, Se3, Vec3, log3};
+use mrqp_contact::{BodyRef, Contact, ContactError, Side, SupportPolygon};
+use mrqp_dynamics::spatial::{Force, Motion, Se3, Vec3, log3};
 use mrqp_dynamics::{Data, Model, crba, nonlinear_effects};
 use mrqp_qp::{ActiveSetBackend, ClarabelBackend, QpAssembler, QpBackend, SolveStatus};
 use mrqp_tasks::{
-    BoundRows, ComTask, ContactKinematicRows, ContactTerm, DynamicsRows, EntityScratch,
-    ForceRegularisationTask, FramePoseTask, FrameState, FrameTarget, JointLimitDamper, PostureTask,
-    SurfaceSide, VariableBlock, VariableLayout, prepare_entity,
+    BoundRows, ComBoundDamper, ComTask, ContactKinematicRows, ContactTerm, DynamicsRows, EntityScratch,
+    ForceRegularisationTask, FramePoseTask, FramePositionTask, FrameState, FrameTarget, HumanTorqueTask,
+    JointLimitDamper, MirroredHandTask, PostureTask, SurfaceSide, TaskRows, VariableBlock, VariableLayout,
+    prepare_entity,
 };
 
-use crate::builder::{BackendChoice, ControllerBuilder, TaskSpec, check_entity, environment_contact};
+use crate::builder::{BackendChoice, ContactSpec, ControllerBuilder, TaskSpec, check_entity};
 use crate::error::ControllerError;
-use crate::output::{ContactOutput, EntityOutput, StepOutput, StepTimings};
+use crate::output::{ContactOutput, EntityOutput, StepOutput, StepTimings, TaskCost};
 
-/// Largest number of contacts one entity can carry (the contact terms of its dynamics rows live in a
-/// fixed-size array on the stack, so that a step allocates nothing).
+/// Largest number of contacts one entity can take part in, as either side (the contact terms of its
+/// dynamics rows live in a fixed-size array on the stack, so that a step allocates nothing).
 pub const MAX_CONTACTS_PER_ENTITY: usize = 16;
 
 /// The state of one entity given to [`Controller::step`]: borrowed configuration `q` (nq) and velocity
@@ -47,9 +48,22 @@ struct EntityRt {
     m: Mat<f64>,
     b: Vec<f64>,
     dynamics: DynamicsRows,
-    /// The contacts this entity carries, in the order of its dynamics rows' force blocks.
-    contacts: Vec<usize>,
+    /// The contacts this entity takes part in and its side, in the order of its dynamics rows' force blocks.
+    contacts: Vec<(usize, Side)>,
     damper: Option<JointLimitDamper>,
+}
+
+/// Side B of an entity-entity contact: the frame of the other entity and the point rigidly attached to it
+/// that coincides with side A's frame at the anchor.
+struct OtherSide {
+    entity: usize,
+    frame: FrameState,
+    /// LOCAL_WORLD_ALIGNED Jacobian (6 × nv_B) of the attached point `world_from_frame_b · anchor`.
+    point_jacobian: Mat<f64>,
+    /// The wrench map about the attached point (6 × m), forces as side A receives them.
+    wrench_map: Mat<f64>,
+    /// `J_Pᵀ W` (nv_B × m), entering B's dynamics with sign −1.
+    jt_g: Mat<f64>,
 }
 
 struct ContactRt {
@@ -59,16 +73,41 @@ struct ContactRt {
     contact_from_frame: Se3,
     wrench_map: Mat<f64>,
     jt_g: Mat<f64>,
+    other: Option<OtherSide>,
     rows: ContactKinematicRows,
+    /// The coefficient bounds of the contact kind (when active).
+    kind_bounds: BoundRows,
+    /// The bounds given to the QP (the kind's when active, zero when inactive or kinematic-only).
     bounds: BoundRows,
+    active: bool,
+    /// Environment contact: `world_from_frame`; entity contact: `frame_b_from_frame_a`.
     anchor: Option<Se3>,
+    /// Rows only on accelerations imposed by the first stage of a cascade: left out of the QP.
+    imposed_only: bool,
 }
 
 enum TaskKind {
     Com(ComTask),
     Posture(PostureTask),
     FramePose(Box<FramePoseTask>),
+    FramePosition(Box<FramePositionTask>),
+    Mirror(Box<MirroredHandTask>),
+    Torque(HumanTorqueTask),
     Force(ForceRegularisationTask),
+}
+
+impl TaskKind {
+    fn rows(&self) -> &TaskRows {
+        match self {
+            TaskKind::Com(t) => t.rows(),
+            TaskKind::Posture(t) => t.rows(),
+            TaskKind::FramePose(t) => t.rows(),
+            TaskKind::FramePosition(t) => t.rows(),
+            TaskKind::Mirror(t) => t.rows(),
+            TaskKind::Torque(t) => t.rows(),
+            TaskKind::Force(t) => t.rows(),
+        }
+    }
 }
 
 struct TaskRt {
@@ -77,19 +116,45 @@ struct TaskRt {
     kind: TaskKind,
 }
 
+struct ComDamperRt {
+    entity: usize,
+    support: Vec<usize>,
+    damper: ComBoundDamper,
+    polygon: SupportPolygon,
+    points: Vec<[f64; 2]>,
+    normals: Vec<[f64; 2]>,
+    offsets: Vec<f64>,
+    dirty: bool,
+}
+
+/// The first stage of the cascaded reconstruction and the bounds it imposes.
+struct Cascade {
+    entity: usize,
+    stage: Box<Controller>,
+    imposed: BoundRows,
+}
+
 /// The thin multi-robot QP controller (ADR 0006).
 ///
 /// Built by [`ControllerBuilder`]; every buffer is allocated by `build`. Each [`step`](Self::step):
 ///
+/// 0. with a cascade, the first stage's step on its entity; its accelerations become equality bounds;
 /// 1. per entity: `crba` (`M`), `nonlinear_effects` (`b`), then [`prepare_entity`] (kinematics, Jacobians,
 ///    drifts, CoM);
 /// 2. per contact: the frame's LOCAL_WORLD_ALIGNED Jacobian `J` (6 × nv), the wrench map `W` (6 × m) of its
 ///    generators about the frame origin, `JᵀG = Jᵀ W` (nv × m), and the 6-row kinematic contact rows
-///    `J q̈ = −J̇ v − K_d v − K_p e` (`e`: pose error to the anchor);
-/// 3. per entity: the dynamics rows (unactuated equalities, torque-limit inequalities), joint-limit
-///    dampers; every task's rows;
+///    `J_A q̈_A − J_B q̈_B = −J̇v_A + J̇v_B − K_d (v_A − v_B) − K_p e` (`e`: pose error to the anchor; side B
+///    is the environment or the point of entity B that coincided with A's frame when the contact was
+///    made, whose Jacobian is `J_P = [J_lin,B + [ω-column] × r; J_ang,B]`, `r` its offset from B's frame);
+///    side B's dynamics gets `−J_Pᵀ W_P λ`;
+/// 3. per entity: the dynamics rows (unactuated equalities, torque-limit inequalities), joint-limit and
+///    CoM bound dampers; every task's rows;
 /// 4. assembly ([`QpAssembler`]), solve, and the output: accelerations, torques recomputed with
-///    `DynamicsRows::torques`, contact wrenches, status, objective, timings.
+///    `DynamicsRows::torques`, contact wrenches on both sides, status, objective and its terms, timings.
+///
+/// Contacts are made and broken at run time ([`set_contact_active`](Self::set_contact_active)) without
+/// rebuilding: an inactive contact's force block is bounded to zero and its kinematic rows (kept in the
+/// inequality section) get infinite sides, so the QP's sizes and structure never change.
 ///
 /// A failed solve gives a status and the fallback command of [`StepOutput::fallback`]; invalid input gives
 /// a typed error. With the active-set backend a step allocates nothing.
@@ -97,11 +162,16 @@ pub struct Controller {
     layout: VariableLayout,
     entities: Vec<EntityRt>,
     contacts: Vec<ContactRt>,
+    contact_names: Vec<String>,
     tasks: Vec<TaskRt>,
+    com_dampers: Vec<ComDamperRt>,
+    cascade: Option<Cascade>,
     assembler: QpAssembler,
     backend: Box<dyn QpBackend>,
     contact_stiffness: f64,
     diagonal_regularisation: f64,
+    kinematic_only: bool,
+    cost_scratch: Vec<f64>,
     output: StepOutput,
 }
 
@@ -135,6 +205,11 @@ fn duplicates<'a>(what: &'static str, names: impl Iterator<Item = &'a str>) -> R
     Ok(())
 }
 
+fn zero_bounds(b: &mut BoundRows) {
+    b.lower.fill(0.0);
+    b.upper.fill(0.0);
+}
+
 impl Controller {
     pub(crate) fn from_builder(b: ControllerBuilder) -> Result<Self, ControllerError> {
         if !(b.dt.is_finite() && b.dt > 0.0) {
@@ -163,26 +238,79 @@ impl Controller {
             });
         }
         duplicates("entity", b.entities.iter().map(|e| e.name.as_str()))?;
-        duplicates("contact", b.contacts.iter().map(|c| c.name.as_str()))?;
+        duplicates("contact", b.contacts.iter().map(|c| c.name()))?;
         duplicates("task", b.tasks.iter().map(|t| t.name()))?;
         for e in &b.entities {
             check_entity(e)?;
         }
 
+        // Cascade: the first stage, built and checked on its own.
+        let cascade_entity = match &b.cascade {
+            Some((name, stage)) => {
+                let e = entity_index(&b, name)?;
+                let stage = stage.as_ref().clone().build()?;
+                if stage.entities.len() != 1 || !Arc::ptr_eq(&stage.entities[0].model, &b.entities[e].model) {
+                    return Err(ControllerError::InvalidSetting {
+                        what: "cascade",
+                        reason: "the first stage must have exactly the cascaded entity (same shared model)",
+                    });
+                }
+                Some((e, stage))
+            }
+            None => None,
+        };
+
         // Contacts: entity and frame names, sizes.
-        let mut contact_entity = Vec::with_capacity(b.contacts.len());
-        let mut contact_frames = Vec::with_capacity(b.contacts.len());
+        struct Parsed {
+            entity: usize,
+            frame: FrameState,
+            other: Option<(usize, FrameState)>,
+            contact: Contact,
+        }
+        let mut parsed = Vec::with_capacity(b.contacts.len());
         for c in &b.contacts {
-            let e = entity_index(&b, &c.entity)?;
-            let model = &b.entities[e].model;
-            contact_frames.push(frame_state(model, &c.entity, &c.frame)?);
-            contact_entity.push(e);
+            let e = entity_index(&b, c.entity())?;
+            let frame = frame_state(&b.entities[e].model, c.entity(), c.frame())?;
+            let a = BodyRef::new(e, frame.frame);
+            let (other, contact) = match c {
+                ContactSpec::Environment(_) => (
+                    None,
+                    Contact::with_environment(a, c.surface().clone(), c.kind().clone()),
+                ),
+                ContactSpec::Entity(ec) => {
+                    let eb = entity_index(&b, &ec.other_entity)?;
+                    if eb == e {
+                        return Err(ControllerError::InvalidSetting {
+                            what: "entity contact",
+                            reason: "the two sides must be different entities",
+                        });
+                    }
+                    let fb = frame_state(&b.entities[eb].model, &ec.other_entity, &ec.other_frame)?;
+                    let contact = Contact::between(
+                        a,
+                        BodyRef::new(eb, fb.frame),
+                        c.surface().clone(),
+                        c.kind().clone(),
+                    )?;
+                    (Some((eb, fb)), contact)
+                }
+            };
+            parsed.push(Parsed {
+                entity: e,
+                frame,
+                other,
+                contact,
+            });
         }
         for e in 0..b.entities.len() {
-            if contact_entity.iter().filter(|&&x| x == e).count() > MAX_CONTACTS_PER_ENTITY {
+            let n = parsed
+                .iter()
+                .filter(|p| p.entity == e || p.other.as_ref().is_some_and(|o| o.0 == e))
+                .count();
+            if n > MAX_CONTACTS_PER_ENTITY {
                 return Err(ControllerError::InvalidEntity {
                     entity: b.entities[e].name.clone(),
-                    reason: "more contacts than MAX_CONTACTS_PER_ENTITY",
+                    reason: "takes part in more contacts than MAX_CONTACTS_PER_ENTITY",
                 });
             }
         }
@@ -192,44 +320,82 @@ impl Controller {
         for e in &b.entities {
             lb = lb.entity(e.name.clone(), &e.actuated);
         }
-        let mut built_contacts = Vec::with_capacity(b.contacts.len());
-        for (i, c) in b.contacts.iter().enumerate() {
-            let frame_id = contact_frames[i].frame;
-            let contact = environment_contact(c, contact_entity[i], frame_id);
-            lb = lb.contact(c.name.clone(), contact.n_coefficients());
-            built_contacts.push(contact);
+        for (c, p) in b.contacts.iter().zip(&parsed) {
+            lb = lb.contact(c.name().to_string(), p.contact.n_coefficients());
         }
         let layout = lb.build()?;
 
         // Contacts' runtime data.
-        let mut contacts = Vec::with_capacity(b.contacts.len());
-        for (i, (contact, frame)) in built_contacts.into_iter().zip(contact_frames).enumerate() {
-            let e = contact_entity[i];
-            let nv = b.entities[e].model.nv;
-            let m = contact.n_coefficients();
-            let mut bounds = BoundRows::new(&layout, VariableBlock::Force(i))?;
-            contact.coefficient_bounds_into(&mut bounds.lower, &mut bounds.upper)?;
+        let mut contacts = Vec::with_capacity(parsed.len());
+        for (i, (p, spec)) in parsed.into_iter().zip(&b.contacts).enumerate() {
+            let nv = b.entities[p.entity].model.nv;
+            let m = p.contact.n_coefficients();
+            let mut kind_bounds = BoundRows::new(&layout, VariableBlock::Force(i))?;
+            p.contact
+                .coefficient_bounds_into(&mut kind_bounds.lower, &mut kind_bounds.upper)?;
+            let mut bounds = kind_bounds.clone();
+            if b.kinematic_only || !spec.active() {
+                zero_bounds(&mut bounds);
+            }
+            let (rows, other) = match p.other {
+                None => (
+                    ContactKinematicRows::surface(&layout, p.entity, None, g.stiffness, g.damping)?,
+                    None,
+                ),
+                Some((eb, fb)) => {
+                    let nvb = b.entities[eb].model.nv;
+                    (
+                        ContactKinematicRows::surface(&layout, p.entity, Some(eb), g.stiffness, g.damping)?,
+                        Some(OtherSide {
+                            entity: eb,
+                            frame: fb,
+                            point_jacobian: Mat::zeros(6, nvb),
+                            wrench_map: Mat::zeros(6, m),
+                            jt_g: Mat::zeros(nvb, m),
+                        }),
+                    )
+                }
+            };
+            let imposed_only = match (&cascade_entity, &other) {
+                (Some((ce, _)), None) => *ce == p.entity,
+                (Some((ce, _)), Some(o)) => *ce == p.entity && *ce == o.entity,
+                (None, _) => false,
+            };
             contacts.push(ContactRt {
-                entity: e,
-                contact_from_frame: contact.surface().link_from_contact().inverse(),
-                contact,
-                frame,
+                entity: p.entity,
+                contact_from_frame: p.contact.surface().link_from_contact().inverse(),
+                contact: p.contact,
+                frame: p.frame,
                 wrench_map: Mat::zeros(6, m),
                 jt_g: Mat::zeros(nv, m),
-                rows: ContactKinematicRows::surface(&layout, e, None, g.stiffness, g.damping)?,
+                other,
+                rows,
+                kind_bounds,
                 bounds,
+                active: spec.active(),
                 anchor: None,
+                imposed_only,
             });
         }
 
         // Entities' runtime data.
         let mut entities = Vec::with_capacity(b.entities.len());
-        let (mut n_eq, mut n_in) = (6 * contacts.len(), 0);
+        let (mut n_eq, mut n_in) = (0, 6 * contacts.len());
         for (e, spec) in b.entities.iter().enumerate() {
-            let own: Vec<usize> = (0..contacts.len()).filter(|&c| contacts[c].entity == e).collect();
-            let dynamics = DynamicsRows::new(&layout, e, &own, spec.torque_limits.clone())?;
-            n_eq += dynamics.unactuated.nrows();
-            n_in += dynamics.actuated.nrows();
+            let mut own: Vec<(usize, Side)> = Vec::new();
+            for (c, rt) in contacts.iter().enumerate() {
+                if rt.entity == e {
+                    own.push((c, Side::A));
+                } else if rt.other.as_ref().is_some_and(|o| o.entity == e) {
+                    own.push((c, Side::B));
+                }
+            }
+            let ids: Vec<usize> = own.iter().map(|&(c, _)| c).collect();
+            let dynamics = DynamicsRows::new(&layout, e, &ids, spec.torque_limits.clone())?;
+            if !b.kinematic_only {
+                n_eq += dynamics.unactuated.nrows();
+                n_in += dynamics.actuated.nrows();
+            }
             let model = spec.model.clone();
             let damper = if b.dampers.contains(&spec.name) {
                 Some(JointLimitDamper::new(&layout, e, &model, b.dt)?)
@@ -251,8 +417,46 @@ impl Controller {
             entity_index(&b, d)?;
         }
 
+        // CoM bound dampers.
+        let mut com_dampers = Vec::with_capacity(b.com_dampers.len());
+        for d in &b.com_dampers {
+            let e = entity_index(&b, &d.entity)?;
+            let mut support = Vec::with_capacity(d.support.len());
+            let mut n_points = 0;
+            for name in &d.support {
+                let c = b.contacts.iter().position(|c| c.name() == name).ok_or(
+                    ControllerError::InvalidSetting {
+                        what: "CoM bound damper",
+                        reason: "names a contact that was not added",
+                    },
+                )?;
+                n_points += contacts[c].contact.n_points();
+                support.push(c);
+            }
+            if n_points < 3 {
+                return Err(ControllerError::InvalidSetting {
+                    what: "CoM bound damper",
+                    reason: "its support contacts have fewer than 3 points",
+                });
+            }
+            let mut polygon = SupportPolygon::from_points(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])?;
+            polygon.reserve(n_points);
+            n_in += n_points;
+            com_dampers.push(ComDamperRt {
+                entity: e,
+                support,
+                damper: ComBoundDamper::new(&layout, e, n_points, d.params, b.dt)?,
+                polygon,
+                points: Vec::with_capacity(n_points),
+                normals: Vec::with_capacity(n_points),
+                offsets: Vec::with_capacity(n_points),
+                dirty: true,
+            });
+        }
+
         // Tasks.
         let mut tasks = Vec::with_capacity(b.tasks.len());
+        let mut max_rows = 0;
         for t in &b.tasks {
             let (entity, kind) = match t {
                 TaskSpec::Com {
@@ -298,6 +502,47 @@ impl Controller {
                     task.set_target(FrameTarget::fixed(*target))?;
                     (e, TaskKind::FramePose(Box::new(task)))
                 }
+                TaskSpec::FramePosition {
+                    entity,
+                    frame,
+                    target,
+                    gains,
+                    weight,
+                    ..
+                } => {
+                    let e = entity_index(&b, entity)?;
+                    let model = &b.entities[e].model;
+                    frame_state(model, entity, frame)?;
+                    let mut task = FramePositionTask::new(&layout, e, model, frame, *gains, *weight)?;
+                    task.set_target(FrameTarget::fixed(Se3::from_translation(*target)))?;
+                    (e, TaskKind::FramePosition(Box::new(task)))
+                }
+                TaskSpec::MirroredHand {
+                    entity,
+                    frame,
+                    position_only,
+                    gains,
+                    weight,
+                    ..
+                } => {
+                    let e = entity_index(&b, entity)?;
+                    let model = &b.entities[e].model;
+                    frame_state(model, entity, frame)?;
+                    let mut task = MirroredHandTask::new(&layout, e, model, frame, *gains, *weight)?;
+                    if *position_only {
+                        task.pose_task_mut()
+                            .set_dim_weights(&[1.0, 1.0, 1.0, 0.0, 0.0, 0.0])?;
+                    }
+                    (e, TaskKind::Mirror(Box::new(task)))
+                }
+                TaskSpec::JointTorque { entity, weight, .. } => {
+                    let e = entity_index(&b, entity)?;
+                    let ids: Vec<usize> = entities[e].contacts.iter().map(|&(c, _)| c).collect();
+                    (
+                        e,
+                        TaskKind::Torque(HumanTorqueTask::new(&layout, e, &ids, *weight)?),
+                    )
+                }
                 TaskSpec::ForceRegularisation { weight, .. } => {
                     let all: Vec<usize> = (0..contacts.len()).collect();
                     (
@@ -306,12 +551,22 @@ impl Controller {
                     )
                 }
             };
+            max_rows = max_rows.max(kind.rows().nrows());
             tasks.push(TaskRt {
                 name: t.name().to_string(),
                 entity,
                 kind,
             });
         }
+
+        let cascade = match cascade_entity {
+            Some((e, stage)) => Some(Cascade {
+                entity: e,
+                stage: Box::new(stage),
+                imposed: BoundRows::new(&layout, VariableBlock::Acceleration(e))?,
+            }),
+            None => None,
+        };
 
         let assembler = QpAssembler::new(&layout, n_eq, n_in);
         let mut backend: Box<dyn QpBackend> = match &b.backend {
@@ -341,13 +596,22 @@ impl Controller {
                 .iter()
                 .zip(&contacts)
                 .map(|(s, c)| ContactOutput {
-                    name: s.name.clone(),
+                    name: s.name().to_string(),
+                    active: c.active,
                     coefficients: vec![0.0; c.contact.n_coefficients()],
                     points_world: vec![Vec3::ZERO; c.contact.n_points()],
                     point_forces_world: vec![Vec3::ZERO; c.contact.n_points()],
                     wrench_world: Force::ZERO,
+                    reaction_world: Force::ZERO,
                     wrench_contact: Force::ZERO,
                     frame_placement: Se3::IDENTITY,
+                })
+                .collect(),
+            task_costs: tasks
+                .iter()
+                .map(|t| TaskCost {
+                    name: t.name.clone(),
+                    value: 0.0,
                 })
                 .collect(),
             timings: StepTimings::default(),
@@ -356,12 +620,17 @@ impl Controller {
         Ok(Controller {
             layout,
             entities,
+            contact_names: b.contacts.iter().map(|c| c.name().to_string()).collect(),
             contacts,
             tasks,
+            com_dampers,
+            cascade,
             assembler,
             backend,
             contact_stiffness: g.stiffness,
             diagonal_regularisation: b.diagonal_regularisation,
+            kinematic_only: b.kinematic_only,
+            cost_scratch: vec![0.0; max_rows],
             output,
         })
     }
@@ -386,17 +655,70 @@ impl Controller {
         self.entities.get(entity).map(|e| &e.data)
     }
 
+    /// The entity's model.
+    pub fn model(&self, entity: usize) -> Option<&Arc<Model>> {
+        self.entities.get(entity).map(|e| &e.model)
+    }
+
+    /// The index of the entity named `name` (builder order).
+    pub fn entity_index(&self, name: &str) -> Option<usize> {
+        self.output.entities.iter().position(|e| e.name == name)
+    }
+
     /// The contact of index `contact` (builder order).
     pub fn contact(&self, contact: usize) -> Option<&Contact> {
         self.contacts.get(contact).map(|c| &c.contact)
     }
 
-    /// The anchor placement (`world_from_frame`) the contact's frame is held at, once set.
+    /// The index of the contact named `name` (builder order).
+    pub fn contact_index(&self, name: &str) -> Option<usize> {
+        self.contact_names.iter().position(|n| n == name)
+    }
+
+    /// Whether contact `contact` is active.
+    pub fn contact_active(&self, contact: usize) -> Option<bool> {
+        self.contacts.get(contact).map(|c| c.active)
+    }
+
+    /// Makes (`true`) or breaks (`false`) contact `contact` (builder order) from the next step on, without
+    /// rebuilding anything. A contact that becomes active is anchored where it is at that step. CoM bound
+    /// dampers using it recompute their polygon. Allocation-free. Error: unknown index.
+    pub fn set_contact_active(&mut self, contact: usize, active: bool) -> Result<(), ControllerError> {
+        let c = self
+            .contacts
+            .get_mut(contact)
+            .ok_or(ControllerError::InvalidSetting {
+                what: "contact index",
+                reason: "no such contact",
+            })?;
+        if c.active == active {
+            return Ok(());
+        }
+        c.active = active;
+        c.anchor = None;
+        if active && !self.kinematic_only {
+            c.bounds.lower.copy_from_slice(&c.kind_bounds.lower);
+            c.bounds.upper.copy_from_slice(&c.kind_bounds.upper);
+        } else {
+            zero_bounds(&mut c.bounds);
+        }
+        for d in &mut self.com_dampers {
+            if d.support.contains(&contact) {
+                d.dirty = true;
+            }
+        }
+        self.backend.reset_warm_start();
+        Ok(())
+    }
+
+    /// The anchor placement the contact's frame is held at, once set: `world_from_frame` for an
+    /// environment contact, `frame_b_from_frame_a` for an entity contact.
     pub fn contact_anchor(&self, contact: usize) -> Option<Se3> {
         self.contacts.get(contact).and_then(|c| c.anchor)
     }
 
-    /// Sets the anchor of contact `contact` (builder order). Error: unknown index or non-finite placement.
+    /// Sets the anchor of contact `contact` (builder order; see [`Self::contact_anchor`]). Error: unknown
+    /// index or non-finite placement.
     pub fn set_contact_anchor(&mut self, contact: usize, anchor: Se3) -> Result<(), ControllerError> {
         if !anchor.is_finite() {
             return Err(ControllerError::InvalidSetting {
@@ -420,6 +742,22 @@ impl Controller {
         for c in &mut self.contacts {
             c.anchor = None;
         }
+    }
+
+    /// Signed distances (m, positive inside) of the CoM's ground projection to the edges of the support
+    /// polygon of CoM bound damper `damper` (builder order) at the last step; `+∞` for unused rows.
+    pub fn com_bound_distances(&self, damper: usize) -> Option<&[f64]> {
+        self.com_dampers.get(damper).map(|d| d.damper.distances())
+    }
+
+    /// The first stage of the cascade, to set its references between steps.
+    pub fn first_stage_mut(&mut self) -> Option<&mut Controller> {
+        self.cascade.as_mut().map(|c| c.stage.as_mut())
+    }
+
+    /// The first stage of the cascade.
+    pub fn first_stage(&self) -> Option<&Controller> {
+        self.cascade.as_ref().map(|c| c.stage.as_ref())
     }
 
     fn task_mut(&mut self, name: &str) -> Option<&mut TaskKind> {
@@ -453,6 +791,30 @@ impl Controller {
         }
     }
 
+    /// The frame position task named `name`.
+    pub fn frame_position_task_mut(&mut self, name: &str) -> Option<&mut FramePositionTask> {
+        match self.task_mut(name) {
+            Some(TaskKind::FramePosition(t)) => Some(t.as_mut()),
+            _ => None,
+        }
+    }
+
+    /// The mirrored hand task named `name`.
+    pub fn mirrored_hand_task_mut(&mut self, name: &str) -> Option<&mut MirroredHandTask> {
+        match self.task_mut(name) {
+            Some(TaskKind::Mirror(t)) => Some(t.as_mut()),
+            _ => None,
+        }
+    }
+
+    /// The joint torque task named `name`.
+    pub fn joint_torque_task_mut(&mut self, name: &str) -> Option<&mut HumanTorqueTask> {
+        match self.task_mut(name) {
+            Some(TaskKind::Torque(t)) => Some(t),
+            _ => None,
+        }
+    }
+
     /// The force regularisation task named `name`.
     pub fn force_regularisation_mut(&mut self, name: &str) -> Option<&mut ForceRegularisationTask> {
         match self.task_mut(name) {
@@ -461,19 +823,46 @@ impl Controller {
         }
     }
 
-    /// Forgets the backend's warm start.
+    /// Forgets the backend's warm start (and the first stage's).
     pub fn reset_warm_start(&mut self) {
         self.backend.reset_warm_start();
+        if let Some(c) = &mut self.cascade {
+            c.stage.reset_warm_start();
+        }
+    }
+
+    fn fail(&mut self, status: SolveStatus) {
+        let out = &mut self.output;
+        out.status = status;
+        out.fallback = true;
+        out.objective = f64::NAN;
+        out.primal_residual = 0.0;
+        out.iterations = 0;
+        out.x.fill(0.0);
     }
 
     /// One control tick from the entities' states (builder order). See the [type docs](Self).
     ///
     /// Errors (typed, nothing changed in the output): wrong number of states, wrong lengths, NaN or
-    /// infinite values, a state the dynamics reject (non-unit quaternion). A failed solve is not an error:
-    /// the output then has `fallback = true`.
+    /// infinite values, a state the dynamics reject (non-unit quaternion). A failed solve (of either stage
+    /// of a cascade) is not an error: the output then has `fallback = true` and the failing status.
     pub fn step(&mut self, states: &[EntityInput<'_>]) -> Result<&StepOutput, ControllerError> {
         let t0 = Instant::now();
         self.check_states(states)?;
+
+        // 0. First stage of the cascade.
+        let mut stage_failed = None;
+        if let Some(c) = &mut self.cascade {
+            let out = c.stage.step(std::slice::from_ref(&states[c.entity]))?;
+            if out.fallback {
+                stage_failed = Some(out.status);
+            } else {
+                let acc = &out.entities[0].acceleration;
+                c.imposed.lower.copy_from_slice(acc);
+                c.imposed.upper.copy_from_slice(acc);
+            }
+        }
+        let t_stage = Instant::now();
 
         // 1. Dynamics and kinematics per entity.
         for (i, (e, s)) in self.entities.iter_mut().zip(states).enumerate() {
@@ -498,33 +887,54 @@ impl Controller {
                 placement.translation,
                 c.wrench_map.as_mut(),
             )?;
-            let j = c.frame.jacobian.as_ref();
-            let w = c.wrench_map.as_ref();
-            for col in 0..w.ncols() {
-                for r in 0..j.ncols() {
-                    let mut s = 0.0;
-                    for i in 0..6 {
-                        s += j[(i, r)] * w[(i, col)];
-                    }
-                    c.jt_g[(r, col)] = s;
-                }
-            }
-            let side = SurfaceSide {
-                jacobian: j,
+            transpose_product(c.frame.jacobian.as_ref(), c.wrench_map.as_ref(), &mut c.jt_g);
+            let side_a = SurfaceSide {
+                jacobian: c.frame.jacobian.as_ref(),
                 drift: c.frame.drift,
                 velocity: c.frame.velocity,
                 placement,
             };
-            c.rows.update_surface(&side, None)?;
-            let anchor = *c.anchor.get_or_insert(placement);
-            let ep = placement.translation - anchor.translation;
-            let er = log3(&(placement.rotation * anchor.rotation.transpose()));
-            let rows = &mut c.rows.rows;
-            for i in 0..3 {
-                rows.lower[i] -= kp * ep[i];
-                rows.upper[i] -= kp * ep[i];
-                rows.lower[3 + i] -= kp * er[i];
-                rows.upper[3 + i] -= kp * er[i];
+            match &mut c.other {
+                None => {
+                    c.rows.update_surface(&side_a, None)?;
+                    let anchor = *c.anchor.get_or_insert(placement);
+                    let ep = placement.translation - anchor.translation;
+                    let er = log3(&(placement.rotation * anchor.rotation.transpose()));
+                    let rows = &mut c.rows.rows;
+                    for i in 0..3 {
+                        rows.lower[i] -= kp * ep[i];
+                        rows.upper[i] -= kp * ep[i];
+                        rows.lower[3 + i] -= kp * er[i];
+                        rows.upper[3 + i] -= kp * er[i];
+                    }
+                }
+                Some(o) => {
+                    let eb = &self.entities[o.entity];
+                    o.frame.update(&eb.model, &eb.data)?;
+                    let world_from_b = o.frame.placement;
+                    let anchor = *c.anchor.get_or_insert_with(|| world_from_b.inverse() * placement);
+                    let attached = world_from_b * anchor;
+                    let r = attached.translation - world_from_b.translation;
+                    let (vel, drift) = attached_point(&o.frame, r, o.point_jacobian.as_mut());
+                    c.contact.wrench_matrix_into(
+                        Side::A,
+                        &placement,
+                        attached.translation,
+                        o.wrench_map.as_mut(),
+                    )?;
+                    transpose_product(o.point_jacobian.as_ref(), o.wrench_map.as_ref(), &mut o.jt_g);
+                    let side_b = SurfaceSide {
+                        jacobian: o.point_jacobian.as_ref(),
+                        drift,
+                        velocity: vel,
+                        placement: attached,
+                    };
+                    c.rows.update_surface(&side_a, Some(&side_b))?;
+                }
+            }
+            if !c.active || c.imposed_only {
+                c.rows.rows.lower.fill(f64::NEG_INFINITY);
+                c.rows.rows.upper.fill(f64::INFINITY);
             }
         }
 
@@ -538,6 +948,37 @@ impl Controller {
                 d.update(s.q, s.v)?;
             }
         }
+        for d in &mut self.com_dampers {
+            if d.dirty {
+                d.points.clear();
+                for &c in &d.support {
+                    let rt = &self.contacts[c];
+                    if !rt.active {
+                        continue;
+                    }
+                    for p in rt.contact.surface().points() {
+                        let w = rt.frame.placement.act_point(*p);
+                        d.points.push([w.x, w.y]);
+                    }
+                }
+                d.normals.clear();
+                d.offsets.clear();
+                match d.polygon.update_from_points(&d.points) {
+                    Ok(()) => {
+                        for h in d.polygon.half_planes() {
+                            // SupportPolygon: n · p ≤ o inside; the damper: a · c ≥ b inside.
+                            d.normals.push([-h.normal[0], -h.normal[1]]);
+                            d.offsets.push(-h.offset);
+                        }
+                    }
+                    Err(ContactError::DegeneratePolygon { .. } | ContactError::EmptyPolygon) => {}
+                    Err(err) => return Err(err.into()),
+                }
+                d.damper.set_polygon(&d.normals, &d.offsets)?;
+                d.dirty = false;
+            }
+            d.damper.update(&self.entities[d.entity].data)?;
+        }
         for t in &mut self.tasks {
             let e = &self.entities[t.entity];
             match &mut t.kind {
@@ -547,6 +988,13 @@ impl Controller {
                     task.update(&e.model, s.q, s.v)?
                 }
                 TaskKind::FramePose(task) => task.update(&e.model, &e.data)?,
+                TaskKind::FramePosition(task) => task.update(&e.model, &e.data)?,
+                TaskKind::Mirror(task) => task.update(&e.model, &e.data)?,
+                TaskKind::Torque(task) => {
+                    let mut terms = [empty; MAX_CONTACTS_PER_ENTITY];
+                    let k = fill_terms(&e.contacts, &self.contacts, &mut terms);
+                    task.update(e.m.as_ref(), &e.b, &terms[..k])?
+                }
                 TaskKind::Force(_) => {}
             }
         }
@@ -556,30 +1004,48 @@ impl Controller {
         let asm = &mut self.assembler;
         asm.clear();
         for t in &self.tasks {
-            let rows = match &t.kind {
-                TaskKind::Com(task) => task.rows(),
-                TaskKind::Posture(task) => task.rows(),
-                TaskKind::FramePose(task) => task.rows(),
-                TaskKind::Force(task) => task.rows(),
-            };
-            asm.add_task(rows)?;
+            asm.add_task(t.kind.rows())?;
         }
         for e in &self.entities {
-            asm.add_equality(&e.dynamics.unactuated)?;
-            asm.add_inequality(&e.dynamics.actuated)?;
+            if !self.kinematic_only {
+                asm.add_equality(&e.dynamics.unactuated)?;
+                asm.add_inequality(&e.dynamics.actuated)?;
+            }
             if let Some(d) = &e.damper {
                 asm.add_bounds(&d.bounds)?;
             }
         }
+        for d in &self.com_dampers {
+            asm.add_inequality(&d.damper.rows)?;
+        }
         for c in &self.contacts {
-            asm.add_equality(&c.rows.rows)?;
+            asm.add_inequality(&c.rows.rows)?;
             asm.add_bounds(&c.bounds)?;
+        }
+        if let Some(c) = &self.cascade {
+            asm.add_bounds(&c.imposed)?;
         }
         asm.add_diagonal_regularisation(self.diagonal_regularisation)?;
         let problem = asm.finish()?;
         let t3 = Instant::now();
 
         // 5. Solve.
+        if let Some(status) = stage_failed {
+            self.fail(status);
+            self.backend.reset_warm_start();
+            let t = Instant::now();
+            self.output.timings = StepTimings {
+                first_stage: t_stage - t0,
+                dynamics: t1 - t_stage,
+                rows: t2 - t1,
+                assembly: t3 - t2,
+                solve: Default::default(),
+                output: Default::default(),
+                total: t - t0,
+            };
+            self.write_fallback_outputs()?;
+            return Ok(&self.output);
+        }
         let out = &mut self.output;
         let report = self.backend.solve(problem, &mut out.x);
         let t4 = Instant::now();
@@ -598,6 +1064,28 @@ impl Controller {
         }
 
         // 6. Output.
+        self.write_outputs()?;
+        let t5 = Instant::now();
+        self.output.timings = StepTimings {
+            first_stage: t_stage - t0,
+            dynamics: t1 - t_stage,
+            rows: t2 - t1,
+            assembly: t3 - t2,
+            solve: t4 - t3,
+            output: t5 - t4,
+            total: t5 - t0,
+        };
+        Ok(&self.output)
+    }
+
+    fn write_fallback_outputs(&mut self) -> Result<(), ControllerError> {
+        self.write_outputs()
+    }
+
+    /// Accelerations, torques, wrenches and task costs from `output.x` (zeros on fallback).
+    fn write_outputs(&mut self) -> Result<(), ControllerError> {
+        let empty = empty_term();
+        let out = &mut self.output;
         for (i, (e, o)) in self.entities.iter().zip(&mut out.entities).enumerate() {
             let acc = self.layout.block(VariableBlock::Acceleration(i))?;
             o.acceleration.copy_from_slice(&out.x[acc]);
@@ -608,6 +1096,7 @@ impl Controller {
         }
         for (i, (c, o)) in self.contacts.iter().zip(&mut out.contacts).enumerate() {
             let lam = &out.x[self.layout.block(VariableBlock::Force(i))?];
+            o.active = c.active;
             o.coefficients.copy_from_slice(lam);
             let placement = c.frame.placement;
             o.frame_placement = placement;
@@ -615,20 +1104,19 @@ impl Controller {
             c.contact
                 .point_forces_into(Side::A, lam, &placement, &mut o.point_forces_world)?;
             o.wrench_world = c.contact.wrench(Side::A, lam, &placement, Vec3::ZERO)?;
+            o.reaction_world = c.contact.wrench(Side::B, lam, &placement, Vec3::ZERO)?;
             o.wrench_contact = c
                 .contact
                 .wrench(Side::A, lam, &c.contact_from_frame, Vec3::ZERO)?;
         }
-        let t5 = Instant::now();
-        out.timings = StepTimings {
-            dynamics: t1 - t0,
-            rows: t2 - t1,
-            assembly: t3 - t2,
-            solve: t4 - t3,
-            output: t5 - t4,
-            total: t5 - t0,
-        };
-        Ok(&self.output)
+        for (t, o) in self.tasks.iter().zip(&mut out.task_costs) {
+            o.value = if out.fallback {
+                f64::NAN
+            } else {
+                0.5 * t.kind.rows().cost_with(&out.x, &mut self.cost_scratch)?
+            };
+        }
+        Ok(())
     }
 
     fn check_states(&self, states: &[EntityInput<'_>]) -> Result<(), ControllerError> {
@@ -657,6 +1145,42 @@ impl Controller {
     }
 }
 
+/// `out = jᵀ w` (j: 6 × nv, w: 6 × m, out: nv × m).
+fn transpose_product(j: MatRef<'_, f64>, w: MatRef<'_, f64>, out: &mut Mat<f64>) {
+    for col in 0..w.ncols() {
+        for r in 0..j.ncols() {
+            let mut s = 0.0;
+            for i in 0..6 {
+                s += j[(i, r)] * w[(i, col)];
+            }
+            out[(r, col)] = s;
+        }
+    }
+}
+
+/// The point rigidly attached to frame `b` at offset `r` (world axes, m): writes its LOCAL_WORLD_ALIGNED
+/// Jacobian (`J_lin + J_ang × r` column-wise, `J_ang`) into `jac` and returns its velocity
+/// `[v + ω × r; ω]` and classical drift `[a + α × r + ω × (ω × r); α]`.
+fn attached_point(b: &FrameState, r: Vec3, mut jac: faer::MatMut<'_, f64>) -> (Motion, Motion) {
+    let jb = b.jacobian.as_ref();
+    for c in 0..jb.ncols() {
+        let w = Vec3::new(jb[(3, c)], jb[(4, c)], jb[(5, c)]);
+        let l = Vec3::new(jb[(0, c)], jb[(1, c)], jb[(2, c)]) + w.cross(r);
+        jac[(0, c)] = l.x;
+        jac[(1, c)] = l.y;
+        jac[(2, c)] = l.z;
+        jac[(3, c)] = w.x;
+        jac[(4, c)] = w.y;
+        jac[(5, c)] = w.z;
+    }
+    let (v, w) = (b.velocity.linear, b.velocity.angular);
+    let (a, al) = (b.drift.linear, b.drift.angular);
+    (
+        Motion::new(v + w.cross(r), w),
+        Motion::new(a + al.cross(r) + w.cross(w.cross(r)), al),
+    )
+}
+
 fn empty_term() -> ContactTerm<'static> {
     ContactTerm {
         contact: 0,
@@ -665,17 +1189,22 @@ fn empty_term() -> ContactTerm<'static> {
     }
 }
 
-/// The contact terms of an entity's dynamics rows: `+JᵀG` of each contact it carries (side A).
+/// The contact terms of an entity's dynamics rows: `+JᵀG` of each contact it carries (side A), `−J_PᵀW_P` of
+/// each contact it is the other side of.
 fn fill_terms<'a>(
-    ids: &[usize],
+    ids: &[(usize, Side)],
     contacts: &'a [ContactRt],
     out: &mut [ContactTerm<'a>; MAX_CONTACTS_PER_ENTITY],
 ) -> usize {
-    for (k, &c) in ids.iter().enumerate() {
+    for (k, &(c, side)) in ids.iter().enumerate() {
+        let jt_g = match (side, &contacts[c].other) {
+            (Side::B, Some(o)) => o.jt_g.as_ref(),
+            _ => contacts[c].jt_g.as_ref(),
+        };
         out[k] = ContactTerm {
             contact: c,
-            sign: Side::A.sign(),
-            jt_g: contacts[c].jt_g.as_ref(),
+            sign: side.sign(),
+            jt_g,
         };
     }
     ids.len()

@@ -28,10 +28,12 @@ mod error;
 mod output;
 
 pub use builder::{
-    BackendChoice, ContactGains, ControllerBuilder, EntitySpec, EnvironmentContactSpec, TaskSpec,
+    BackendChoice, ContactGains, ControllerBuilder, EntityContactSpec, EntitySpec, EnvironmentContactSpec,
+    TaskSpec,
 };
 pub use controller::{Controller, EntityInput, MAX_CONTACTS_PER_ENTITY};
 pub use error::ControllerError;
-pub use output::{ContactOutput, EntityOutput, StepOutput, StepTimings};
+pub use output::{ContactOutput, EntityOutput, StepOutput, StepTimings, TaskCost};
 
 pub use mrqp_qp::SolveStatus;
+pub use mrqp_tasks::{DamperParams, Gains};

@@ -24,6 +24,8 @@ pub struct ContactOutput {
     pub name: String,
     /// The force coefficients `λ` (points × coefficients per point).
     pub coefficients: Vec<f64>,
+    /// Whether the contact was active at this step (inactive contacts carry zero force).
+    pub active: bool,
     /// The contact points in the world at this step (m).
     pub points_world: Vec<Vec3>,
     /// The point forces the entity receives, world axes (N).
@@ -31,7 +33,10 @@ pub struct ContactOutput {
     /// The wrench the entity receives, world axes, moment about the world origin (Pinocchio's WORLD
     /// convention; N, N·m).
     pub wrench_world: Force,
-    /// The same wrench in the contact frame, moment about the contact frame's origin.
+    /// The wrench side B receives (the other entity, or the environment), same convention: exactly
+    /// `−wrench_world` (Newton's third law, by construction of the shared force block).
+    pub reaction_world: Force,
+    /// The wrench the entity receives in the contact frame, moment about the contact frame's origin.
     pub wrench_contact: Force,
     /// `world_from_frame` of the frame carrying the surface, at this step.
     pub frame_placement: Se3,
@@ -40,6 +45,8 @@ pub struct ContactOutput {
 /// Wall time of each stage of a step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepTimings {
+    /// The first stage of a cascade (zero without one).
+    pub first_stage: Duration,
     /// Input checks, `crba`, `nonlinear_effects`, `prepare_entity` for every entity.
     pub dynamics: Duration,
     /// Contact Jacobians and generator products, and every task and constraint row.
@@ -74,6 +81,17 @@ pub struct StepOutput {
     pub entities: Vec<EntityOutput>,
     /// Per contact, in the builder's order.
     pub contacts: Vec<ContactOutput>,
+    /// Each task's term `½ w ‖J x − r‖²` of the objective, in the builder's order (NaN on fallback).
+    pub task_costs: Vec<TaskCost>,
     /// Stage timings.
     pub timings: StepTimings,
+}
+
+/// One task's term of the objective.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TaskCost {
+    /// Task name.
+    pub name: String,
+    /// `½ w ‖J x − r‖²` at the solution.
+    pub value: f64,
 }

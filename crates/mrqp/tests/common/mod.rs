@@ -152,3 +152,4 @@ pub fn standing_controller(dt: f64) -> (Arc<Model>, Vec<f64>, Controller) {
     let c = standing_builder(&model, &q0, target, dt).build().unwrap();
     (model, q0, c)
 }
+pub mod three;

@@ -1,0 +1,433 @@
+//! The multi-robot QP with entity-entity contacts: JVRC-1, the generated human and a 5 kg pole. Physics is
+//! checked independently of the solver (RNEA with the reported wrenches, both sides of every shared
+//! contact), then closed loops (the robot carries the pole; the three entities balance), run-time contact
+//! changes, the cascaded reconstruction and its failure status, and build-time errors.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use common::three::*;
+use common::{FEET, ROBOT};
+use mrqp::{Controller, ControllerError, EntityContactSpec, EntityInput, EnvironmentContactSpec, StepOutput};
+use mrqp_contact::ContactKind;
+use mrqp_dynamics::spatial::{Force, Vec3};
+use mrqp_dynamics::{Data, Model, forward_kinematics, rnea_with_external_forces};
+use mrqp_sim::{EntityState, KinematicIntegrator, Simulator};
+use mrqp_tasks::Gains;
+
+/// A contact's sides: (entity A, frame A, optional (entity B, frame B)).
+type Sides = (usize, &'static str, Option<(usize, &'static str)>);
+
+/// For every entity, `|RNEA(q, v, q̈, f_ext) − Sᵀτ|` (max over coordinates), with the wrenches of the
+/// output applied to each side's frame: side A receives `wrench_world`, side B `reaction_world`.
+fn physics_residual(
+    c: &Controller,
+    out: &StepOutput,
+    models: &[&Model],
+    states: &[(Vec<f64>, Vec<f64>)],
+    sides: &[Sides],
+) -> f64 {
+    let mut worst: f64 = 0.0;
+    for (e, model) in models.iter().enumerate() {
+        let (q, v) = &states[e];
+        let mut data = Data::new(model);
+        forward_kinematics(model, &mut data, q).unwrap();
+        let mut fext = vec![Force::ZERO; model.njoints];
+        for (k, (ea, fa, b)) in sides.iter().enumerate() {
+            let co = &out.contacts[k];
+            if *ea == e {
+                let j = model.frames[model.frame_id(fa).unwrap()].parent_joint;
+                fext[j] += data.world_from_joint[j].act_inv_force(&co.wrench_world);
+            }
+            if let Some((eb, fb)) = b
+                && *eb == e
+            {
+                let j = model.frames[model.frame_id(fb).unwrap()].parent_joint;
+                fext[j] += data.world_from_joint[j].act_inv_force(&co.reaction_world);
+            }
+        }
+        let o = &out.entities[e];
+        rnea_with_external_forces(model, &mut data, q, v, &o.acceleration, &fext).unwrap();
+        let layout = &c.layout().entities()[e];
+        for k in 0..model.nv {
+            let s_tau = if layout.actuated_indices.contains(&k) {
+                o.torques[k]
+            } else {
+                0.0
+            };
+            worst = worst.max((data.tau[k] - s_tau).abs());
+        }
+    }
+    worst
+}
+
+fn sides_three() -> Vec<Sides> {
+    vec![
+        (0, FEET[0], None),
+        (0, FEET[1], None),
+        (1, HUMAN_FEET[0], None),
+        (1, HUMAN_FEET[1], None),
+        (0, ROBOT_HANDS[0], Some((2, POLE))),
+        (0, ROBOT_HANDS[1], Some((2, POLE))),
+        (1, HUMAN_HANDS[0], Some((2, POLE))),
+        (1, HUMAN_HANDS[1], Some((2, POLE))),
+    ]
+}
+
+fn wavy(n: usize, scale: f64, phase: f64) -> Vec<f64> {
+    (0..n).map(|k| scale * ((k as f64) * 0.7 + phase).sin()).collect()
+}
+
+#[test]
+fn shared_contacts_obey_newtons_third_law_and_every_entity_its_equation_of_motion() {
+    let s = system();
+    let mut c = three_entity_builder(&s, 0.005).build().unwrap();
+    assert_eq!(c.layout().entities().len(), 3);
+    // The robot moves; the human and the pole are at rest. (Random velocities on the human or the pole break
+    // the closure of the loops through the pole in a direction the T-posed human's straight arms cannot
+    // correct: that problem is infeasible, which Clarabel confirms.)
+    let states = [
+        (s.q_robot.clone(), wavy(s.robot.nv, 0.02, 0.0)),
+        (s.q_human.clone(), vec![0.0; s.human.nv]),
+        (s.q_pole.clone(), vec![0.0; 6]),
+    ];
+    let inputs: Vec<EntityInput> = states.iter().map(|(q, v)| EntityInput::new(q, v)).collect();
+    let out = c.step(&inputs).unwrap().clone();
+    assert!(out.status.is_solved(), "{:?}", out.status);
+    assert!(!out.fallback);
+    let residual = physics_residual(&c, &out, &[&s.robot, &s.human, &s.pole], &states, &sides_three());
+    println!("three entities: |RNEA - S^T tau| = {residual:e}");
+    assert!(residual < 1e-8, "equation of motion residual {residual:e}");
+    // Newton's third law on every contact, and the force bounds.
+    for (k, co) in out.contacts.iter().enumerate() {
+        let sum = co.wrench_world + co.reaction_world;
+        let worst = sum.linear.norm().max(sum.angular.norm());
+        assert!(worst <= 1e-10, "contact {k}: action + reaction = {worst:e}");
+        let contact = c.contact(k).unwrap();
+        let on_b = contact
+            .wrench_on_b(&co.coefficients, &co.frame_placement, Vec3::ZERO)
+            .unwrap();
+        assert_eq!(on_b, co.reaction_world);
+        if contact.kind().is_unilateral() {
+            assert!(
+                co.coefficients.iter().all(|&l| l >= -1e-9),
+                "{:?}",
+                co.coefficients
+            );
+        } else {
+            assert!(co.coefficients.iter().all(|&l| l.abs() <= 1000.0 + 1e-9));
+        }
+    }
+    for (e, m) in [(0, &s.robot), (1, &s.human)] {
+        for k in 6..m.nv {
+            let t = out.entities[e].torques[k];
+            assert!(t.abs() <= m.effort_limit[k] + 1e-9, "entity {e} joint {k}: {t}");
+        }
+    }
+    // The pole: the hands' forces on it minus its weight is its momentum rate m a_com.
+    let pole_force = (4..8).fold(Vec3::ZERO, |f, k| f + out.contacts[k].reaction_world.linear);
+    let a = &out.entities[2].acceleration;
+    let mut data = Data::new(&s.pole);
+    mrqp_dynamics::center_of_mass(&s.pole, &mut data, &states[2].0, Some(&states[2].1), Some(a)).unwrap();
+    let expected = data.com_acceleration * POLE_MASS - Vec3::new(0.0, 0.0, -9.81) * POLE_MASS;
+    assert!(
+        (pole_force - expected).norm() < 1e-8,
+        "{pole_force:?} vs {expected:?}"
+    );
+    // Every task has its term of the objective.
+    assert_eq!(out.task_costs.len(), 4);
+    let total: f64 = out.task_costs.iter().map(|t| t.value).sum();
+    assert!(total.is_finite() && total >= 0.0);
+}
+
+fn closed_loop(
+    c: &mut Controller,
+    models: Vec<(String, std::sync::Arc<Model>, Vec<f64>)>,
+    dt: f64,
+    steps: usize,
+    mut each: impl FnMut(usize, &mut Controller, &StepOutput, &[EntityState]),
+) {
+    let mut sim = KinematicIntegrator::new(
+        models
+            .into_iter()
+            .map(|(n, m, q)| {
+                let nv = m.nv;
+                (n, m, EntityState { q, v: vec![0.0; nv] })
+            })
+            .collect(),
+    )
+    .unwrap();
+    for k in 0..steps {
+        let inputs: Vec<EntityInput> = sim
+            .states()
+            .iter()
+            .map(|s| EntityInput::new(&s.q, &s.v))
+            .collect();
+        let out = c.step(&inputs).unwrap().clone();
+        assert!(
+            out.status.is_solved() && !out.fallback,
+            "step {k}: {:?}",
+            out.status
+        );
+        let acc: Vec<&[f64]> = out.entities.iter().map(|e| e.acceleration.as_slice()).collect();
+        sim.step(&acc, dt).unwrap();
+        each(k, c, &out, sim.states());
+    }
+}
+
+fn com(model: &Model, q: &[f64]) -> Vec3 {
+    mrqp_dynamics::center_of_mass(model, &mut Data::new(model), q, None, None).unwrap()
+}
+
+#[test]
+fn the_robot_carries_a_5_kg_pole_with_both_hands() {
+    let s = system();
+    let dt = 0.005;
+    let mut c = robot_pole_builder(&s, dt).build().unwrap();
+    let c0 = com(&s.robot, &s.q_robot);
+    let weight = POLE_MASS * 9.81;
+    let (mut worst_carry, mut worst_pole, mut worst_com): (f64, f64, f64) = (0.0, 0.0, 0.0);
+    closed_loop(
+        &mut c,
+        vec![
+            (ROBOT.into(), s.robot.clone(), s.q_robot.clone()),
+            (POLE.into(), s.pole.clone(), s.q_pole.clone()),
+        ],
+        dt,
+        400,
+        |_, _, out, st| {
+            let up = out.contacts[2].reaction_world.linear.z + out.contacts[3].reaction_world.linear.z;
+            worst_carry = worst_carry.max((up - weight).abs());
+            let drift = Vec3::new(
+                st[1].q[0] - s.q_pole[0],
+                st[1].q[1] - s.q_pole[1],
+                st[1].q[2] - s.q_pole[2],
+            );
+            worst_pole = worst_pole.max(drift.norm());
+            worst_com = worst_com.max((com(&s.robot, &st[0].q) - c0).norm());
+            // The feet carry the robot and the pole.
+            let feet = out.contacts[0].wrench_world.linear.z + out.contacts[1].wrench_world.linear.z;
+            let total = (s.robot.total_mass() + POLE_MASS) * 9.81;
+            assert!((feet - total).abs() < 0.05 * total, "feet {feet} N vs {total} N");
+        },
+    );
+    println!("pole: |hands - weight| {worst_carry:e} N, drift {worst_pole:e} m, robot CoM {worst_com:e} m");
+    assert!(
+        worst_carry < 0.5,
+        "the hands do not carry the pole: {worst_carry} N off"
+    );
+    assert!(worst_pole < 1e-3, "pole drift {worst_pole}");
+    assert!(worst_com < 0.01, "robot CoM moved {worst_com}");
+}
+
+#[test]
+fn robot_human_and_pole_balance_together() {
+    let s = system();
+    let dt = 0.005;
+    let mut c = three_entity_builder(&s, dt).build().unwrap();
+    let c0 = com(&s.robot, &s.q_robot);
+    let h0 = com(&s.human, &s.q_human);
+    let (mut worst_robot, mut worst_human, mut worst_pole): (f64, f64, f64) = (0.0, 0.0, 0.0);
+    closed_loop(
+        &mut c,
+        vec![
+            (ROBOT.into(), s.robot.clone(), s.q_robot.clone()),
+            (HUMAN.into(), s.human.clone(), s.q_human.clone()),
+            (POLE.into(), s.pole.clone(), s.q_pole.clone()),
+        ],
+        dt,
+        400,
+        |_, _, out, st| {
+            worst_robot = worst_robot.max((com(&s.robot, &st[0].q) - c0).norm());
+            worst_human = worst_human.max((com(&s.human, &st[1].q) - h0).norm());
+            let p = Vec3::new(
+                st[2].q[0] - s.q_pole[0],
+                st[2].q[1] - s.q_pole[1],
+                st[2].q[2] - s.q_pole[2],
+            );
+            worst_pole = worst_pole.max(p.norm());
+            // Both sides of every hand contact agree, at every step.
+            for co in &out.contacts {
+                let sum = co.wrench_world + co.reaction_world;
+                assert!(sum.linear.norm() <= 1e-10 && sum.angular.norm() <= 1e-10);
+            }
+        },
+    );
+    println!("2 s: robot CoM {worst_robot:e} m, human CoM {worst_human:e} m, pole {worst_pole:e} m");
+    assert!(worst_robot < 0.01 && worst_human < 0.01 && worst_pole < 0.01);
+}
+
+#[test]
+fn a_grasp_is_made_and_a_support_broken_at_run_time_without_rebuilding() {
+    let s = system();
+    let dt = 0.005;
+    // The pole starts on a stand (a bilateral contact with the environment); the hands are inactive.
+    let mut b = robot_pole_builder(&s, dt);
+    b = b.environment_contact(EnvironmentContactSpec::new(
+        "stand",
+        POLE,
+        POLE,
+        grip_surface(),
+        ContactKind::bilateral(1000.0).unwrap(),
+    ));
+    let mut c = b.build().unwrap();
+    for k in [2, 3] {
+        c.set_contact_active(k, false).unwrap();
+    }
+    let stand = c.contact_index("stand").unwrap();
+    let weight = POLE_MASS * 9.81;
+    closed_loop(
+        &mut c,
+        vec![
+            (ROBOT.into(), s.robot.clone(), s.q_robot.clone()),
+            (POLE.into(), s.pole.clone(), s.q_pole.clone()),
+        ],
+        dt,
+        200,
+        |k, c, out, _| {
+            if k < 100 {
+                // Inactive grasps carry exactly nothing; the stand carries the pole.
+                for h in [2, 3] {
+                    assert!(!out.contacts[h].active);
+                    let worst = out.contacts[h]
+                        .coefficients
+                        .iter()
+                        .fold(0.0f64, |m, l| m.max(l.abs()));
+                    assert!(worst <= 1e-9, "inactive grasp carries {worst:e}"); // the backend's primal tolerance
+                }
+                assert!((out.contacts[stand].reaction_world.linear.z + weight).abs() < 1e-6);
+            } else {
+                assert!(out.contacts[2].active && !out.contacts[stand].active);
+                let worst = out.contacts[stand]
+                    .coefficients
+                    .iter()
+                    .fold(0.0f64, |m, l| m.max(l.abs()));
+                assert!(worst <= 1e-9, "broken stand carries {worst:e}");
+                let up = out.contacts[2].reaction_world.linear.z + out.contacts[3].reaction_world.linear.z;
+                assert!((up - weight).abs() < 1.0, "step {k}: hands carry {up} N");
+            }
+            if k == 99 {
+                c.set_contact_active(2, true).unwrap();
+                c.set_contact_active(3, true).unwrap();
+                c.set_contact_active(stand, false).unwrap();
+            }
+        },
+    );
+}
+
+#[test]
+fn the_cascade_imposes_the_first_stage_accelerations_and_reports_infeasible_references() {
+    let s = system();
+    let dt = 0.005;
+    let stage = |target: &[f64], stiffness: f64| {
+        let b = mrqp::ControllerBuilder::new(dt).kinematic_only();
+        human_part(b, &s, target, 1.0)
+            .contact_gains(mrqp::ContactGains {
+                stiffness: 100.0,
+                damping: 20.0,
+            })
+            .task(mrqp::TaskSpec::Posture {
+                name: "human_squat".into(),
+                entity: HUMAN.into(),
+                target: target.to_vec(),
+                skip_free_flyer: true,
+                gains: Gains::critically_damped(stiffness).unwrap(),
+                weight: 10.0,
+            })
+    };
+    let states = [
+        (s.q_robot.clone(), vec![0.0; s.robot.nv]),
+        (s.q_human.clone(), vec![0.0; s.human.nv]),
+        (s.q_pole.clone(), vec![0.0; 6]),
+    ];
+    let inputs: Vec<EntityInput> = states.iter().map(|(q, v)| EntityInput::new(q, v)).collect();
+
+    // Feasible: the first stage holds the standing posture.
+    let mut c = three_entity_builder(&s, dt)
+        .cascade(HUMAN, stage(&s.q_human, 10.0))
+        .build()
+        .unwrap();
+    let out = c.step(&inputs).unwrap().clone();
+    assert!(out.status.is_solved(), "{:?}", out.status);
+    let first = c.first_stage().unwrap().output().entities[0].acceleration.clone();
+    let worst = first
+        .iter()
+        .zip(&out.entities[1].acceleration)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(worst < 1e-9, "imposed accelerations differ by {worst:e}");
+    let residual = physics_residual(&c, &out, &[&s.robot, &s.human, &s.pole], &states, &sides_three());
+    assert!(residual < 1e-8, "{residual:e}");
+
+    // Infeasible: a violent squat (knees and hips driven 1 rad at K_p = 4000) needs the feet to pull.
+    let mut squat = s.q_human.clone();
+    for name in [
+        "jRightKnee_roty",
+        "jLeftKnee_roty",
+        "jRightHip_roty",
+        "jLeftHip_roty",
+    ] {
+        let j = s.human.joint_id(name).unwrap();
+        {
+            squat[s.human.idx_q[j]] += if name.contains("Knee") { -1.0 } else { 1.0 };
+        }
+    }
+    let mut c = three_entity_builder(&s, dt)
+        .cascade(HUMAN, stage(&squat, 4000.0))
+        .build()
+        .unwrap();
+    let out = c.step(&inputs).unwrap();
+    assert!(
+        !out.status.is_solved(),
+        "a dynamically infeasible reference was solved: {:?}",
+        out.status
+    );
+    assert!(out.fallback);
+    assert!(out.x.iter().all(|x| x.is_finite()));
+    assert!(
+        out.entities
+            .iter()
+            .all(|e| e.torques.iter().all(|t| t.is_finite()))
+    );
+    println!("infeasible cascade: {:?}", out.status);
+}
+
+#[test]
+fn bad_entity_contacts_are_typed_errors() {
+    let s = system();
+    let bad_frame = robot_pole_builder(&s, 0.005).entity_contact(EntityContactSpec::new(
+        "bad",
+        ROBOT,
+        ROBOT_HANDS[0],
+        POLE,
+        "no_such_frame",
+        grip_surface(),
+        ContactKind::bilateral(100.0).unwrap(),
+    ));
+    assert!(matches!(
+        bad_frame.build().err(),
+        Some(ControllerError::UnknownFrame { ref frame, .. }) if frame == "no_such_frame"
+    ));
+    let same = robot_pole_builder(&s, 0.005).entity_contact(EntityContactSpec::new(
+        "self",
+        ROBOT,
+        ROBOT_HANDS[0],
+        ROBOT,
+        ROBOT_HANDS[1],
+        grip_surface(),
+        ContactKind::bilateral(100.0).unwrap(),
+    ));
+    assert!(matches!(
+        same.build().err(),
+        Some(ControllerError::InvalidSetting { .. })
+    ));
+    let unknown = robot_pole_builder(&s, 0.005).entity_contact(EntityContactSpec::new(
+        "ghost",
+        ROBOT,
+        ROBOT_HANDS[0],
+        "ghost",
+        POLE,
+        grip_surface(),
+        ContactKind::bilateral(100.0).unwrap(),
+    ));
+    assert!(matches!(unknown.build().err(), Some(ControllerError::UnknownEntity(ref n)) if n == "ghost"));
+}

@@ -1,0 +1,81 @@
+//! The three-entity step (JVRC-1, human, pole; feet and hand contacts) allocates nothing after the first
+//! step, including contact changes at run time (counting global allocator; a single test in this binary).
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use common::ROBOT;
+use common::three::*;
+use mrqp::EntityInput;
+use mrqp_sim::{EntityState, KinematicIntegrator, Simulator};
+
+#[global_allocator]
+static GLOBAL: mrqp_test_support::alloc::Counting = mrqp_test_support::alloc::Counting;
+
+#[test]
+fn three_entity_step_allocates_nothing_after_the_first() {
+    let dt = 0.005;
+    let s = system();
+    let mut c = three_entity_builder(&s, dt).build().unwrap();
+    let mut sim = KinematicIntegrator::new(vec![
+        (
+            ROBOT.to_string(),
+            s.robot.clone(),
+            EntityState {
+                q: s.q_robot.clone(),
+                v: vec![0.0; s.robot.nv],
+            },
+        ),
+        (
+            HUMAN.to_string(),
+            s.human.clone(),
+            EntityState {
+                q: s.q_human.clone(),
+                v: vec![0.0; s.human.nv],
+            },
+        ),
+        (
+            POLE.to_string(),
+            s.pole.clone(),
+            EntityState {
+                q: s.q_pole.clone(),
+                v: vec![0.0; 6],
+            },
+        ),
+    ])
+    .unwrap();
+    let mut acc: Vec<Vec<f64>> = vec![vec![0.0; s.robot.nv], vec![0.0; s.human.nv], vec![0.0; 6]];
+    let tick = |c: &mut mrqp::Controller, sim: &mut KinematicIntegrator, acc: &mut Vec<Vec<f64>>| {
+        let st = sim.states();
+        let inputs = [
+            EntityInput::new(&st[0].q, &st[0].v),
+            EntityInput::new(&st[1].q, &st[1].v),
+            EntityInput::new(&st[2].q, &st[2].v),
+        ];
+        let out = c.step(&inputs).unwrap();
+        let ok = !out.fallback;
+        for (a, e) in acc.iter_mut().zip(&out.entities) {
+            a.copy_from_slice(&e.acceleration);
+        }
+        let refs = [acc[0].as_slice(), acc[1].as_slice(), acc[2].as_slice()];
+        sim.step(&refs, dt).unwrap();
+        ok
+    };
+    // The first step lets faer's matrix-product kernel allocate its thread-local buffer once.
+    assert!(tick(&mut c, &mut sim, &mut acc));
+    let hand = c.contact_index("robot_hand_0").unwrap();
+    mrqp_test_support::alloc::start();
+    let mut ok = true;
+    for k in 0..100 {
+        if k == 40 {
+            ok &= c.set_contact_active(hand, false).is_ok();
+        }
+        if k == 70 {
+            ok &= c.set_contact_active(hand, true).is_ok();
+        }
+        ok &= tick(&mut c, &mut sim, &mut acc);
+    }
+    let allocations = mrqp_test_support::alloc::stop();
+    assert!(ok, "a step failed");
+    assert_eq!(allocations, 0, "allocations in 100 three-entity steps");
+}
