@@ -1,11 +1,7 @@
 //! Dynamics rows against RNEA, dampers, contact rows, and the zero-allocation guarantee of `update`.
-#![allow(unsafe_code)] // A counting global allocator needs `unsafe impl GlobalAlloc`.
 #![allow(clippy::unwrap_used)] // Test helpers outside #[test] functions may panic too.
 
 mod common;
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::*;
 use faer::Mat;
@@ -13,23 +9,8 @@ use mrqp_dynamics::spatial::{Motion, Se3, Vec3};
 use mrqp_dynamics::*;
 use mrqp_tasks::*;
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(p, l, n) }
-    }
-}
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: mrqp_test_support::alloc::Counting = mrqp_test_support::alloc::Counting;
 
 fn mb(e: &mut Ent) -> (Mat<f64>, Vec<f64>) {
     crba(&e.model, &mut e.data, &e.q).unwrap();
@@ -349,7 +330,7 @@ fn updates_do_not_allocate() {
     let mut fs_h = FrameState::new(&h.model, &fh).unwrap();
     let x = vec![0.0; l.n()];
     let mut tau = vec![0.0; h.model.nv];
-    let before = ALLOCS.load(Ordering::SeqCst);
+    mrqp_test_support::alloc::start();
     for _ in 0..3 {
         prepare_entity(&e.model, &mut e.data, &se, &e.q, &e.v, true).unwrap();
         prepare_entity(&h.model, &mut h.data, &sh, &h.q, &h.v, false).unwrap();
@@ -389,5 +370,5 @@ fn updates_do_not_allocate() {
         ck.update_point(&sa, Some(&sb)).unwrap();
         col.update(0.03, Vec3::Z, &sa, Some(&sb)).unwrap();
     }
-    assert_eq!(ALLOCS.load(Ordering::SeqCst) - before, 0);
+    assert_eq!(mrqp_test_support::alloc::stop(), 0);
 }

@@ -10,18 +10,30 @@
 //! assert_eq!(allocations, 0);
 //! ```
 //!
-//! Counting is off until [`start`] (or [`count`]) turns it on, so the test harness's own allocations outside
-//! the measured section are not counted. The counter is process-wide: keep one measuring test per binary, or
-//! run them one at a time.
+//! Counting is off until [`start`] (or [`count`]) turns it on, and it counts only the allocations of the
+//! thread that called [`start`]: the test harness and the other tests of the binary, which run on other
+//! threads, are not counted. (The code under test must then not hand work to other threads; mrqp's hot paths
+//! run sequentially.)
 
 // A global allocator is an `unsafe impl`; this one only forwards to `System` and counts.
 #![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::cell::Cell;
 
-static COUNT: AtomicUsize = AtomicUsize::new(0);
-static ENABLED: AtomicBool = AtomicBool::new(false);
+thread_local! {
+    // `const` thread-locals never allocate, so the allocator may read them.
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+    static ENABLED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn note() {
+    // `try_with`: during thread teardown the thread-locals may be gone; nothing is counted then.
+    let on = ENABLED.try_with(Cell::get).unwrap_or(false);
+    if on {
+        let _ = COUNT.try_with(|c| c.set(c.get() + 1));
+    }
+}
 
 /// The system allocator, counting allocations and reallocations while enabled.
 pub struct Counting;
@@ -29,9 +41,7 @@ pub struct Counting;
 // SAFETY: every call is forwarded unchanged to the system allocator.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if ENABLED.load(Ordering::Relaxed) {
-            COUNT.fetch_add(1, Ordering::Relaxed);
-        }
+        note();
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
@@ -40,24 +50,22 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if ENABLED.load(Ordering::Relaxed) {
-            COUNT.fetch_add(1, Ordering::Relaxed);
-        }
+        note();
         // SAFETY: same contract as the caller's.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
 
-/// Resets the counter and starts counting.
+/// Resets this thread's counter and starts counting its allocations.
 pub fn start() {
-    COUNT.store(0, Ordering::SeqCst);
-    ENABLED.store(true, Ordering::SeqCst);
+    COUNT.with(|c| c.set(0));
+    ENABLED.with(|e| e.set(true));
 }
 
-/// Stops counting; returns the allocations since [`start`].
+/// Stops counting; returns this thread's allocations since [`start`].
 pub fn stop() -> usize {
-    ENABLED.store(false, Ordering::SeqCst);
-    COUNT.load(Ordering::SeqCst)
+    ENABLED.with(|e| e.set(false));
+    COUNT.with(Cell::get)
 }
 
 /// Runs `f` and returns its result with the number of allocations it made.
