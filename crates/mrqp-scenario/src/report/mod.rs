@@ -1,1 +1,30 @@
 //! Logs (CSV), metrics, plots (PNG and SVG) and the JSON summary of a scenario run.
+//!
+//! The runner of a scenario uses this module in four places:
+//! - per tick: one [`CsvLog`] row (time, states, errors, forces...) and [`Progress::inc`];
+//! - at the end: [`Stats`] of the logged series, folded into a [`Summary`];
+//! - figures: [`write_figure`] (stacked [`LinePlot`] panels, e.g. the paper's Fig. 4 and 6) and
+//!   [`write_top_view`] (support polygons and CoM paths in the ground plane), each as PNG and SVG;
+//! - [`write_summary`] to `summary.json`, listing the plot files.
+//!
+//! Units are SI (m, N, s, Hz), step times in µs. Every fallible function returns [`ReportError`]; none
+//! panics on its input.
+
+mod csv;
+mod error;
+mod plot;
+mod progress;
+mod stats;
+mod summary;
+
+pub use csv::CsvLog;
+pub use error::ReportError;
+pub use plot::{
+    FIGURE_WIDTH, Figure, GroundPath, GroundPolygon, LinePlot, PANEL_HEIGHT, Series, TITLE_HEIGHT,
+    TOP_PANEL_SIZE, TopPanel, TopView, write_figure, write_top_view,
+};
+pub use progress::Progress;
+pub use stats::{Stats, quantile};
+pub use summary::{
+    Comparison, MaxRms, Method, MinMean, PullForce, StepTime, Summary, Tracking, read_summary, write_summary,
+};

@@ -1,0 +1,181 @@
+//! A streaming, buffered CSV writer for per-tick logs.
+//!
+//! Format (RFC 4180 subset): one header line, then one line per row, cells separated by `,`, lines ended by
+//! `\n`. A text cell is quoted with `"` (inner quotes doubled) when it contains a comma, a quote, a CR or
+//! an LF, or starts or ends with a space. Numbers are never quoted:
+//! - `f64` is written as the shortest decimal string that parses back to the same bits (`1`, `0.1`,
+//!   `1e-7`, `1.2345678901234567e300`); NaN as `NaN`, infinities as `inf` and `-inf`, so Rust's
+//!   `str::parse::<f64>` reads every cell back bit for bit (the sign of a NaN aside).
+//! - `u64` is written in decimal.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use super::ReportError;
+
+/// Size of the output buffer: rows go to the file in chunks of this many bytes.
+const BUFFER_BYTES: usize = 1 << 17;
+
+/// A CSV file being written row by row.
+///
+/// Cells are pushed one by one into the current row (the pushes cannot fail); [`CsvLog::end_row`] checks
+/// the cell count against the header and hands the row to the buffered file. The file is flushed by
+/// [`CsvLog::flush`], [`CsvLog::finish`] or, ignoring errors, when the log is dropped.
+///
+/// ```no_run
+/// # use mrqp_scenario::report::CsvLog;
+/// let mut log = CsvLog::create("run/log.csv", &["t_s", "com_x_m", "method"])?;
+/// log.push_f64(0.005).push_f64(0.0123).push_str("single");
+/// log.end_row()?;
+/// log.finish()?;
+/// # Ok::<(), mrqp_scenario::report::ReportError>(())
+/// ```
+#[derive(Debug)]
+pub struct CsvLog {
+    path: PathBuf,
+    out: BufWriter<File>,
+    columns: usize,
+    /// The current row, without its line ending.
+    row: Vec<u8>,
+    cells: usize,
+    rows: u64,
+}
+
+impl CsvLog {
+    /// Creates (or truncates) the file at `path` and writes the header line.
+    ///
+    /// The header must have at least one column. The parent directory must exist.
+    pub fn create<S: AsRef<str>>(path: impl AsRef<Path>, header: &[S]) -> Result<Self, ReportError> {
+        let path = path.as_ref().to_path_buf();
+        if header.is_empty() {
+            return Err(ReportError::invalid(
+                format!("the CSV header of {} has no column", path.display()),
+                "give at least one column name",
+            ));
+        }
+        let file = File::create(&path).map_err(|e| ReportError::io("cannot create", &path, e))?;
+        let mut log = Self {
+            path,
+            out: BufWriter::with_capacity(BUFFER_BYTES, file),
+            columns: header.len(),
+            row: Vec::with_capacity(32 * header.len()),
+            cells: 0,
+            rows: 0,
+        };
+        for name in header {
+            log.push_str(name.as_ref());
+        }
+        log.write_row()?;
+        Ok(log)
+    }
+
+    /// Appends a floating-point cell in its shortest round-trip form.
+    pub fn push_f64(&mut self, x: f64) -> &mut Self {
+        self.separator();
+        let mut buf = zmij::Buffer::new();
+        self.row.extend_from_slice(buf.format(x).as_bytes());
+        self
+    }
+
+    /// Appends one floating-point cell per element of `xs`.
+    pub fn push_f64s(&mut self, xs: &[f64]) -> &mut Self {
+        for &x in xs {
+            self.push_f64(x);
+        }
+        self
+    }
+
+    /// Appends an unsigned integer cell.
+    pub fn push_u64(&mut self, n: u64) -> &mut Self {
+        self.separator();
+        let mut buf = itoa::Buffer::new();
+        self.row.extend_from_slice(buf.format(n).as_bytes());
+        self
+    }
+
+    /// Appends a text cell, quoted and escaped if needed (see the module documentation).
+    pub fn push_str(&mut self, s: &str) -> &mut Self {
+        self.separator();
+        let needs_quotes = s.bytes().any(|b| matches!(b, b',' | b'"' | b'\n' | b'\r'))
+            || s.starts_with(' ')
+            || s.ends_with(' ');
+        if needs_quotes {
+            self.row.push(b'"');
+            for b in s.bytes() {
+                if b == b'"' {
+                    self.row.push(b'"');
+                }
+                self.row.push(b);
+            }
+            self.row.push(b'"');
+        } else {
+            self.row.extend_from_slice(s.as_bytes());
+        }
+        self
+    }
+
+    /// Ends the current row and hands it to the file buffer.
+    ///
+    /// If the row does not have exactly one cell per header column, it is discarded (the file stays
+    /// well-formed) and [`ReportError::RowLength`] is returned; the next push starts a new row.
+    pub fn end_row(&mut self) -> Result<(), ReportError> {
+        if self.cells != self.columns {
+            let err = ReportError::RowLength {
+                path: self.path.clone(),
+                row: self.rows,
+                expected: self.columns,
+                got: self.cells,
+            };
+            self.row.clear();
+            self.cells = 0;
+            return Err(err);
+        }
+        self.write_row()?;
+        self.rows += 1;
+        Ok(())
+    }
+
+    /// Writes the buffered rows to the file. A row being pushed (not yet ended) stays pending.
+    pub fn flush(&mut self) -> Result<(), ReportError> {
+        self.out
+            .flush()
+            .map_err(|e| ReportError::io("cannot write", &self.path, e))
+    }
+
+    /// Flushes and closes the file; returns its path. A row being pushed (not yet ended) is dropped.
+    pub fn finish(mut self) -> Result<PathBuf, ReportError> {
+        self.flush()?;
+        Ok(std::mem::take(&mut self.path))
+    }
+
+    /// The file being written.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Number of header columns.
+    pub fn columns(&self) -> usize {
+        self.columns
+    }
+
+    /// Number of data rows ended so far (the header is not counted).
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+
+    fn separator(&mut self) {
+        if self.cells > 0 {
+            self.row.push(b',');
+        }
+        self.cells += 1;
+    }
+
+    fn write_row(&mut self) -> Result<(), ReportError> {
+        self.row.push(b'\n');
+        let res = self.out.write_all(&self.row);
+        self.row.clear();
+        self.cells = 0;
+        res.map_err(|e| ReportError::io("cannot write", &self.path, e))
+    }
+}

@@ -1,0 +1,326 @@
+//! `summary.json`: the machine-readable result of one scenario run.
+//!
+//! Every quantity is in SI units, the unit being the suffix of the key (`_m`, `_n`, `_s`, `_hz`), except
+//! `step_time_us` (microseconds). The key set is fixed: optional blocks (`cascaded`, `comparison`) are
+//! written as `null` when absent, never left out.
+//!
+//! **Non-finite numbers.** JSON has no NaN or infinity: every `f64` of these types is written as `null`
+//! when it is not finite, and `null` is read back as NaN. NaN is the value of a metric that was not
+//! measured (see [`Summary::new`]); an infinite value is thus read back as NaN too.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::fs;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::ReportError;
+use super::stats::Stats;
+
+/// How the human is reconstructed in the run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// One MRQP with high-weight human tracking tasks (`"single"`).
+    Single,
+    /// A human-only QP first, its accelerations imposed on the MRQP (`"cascaded"`).
+    Cascaded,
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Single => "single",
+            Self::Cascaded => "cascaded",
+        })
+    }
+}
+
+/// Controller step times over a run, in microseconds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StepTime {
+    /// Median step time (µs).
+    #[serde(with = "nan_as_null")]
+    pub median: f64,
+    /// 99th percentile (µs).
+    #[serde(with = "nan_as_null")]
+    pub p99: f64,
+    /// Longest step (µs).
+    #[serde(with = "nan_as_null")]
+    pub max: f64,
+}
+
+impl StepTime {
+    /// From the per-tick step times in microseconds (NaN skipped; see [`Stats`]).
+    pub fn from_us(step_us: &[f64]) -> Self {
+        let s = Stats::of(step_us);
+        Self {
+            median: s.median,
+            p99: s.p99,
+            max: s.max,
+        }
+    }
+}
+
+/// Tracking errors of the reconstructed human against the motion capture, in metres.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Tracking {
+    /// Largest hand position error over the run (m).
+    #[serde(with = "nan_as_null")]
+    pub hands_max: f64,
+    /// RMS of the hand position error (m).
+    #[serde(with = "nan_as_null")]
+    pub hands_rms: f64,
+    /// Largest CoM position error (m).
+    #[serde(with = "nan_as_null")]
+    pub com_max: f64,
+    /// RMS of the CoM position error (m).
+    #[serde(with = "nan_as_null")]
+    pub com_rms: f64,
+}
+
+impl Tracking {
+    /// From per-tick error norms (m): `hands[k]` the hand error at tick k (e.g. the larger of the two
+    /// hands), `com[k]` the CoM error. NaN skipped.
+    pub fn from_errors(hands: &[f64], com: &[f64]) -> Self {
+        let (h, c) = (Stats::of(hands), Stats::of(com));
+        Self {
+            hands_max: h.max,
+            hands_rms: h.rms,
+            com_max: c.max,
+            com_rms: c.rms,
+        }
+    }
+}
+
+/// Smallest and mean value of a series (for CoM margins, m: the signed distance of the CoM ground
+/// projection to the support polygon's boundary, positive inside).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MinMean {
+    /// Smallest value.
+    #[serde(with = "nan_as_null")]
+    pub min: f64,
+    /// Mean value.
+    #[serde(with = "nan_as_null")]
+    pub mean: f64,
+}
+
+impl MinMean {
+    /// From a per-tick series (NaN skipped).
+    pub fn of(values: &[f64]) -> Self {
+        let s = Stats::of(values);
+        Self {
+            min: s.min,
+            mean: s.mean,
+        }
+    }
+}
+
+/// Largest and RMS value of a series (for errors, m).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MaxRms {
+    /// Largest value.
+    #[serde(with = "nan_as_null")]
+    pub max: f64,
+    /// Root mean square.
+    #[serde(with = "nan_as_null")]
+    pub rms: f64,
+}
+
+impl MaxRms {
+    /// From a per-tick series (NaN skipped).
+    pub fn of(values: &[f64]) -> Self {
+        let s = Stats::of(values);
+        Self { max: s.max, rms: s.rms }
+    }
+}
+
+/// The force with which the robot pulls the human back (N, along the pole, positive when pulling).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PullForce {
+    /// Largest pull force over the run (N).
+    #[serde(with = "nan_as_null")]
+    pub max: f64,
+    /// Mean pull force over the ticks where the human's CoM is outside its support polygon (N); NaN
+    /// (`null`) if it never is.
+    #[serde(with = "nan_as_null")]
+    pub mean_while_human_outside: f64,
+}
+
+impl PullForce {
+    /// From the per-tick pull force (N) and, tick by tick, whether the human's CoM is outside its
+    /// support polygon. Ticks beyond the shorter of the two slices are ignored for the mean.
+    pub fn from_series(force: &[f64], human_outside: &[bool]) -> Self {
+        let outside: Vec<f64> = force
+            .iter()
+            .zip(human_outside)
+            .filter_map(|(&f, &out)| out.then_some(f))
+            .collect();
+        Self {
+            max: Stats::of(force).max,
+            mean_while_human_outside: Stats::of(&outside).mean,
+        }
+    }
+}
+
+/// Results of a comparison run, e.g. with a robot unaware of the human's whole-body dynamics.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Comparison {
+    /// What was compared, in a sentence.
+    pub description: String,
+    /// Named metrics of the comparison run, key suffixed by its unit like the summary's keys
+    /// (e.g. `"human_com_margin_min_m"`); non-finite values are written as `null`.
+    #[serde(with = "nan_as_null::map")]
+    pub metrics: BTreeMap<String, f64>,
+}
+
+/// The content of `summary.json` (see the module documentation for units and `null`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Scenario name (e.g. `"symmetric_placement"`, `"balance_assistance"`).
+    pub scenario: String,
+    /// Human reconstruction method of the run.
+    pub method: Method,
+    /// Control rate (Hz).
+    #[serde(with = "nan_as_null")]
+    pub control_rate_hz: f64,
+    /// Simulated duration (s).
+    #[serde(with = "nan_as_null")]
+    pub duration_s: f64,
+    /// Number of control ticks run.
+    pub ticks: u64,
+    /// Number of ticks whose QP failed (the controller's fallback was used).
+    pub qp_failures: u64,
+    /// Controller step times (µs).
+    pub step_time_us: StepTime,
+    /// Tracking errors of the human reconstructed by `method` (m).
+    pub human_tracking_error_m: Tracking,
+    /// Tracking errors of the cascaded method when it was also run (m); `null` otherwise.
+    pub cascaded: Option<Tracking>,
+    /// Robot CoM margin in its support polygon (m, positive inside).
+    pub robot_com_margin_m: MinMean,
+    /// Human CoM margin in its support polygon (m, positive inside).
+    pub human_com_margin_m: MinMean,
+    /// Pull force of the robot on the human (N).
+    pub robot_pull_force_n: PullForce,
+    /// How far the robot's CoM moved backwards, away from the human, from its initial position (m).
+    #[serde(with = "nan_as_null")]
+    pub robot_com_backward_shift_m: f64,
+    /// Lateral travel of the pole's centre over the run (m).
+    #[serde(with = "nan_as_null")]
+    pub pole_lateral_travel_m: f64,
+    /// Error of the robot's hand to the mirrored human hand pose (m).
+    pub robot_mirror_error_m: MaxRms,
+    /// Plot files, relative to the directory of `summary.json`.
+    pub plots: Vec<String>,
+    /// A comparison run, if any; `null` otherwise.
+    pub comparison: Option<Comparison>,
+    /// Free-form remarks (what was skipped, warnings).
+    pub notes: Vec<String>,
+}
+
+impl Summary {
+    /// A summary with every metric unmeasured (NaN, written as `null`), counters at zero and no optional
+    /// block; the runner fills in what it measures.
+    pub fn new(scenario: impl Into<String>, method: Method) -> Self {
+        let nan = f64::NAN;
+        let tracking = Tracking {
+            hands_max: nan,
+            hands_rms: nan,
+            com_max: nan,
+            com_rms: nan,
+        };
+        Self {
+            scenario: scenario.into(),
+            method,
+            control_rate_hz: nan,
+            duration_s: nan,
+            ticks: 0,
+            qp_failures: 0,
+            step_time_us: StepTime {
+                median: nan,
+                p99: nan,
+                max: nan,
+            },
+            human_tracking_error_m: tracking,
+            cascaded: None,
+            robot_com_margin_m: MinMean { min: nan, mean: nan },
+            human_com_margin_m: MinMean { min: nan, mean: nan },
+            robot_pull_force_n: PullForce {
+                max: nan,
+                mean_while_human_outside: nan,
+            },
+            robot_com_backward_shift_m: nan,
+            pole_lateral_travel_m: nan,
+            robot_mirror_error_m: MaxRms { max: nan, rms: nan },
+            plots: Vec::new(),
+            comparison: None,
+            notes: Vec::new(),
+        }
+    }
+
+    /// The summary as pretty-printed JSON (two-space indent), without trailing newline.
+    pub fn to_json(&self) -> Result<String, serde_json::Error> {
+        serde_json::to_string_pretty(self)
+    }
+}
+
+/// Writes `summary` to `path` as pretty-printed JSON ending with a newline (the file is replaced).
+pub fn write_summary(path: impl AsRef<Path>, summary: &Summary) -> Result<(), ReportError> {
+    let path = path.as_ref();
+    let mut text = summary.to_json().map_err(|source| ReportError::Json {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    text.push('\n');
+    fs::write(path, text).map_err(|e| ReportError::io("cannot write", path, e))
+}
+
+/// Reads a summary written by [`write_summary`] (`null` numbers become NaN).
+pub fn read_summary(path: impl AsRef<Path>) -> Result<Summary, ReportError> {
+    let path = path.as_ref();
+    let text = fs::read_to_string(path).map_err(|e| ReportError::io("cannot read", path, e))?;
+    serde_json::from_str(&text).map_err(|source| ReportError::Json {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// Serde helpers: a non-finite `f64` is written as `null`, `null` is read as NaN.
+pub(crate) mod nan_as_null {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub(crate) fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if x.is_finite() {
+            s.serialize_f64(*x)
+        } else {
+            s.serialize_none()
+        }
+    }
+
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+    }
+
+    /// The same for the values of a string-keyed map.
+    pub(crate) mod map {
+        use std::collections::BTreeMap;
+
+        use serde::ser::SerializeMap;
+        use serde::{Deserialize, Deserializer, Serializer};
+
+        pub(crate) fn serialize<S: Serializer>(m: &BTreeMap<String, f64>, s: S) -> Result<S::Ok, S::Error> {
+            let mut out = s.serialize_map(Some(m.len()))?;
+            for (k, v) in m {
+                out.serialize_entry(k, &v.is_finite().then_some(*v))?;
+            }
+            out.end()
+        }
+
+        pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<BTreeMap<String, f64>, D::Error> {
+            let m = BTreeMap::<String, Option<f64>>::deserialize(d)?;
+            Ok(m.into_iter().map(|(k, v)| (k, v.unwrap_or(f64::NAN))).collect())
+        }
+    }
+}
