@@ -12,6 +12,12 @@ const OWNED: &[(&str, &str)] = &[
     ("parry3d-f64", "mrqp-collision"),
     ("clarabel", "mrqp-qp"),
     ("quick-xml", "mrqp-mocap"),
+    ("plotters", "mrqp-scenario"),
+    ("png", "mrqp-scenario"),
+    ("dejavu", "mrqp-scenario"),
+    ("indicatif", "mrqp-scenario"),
+    ("zmij", "mrqp-scenario"),
+    ("itoa", "mrqp-scenario"),
 ];
 
 /// Crates allowed to touch the file system in library code.
@@ -105,7 +111,15 @@ fn owned_types_do_not_appear_in_public_signatures() {
                 {
                     continue;
                 }
-                for krate in ["urdf_rs::", "parry3d_f64::", "clarabel::", "quick_xml::"] {
+                for krate in [
+                    "urdf_rs::",
+                    "parry3d_f64::",
+                    "clarabel::",
+                    "quick_xml::",
+                    "plotters::",
+                    "png::",
+                    "indicatif::",
+                ] {
                     if t.contains(krate) {
                         bad.push(format!(
                             "{}:{}: public item names {krate}",

@@ -3,9 +3,9 @@
 //! Format (RFC 4180 subset): one header line, then one line per row, cells separated by `,`, lines ended by
 //! `\n`. A text cell is quoted with `"` (inner quotes doubled) when it contains a comma, a quote, a CR or
 //! an LF, or starts or ends with a space. Numbers are never quoted:
-//! - `f64` is written as the shortest decimal string that parses back to the same bits (`1`, `0.1`,
-//!   `1e-7`, `1.2345678901234567e300`); NaN as `NaN`, infinities as `inf` and `-inf`, so Rust's
-//!   `str::parse::<f64>` reads every cell back bit for bit (the sign of a NaN aside).
+//! - `f64` is written as the shortest decimal string that parses back to the same bits (`1.0`, `0.1`,
+//!   `-0.0`, `1e-7`, `1.2345678901234567e+300`); NaN as `NaN`, infinities as `inf` and `-inf`, so Rust's
+//!   `str::parse::<f64>` (and NumPy, pandas) read every cell back bit for bit (the sign of a NaN aside).
 //! - `u64` is written in decimal.
 
 use std::fs::File;

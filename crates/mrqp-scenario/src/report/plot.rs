@@ -194,7 +194,10 @@ pub fn write_figure(dir: impl AsRef<Path>, stem: &str, figure: &Figure) -> Resul
         }
     }
     let rows = u32::try_from(figure.panels.len()).unwrap_or(u32::MAX);
-    let size = (FIGURE_WIDTH, TITLE_HEIGHT.saturating_add(PANEL_HEIGHT.saturating_mul(rows)));
+    let size = (
+        FIGURE_WIDTH,
+        TITLE_HEIGHT.saturating_add(PANEL_HEIGHT.saturating_mul(rows)),
+    );
     write_both(dir.as_ref(), stem, size, figure)
 }
 
@@ -351,12 +354,10 @@ fn finite_runs(points: impl Iterator<Item = (f64, f64)>) -> Vec<Vec<(f64, f64)>>
 
 /// Smallest and largest finite value, if any.
 fn finite_bounds(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
-    values
-        .filter(|v| v.is_finite())
-        .fold(None, |acc, v| match acc {
-            None => Some((v, v)),
-            Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
-        })
+    values.filter(|v| v.is_finite()).fold(None, |acc, v| match acc {
+        None => Some((v, v)),
+        Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
+    })
 }
 
 /// Widens `[lo, hi]` by `frac` of its span on both sides, or to a unit-ish interval when it is a point.
@@ -370,12 +371,45 @@ fn padded((lo, hi): (f64, f64), frac: f64) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// Tick label of `v` on an axis spanning `span`: as many decimals as the span needs (3 significant
+/// digits of it), trailing zeros trimmed, and values within rounding noise of zero written `0`.
+fn tick_label(v: f64, span: f64) -> String {
+    if !v.is_finite() {
+        return v.to_string();
+    }
+    let span = if span.is_finite() && span > 0.0 { span } else { 1.0 };
+    if v.abs() < span * 1e-9 {
+        return "0".to_string();
+    }
+    let decimals = (3.0 - span.log10().floor()).clamp(0.0, 15.0) as usize;
+    let mut s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.truncate(s.trim_end_matches('0').trim_end_matches('.').len());
+    }
+    if s == "-0" { "0".to_string() } else { s }
+}
+
+/// Points of each finite run as a path; a run of one point as a dot (a path of one point is invisible).
+fn run_elements<DB: DrawingBackend>(
+    runs: Vec<Vec<(f64, f64)>>,
+    style: ShapeStyle,
+) -> impl Iterator<Item = DynElement<'static, DB, (f64, f64)>> {
+    runs.into_iter().map(move |run| match run.as_slice() {
+        [p] => Circle::new(*p, 3, style.filled()).into_dyn(),
+        _ => PathElement::new(run, style).into_dyn(),
+    })
+}
+
 fn draw_figure<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, figure: &Figure) -> Result<(), String> {
     root.fill(&WHITE).map_err(msg)?;
     let (_, height) = root.dim_in_pixel();
     let (top, body) = root.split_vertically(TITLE_HEIGHT.min(height));
     top.titled(&figure.title, title_style(22)).map_err(msg)?;
-    for (area, plot) in body.split_evenly((figure.panels.len(), 1)).iter().zip(&figure.panels) {
+    for (area, plot) in body
+        .split_evenly((figure.panels.len(), 1))
+        .iter()
+        .zip(&figure.panels)
+    {
         draw_line_plot(area, plot)?;
     }
     root.present().map_err(msg)
@@ -403,6 +437,8 @@ fn draw_line_plot<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, plot: &Line
         .configure_mesh()
         .x_desc(plot.x_label.as_str())
         .y_desc(plot.y_label.as_str())
+        .x_label_formatter(&|v| tick_label(*v, x_range.1 - x_range.0))
+        .y_label_formatter(&|v| tick_label(*v, y_range.1 - y_range.0))
         .label_style(text_style(13))
         .axis_desc_style(text_style(14))
         .bold_line_style(BLACK.mix(0.12))
@@ -431,7 +467,7 @@ fn draw_line_plot<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, plot: &Line
         let style = color.stroke_width(2);
         let runs = finite_runs(s.x.iter().copied().zip(s.y.iter().copied()));
         chart
-            .draw_series(runs.into_iter().map(|run| PathElement::new(run, style)))
+            .draw_series(run_elements(runs, style))
             .map_err(msg)?
             .label(s.label.as_str())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
@@ -495,6 +531,8 @@ fn draw_top_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Top
         .configure_mesh()
         .x_desc("x (m)")
         .y_desc("y (m)")
+        .x_label_formatter(&|v| tick_label(*v, 2.0 * hx))
+        .y_label_formatter(&|v| tick_label(*v, 2.0 * hy))
         .label_style(text_style(13))
         .axis_desc_style(text_style(14))
         .bold_line_style(BLACK.mix(0.12))
@@ -533,7 +571,7 @@ fn draw_top_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Top
         let start = runs.first().and_then(|r| r.first()).copied();
         let end = runs.last().and_then(|r| r.last()).copied();
         chart
-            .draw_series(runs.into_iter().map(|run| PathElement::new(run, style)))
+            .draw_series(run_elements(runs, style))
             .map_err(msg)?
             .label(path.label.as_str())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));

@@ -132,7 +132,10 @@ impl MaxRms {
     /// From a per-tick series (NaN skipped).
     pub fn of(values: &[f64]) -> Self {
         let s = Stats::of(values);
-        Self { max: s.max, rms: s.rms }
+        Self {
+            max: s.max,
+            rms: s.rms,
+        }
     }
 }
 
@@ -318,7 +321,9 @@ pub(crate) mod nan_as_null {
             out.end()
         }
 
-        pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<BTreeMap<String, f64>, D::Error> {
+        pub(crate) fn deserialize<'de, D: Deserializer<'de>>(
+            d: D,
+        ) -> Result<BTreeMap<String, f64>, D::Error> {
             let m = BTreeMap::<String, Option<f64>>::deserialize(d)?;
             Ok(m.into_iter().map(|(k, v)| (k, v.unwrap_or(f64::NAN))).collect())
         }
