@@ -593,12 +593,28 @@ fn plots_refuse_bad_input_with_typed_errors() {
                 .with_series("nan", vec![0.0, 1.0], vec![f64::NAN; 2])
                 .with_series("point", vec![1.0], vec![5.0])
                 .with_shade(f64::NAN, 1.0, "bad shade"),
+            LinePlot::new("extreme", "x", "y")
+                .with_series("huge", vec![-1e308, 0.0, 1e308], vec![f64::MAX, 0.0, -f64::MAX])
+                .with_series("tiny", vec![0.0, 5e-324], vec![5e-324, 0.0]),
         ],
     };
     write_figure(dir.path(), "odd", &odd).unwrap();
     let odd_view = TopView {
         title: "odd".into(),
-        panels: vec![TopPanel::default()],
+        panels: vec![
+            TopPanel::default(),
+            TopPanel {
+                title: "extreme".into(),
+                polygons: vec![GroundPolygon {
+                    label: "huge".into(),
+                    points: vec![[-f64::MAX, 0.0], [f64::MAX, 0.0], [0.0, f64::MAX]],
+                }],
+                paths: vec![GroundPath {
+                    label: "one point".into(),
+                    points: vec![[0.0, 0.0], [f64::NAN, 1.0]],
+                }],
+            },
+        ],
     };
     write_top_view(dir.path(), "odd_view", &odd_view).unwrap();
 }

@@ -6,7 +6,8 @@
 //!
 //! Sizes, in pixels: a [`Figure`] is [`FIGURE_WIDTH`] wide, [`PANEL_HEIGHT`] per panel plus a
 //! [`TITLE_HEIGHT`] title band; a [`TopView`] has square panels of [`TOP_PANEL_SIZE`] side by side below
-//! its title band. Non-finite samples are not drawn: a NaN or an infinity breaks a line into two.
+//! its title band. Non-finite samples are not drawn: a NaN or an infinity breaks a line into two. Axes
+//! span at most `±f64::MAX / 4`; larger samples are drawn clipped at the border.
 
 use std::fmt::Display;
 use std::fs;
@@ -360,19 +361,33 @@ fn finite_bounds(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     })
 }
 
-/// Widens `[lo, hi]` by `frac` of its span on both sides, or to a unit-ish interval when it is a point.
+/// Largest axis bound: keeps the axis span finite (plotters does not terminate on an infinite span).
+const AXIS_LIMIT: f64 = f64::MAX / 4.0;
+
+/// `v` clamped to `±AXIS_LIMIT`.
+fn axis(v: f64) -> f64 {
+    v.clamp(-AXIS_LIMIT, AXIS_LIMIT)
+}
+
+/// Widens `[lo, hi]` by `frac` of its span on both sides, or to a unit-ish interval when it is a point;
+/// the result stays within `±AXIS_LIMIT`.
 fn padded((lo, hi): (f64, f64), frac: f64) -> (f64, f64) {
+    let (lo, hi) = (
+        lo.clamp(-AXIS_LIMIT, AXIS_LIMIT),
+        hi.clamp(-AXIS_LIMIT, AXIS_LIMIT),
+    );
     let span = hi - lo;
-    let pad = if span > 0.0 && span.is_finite() {
+    let pad = if span > 0.0 {
         span * frac
     } else {
         (0.05 * lo.abs().max(hi.abs())).max(0.5)
     };
-    (lo - pad, hi + pad)
+    ((lo - pad).max(-AXIS_LIMIT), (hi + pad).min(AXIS_LIMIT))
 }
 
-/// Tick label of `v` on an axis spanning `span`: as many decimals as the span needs (3 significant
-/// digits of it), trailing zeros trimmed, and values within rounding noise of zero written `0`.
+/// Tick label of `v` on an axis spanning `span`: fixed-point with as many decimals as the span needs
+/// (three significant digits of it) when the span lies in `[1e-4, 1e6)`, scientific otherwise; trailing
+/// zeros trimmed, and values within rounding noise of zero written `0`.
 fn tick_label(v: f64, span: f64) -> String {
     if !v.is_finite() {
         return v.to_string();
@@ -381,12 +396,23 @@ fn tick_label(v: f64, span: f64) -> String {
     if v.abs() < span * 1e-9 {
         return "0".to_string();
     }
-    let decimals = (3.0 - span.log10().floor()).clamp(0.0, 15.0) as usize;
-    let mut s = format!("{v:.decimals$}");
-    if s.contains('.') {
-        s.truncate(s.trim_end_matches('0').trim_end_matches('.').len());
+    if (1e-4..1e6).contains(&span) {
+        let decimals = (3.0 - span.log10().floor()).clamp(0.0, 15.0) as usize;
+        let mut s = format!("{v:.decimals$}");
+        if s.contains('.') {
+            s.truncate(s.trim_end_matches('0').trim_end_matches('.').len());
+        }
+        return s;
     }
-    if s == "-0" { "0".to_string() } else { s }
+    // Significant digits: enough to tell ticks apart when the axis is offset from zero.
+    let digits = ((v.abs().max(span).log10() - span.log10()).floor() + 2.0).clamp(1.0, 15.0) as usize;
+    let s = format!("{v:.digits$e}");
+    match s.split_once('e') {
+        Some((mantissa, exp)) if mantissa.contains('.') => {
+            format!("{}e{exp}", mantissa.trim_end_matches('0').trim_end_matches('.'))
+        }
+        _ => s,
+    }
 }
 
 /// Points of each finite run as a path; a run of one point as a dot (a path of one point is invisible).
@@ -421,7 +447,7 @@ fn draw_line_plot<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, plot: &Line
         .iter()
         .flat_map(|s| s.x.iter().copied())
         .chain(plot.shaded.iter().flat_map(|&(a, b, _)| [a, b]));
-    let x_range = finite_bounds(xs).map_or((0.0, 1.0), |r| if r.0 < r.1 { r } else { padded(r, 0.0) });
+    let x_range = padded(finite_bounds(xs).unwrap_or((0.0, 1.0)), 0.0);
     let ys = plot.series.iter().flat_map(|s| s.y.iter().copied());
     let y_range = padded(finite_bounds(ys).unwrap_or((0.0, 1.0)), 0.05);
 
@@ -525,7 +551,7 @@ fn draw_top_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Top
         .margin(TOP_MARGIN)
         .x_label_area_size(TOP_X_LABELS)
         .y_label_area_size(TOP_Y_LABELS)
-        .build_cartesian_2d(cx - hx..cx + hx, cy - hy..cy + hy)
+        .build_cartesian_2d(axis(cx - hx)..axis(cx + hx), axis(cy - hy)..axis(cy + hy))
         .map_err(msg)?;
     chart
         .configure_mesh()
