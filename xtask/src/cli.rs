@@ -47,6 +47,9 @@ commands:
   mocap retarget FILE --height H --mass M [--sex male|female] --rate HZ --out q.csv
       Retarget an MVNX recording onto the generated human model (H in m, M in kg, default sex male) and
       write its joint trajectory q(t), resampled at HZ, as CSV: time_s, root_x..root_qw, joints in q order.
+  mocap synth pole-placement|balance-assist|all [--out FILE]
+      Generate the synthetic human motions (whole-body IK of the generated 1.75 m, 70 kg male holding the
+      pole; mrqp_scenario::synth) and write them as MVNX v4, by default to fixtures/mocap/NAME.mvnx.
   scenario pole-placement|balance-assist [OPTIONS]
       The paper's experiments (the main job). Not implemented yet: prints what exists.
   human --height H --mass M --sex male|female [--from-mvnx FILE] --out FILE.urdf
@@ -129,6 +132,13 @@ pub enum Command {
         rate: f64,
         /// The CSV file.
         out: PathBuf,
+    },
+    /// Generate a synthetic human motion and write it as MVNX (`xtask/src/synth.rs`).
+    MocapSynth {
+        /// `pole-placement`, `balance-assist` or `all`.
+        name: String,
+        /// The MVNX file (default `fixtures/mocap/NAME.mvnx`).
+        out: Option<PathBuf>,
     },
     /// Run one of the paper's scenarios.
     Scenario {
@@ -267,6 +277,9 @@ fn parse_mocap(mut args: impl Iterator<Item = String>) -> Result<Command, String
     let sub = args.next().ok_or_else(|| {
         "mocap: expected `info FILE`, `angles FILE.mvnx --out FILE.csv` or `retarget FILE ...`".to_string()
     })?;
+    if sub == "synth" {
+        return crate::synth::parse(args);
+    }
     let (mut file, mut out) = (None, None);
     let (mut height, mut mass, mut rate, mut sex) = (None, None, None, None);
     while let Some(a) = args.next() {
@@ -309,7 +322,7 @@ fn parse_mocap(mut args: impl Iterator<Item = String>) -> Result<Command, String
             out: required("mocap retarget", "--out", out)?,
         }),
         other => Err(format!(
-            "mocap: unknown subcommand `{other}` (expected `info`, `angles` or `retarget`)"
+            "mocap: unknown subcommand `{other}` (expected `info`, `angles`, `retarget` or `synth`)"
         )),
     }
 }

@@ -8,6 +8,7 @@ mod golden;
 mod human;
 mod mocap;
 mod models;
+mod synth;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -64,6 +65,9 @@ fn run(cmd: cli::Command) -> Result<ExitCode> {
             out,
         } => {
             mocap::retarget(&file, height, mass, sex, rate, &out)?;
+        }
+        cli::Command::MocapSynth { name, out } => {
+            synth::run(&root, &name, out.as_deref())?;
         }
         cli::Command::Scenario { name, args } => return scenario(&name, &args),
         cli::Command::Human {
