@@ -46,9 +46,11 @@ impl Hand {
 /// forward-down, and their `z` (the palm normal, from the pole into the hand) is tilted from vertical towards
 /// the robot by the same angle.
 ///
-/// The defaults suit the generated 1.75 m, 70 kg male: the pole at 1.0 m, 0.45 m in front of the human's feet,
-/// is held with the upper arms pointing forward-down and the elbows slightly bent (about 25°), the hands a
-/// little wider than the shoulders.
+/// The defaults suit the generated 1.75 m, 70 kg male (shoulders 1.42 m high, arm 0.59 m from shoulder to
+/// palm centre): with the human 0.8 m from the robot and the pole at 1.05 m, 0.4 m in front of each, the
+/// grip posture has the upper arms pointing forward-down, the elbows bent about 30°, the wrists extended
+/// about 19° and the trunk nearly upright (10° of spine flexion), the hands a little wider than the
+/// shoulders. (Further away or lower, the human has to bend forward to reach the pole.)
 #[derive(Clone, Debug, PartialEq)]
 pub struct SynthLayout {
     /// Distance (m) along world `x` from the robot's reference frame to the human's: default 0.8.
