@@ -243,9 +243,15 @@ impl SupportPolygon {
         let tol = COLLINEAR_TOLERANCE * extent * extent;
 
         // Andrew's monotone chain: sort lexicographically, then build the lower and upper chains, popping
-        // every point that does not make a strict left turn.
+        // every point that does not make a strict left turn. The sort key's x is quantised to 1e-12 of the
+        // extent, so points whose x differ only by rounding (two soles' heel corners, 1e-16 apart) are
+        // ordered by y, as if their x were equal; otherwise such a pair can come out in the wrong order and
+        // the chains fold into a non-convex polygon.
+        let quantum = 1e-12 * extent;
+        let x0 = lo[0];
+        let key = |p: &[f64; 2]| ((p[0] - x0) / quantum).round();
         self.input
-            .sort_unstable_by(|p, q| p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1])));
+            .sort_unstable_by(|p, q| key(p).total_cmp(&key(q)).then(p[1].total_cmp(&q[1])));
         let hull = &mut self.hull;
         hull.clear();
         for &p in self.input.iter() {

@@ -250,3 +250,31 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn corners_whose_x_differ_by_rounding_still_give_a_convex_polygon() {
+    // Two soles whose heel (and toe) corners differ in x by a few ulps, as after forward kinematics.
+    let e = 1e-16;
+    for (dl, dr) in [(e, 0.0), (0.0, e), (-e, e), (e, -e)] {
+        let pts = [
+            [-0.1 + dl, 0.05],
+            [0.1 - dr, 0.05],
+            [0.1 + dr, 0.15],
+            [-0.1 - dl, 0.15],
+            [-0.1 + dr, -0.15],
+            [0.1 + dl, -0.15],
+            [0.1 - dl, -0.05],
+            [-0.1 - dr, -0.05],
+        ];
+        let p = SupportPolygon::from_points(&pts).unwrap();
+        let v = p.vertices();
+        let n = v.len();
+        for i in 0..n {
+            let (a, b, c) = (v[i], v[(i + 1) % n], v[(i + 2) % n]);
+            let turn = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+            assert!(turn > 0.0, "not convex at vertex {i}: {v:?}");
+        }
+        assert!(near(p.area(), 0.2 * 0.3, 1e-12), "area {}", p.area());
+        assert!(p.signed_distance([0.0, 0.0]) > 0.09);
+    }
+}
