@@ -51,7 +51,10 @@ commands:
       Generate the synthetic human motions (whole-body IK of the generated 1.75 m, 70 kg male holding the
       pole; mrqp_scenario::synth) and write them as MVNX v4, by default to fixtures/mocap/NAME.mvnx.
   scenario pole-placement|balance-assist [OPTIONS]
-      The paper's experiments (the main job). Not implemented yet: prints what exists.
+      The paper's experiments (the main job), closed loop with JVRC-1, the generated human and a 5 kg pole.
+      --method single|cascaded (default single; the other method and the hand-target comparison also run),
+      --rate HZ (200), --mocap FILE (default fixtures/mocap/NAME.mvnx), --out DIR (target/scenarios/...),
+      --height M --mass KG --sex male|female (the human for a user MVNX), --duration S (cut the take).
   human --height H --mass M --sex male|female [--from-mvnx FILE] --out FILE.urdf
       Generate the MVN-compatible human model (H in m, M in kg; de Leva 1996) and write it as URDF.
       --from-mvnx takes the subject's segment lengths from an MVNX file's segment points.

@@ -2,4 +2,5 @@
 //! of the MRQP controller, and their logs, metrics, plots and summaries ([`report`]).
 
 pub mod report;
+pub mod run;
 pub mod synth;

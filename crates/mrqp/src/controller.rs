@@ -24,6 +24,9 @@ use crate::output::{ContactOutput, EntityOutput, StepOutput, StepTimings, TaskCo
 /// dynamics rows live in a fixed-size array on the stack, so that a step allocates nothing).
 pub const MAX_CONTACTS_PER_ENTITY: usize = 16;
 
+/// Largest number of entities of the first stage of a cascade.
+pub const MAX_STAGE_ENTITIES: usize = 8;
+
 /// The state of one entity given to [`Controller::step`]: borrowed configuration `q` (nq) and velocity
 /// `v` (nv), Pinocchio conventions.
 #[derive(Clone, Copy, Debug)]
@@ -130,8 +133,11 @@ struct ComDamperRt {
 /// The first stage of the cascaded reconstruction and the bounds it imposes.
 struct Cascade {
     entity: usize,
+    /// For each entity of the first stage, its index in this controller.
+    stage_map: Vec<usize>,
     stage: Box<Controller>,
-    imposed: BoundRows,
+    /// The imposed accelerations, one block per first-stage entity (in its order).
+    imposed: Vec<BoundRows>,
 }
 
 /// The thin multi-robot QP controller (ADR 0006).
@@ -244,18 +250,33 @@ impl Controller {
             check_entity(e)?;
         }
 
-        // Cascade: the first stage, built and checked on its own.
+        // Cascade: the first stage, built and checked on its own; it may carry other entities too (the
+        // object the human holds), only the cascaded entity's accelerations are imposed.
         let cascade_entity = match &b.cascade {
             Some((name, stage)) => {
                 let e = entity_index(&b, name)?;
                 let stage = stage.as_ref().clone().build()?;
-                if stage.entities.len() != 1 || !Arc::ptr_eq(&stage.entities[0].model, &b.entities[e].model) {
+                let se = stage.entity_index(name).ok_or(ControllerError::InvalidSetting {
+                    what: "cascade",
+                    reason: "the first stage must contain the cascaded entity",
+                })?;
+                if !Arc::ptr_eq(&stage.entities[se].model, &b.entities[e].model) {
                     return Err(ControllerError::InvalidSetting {
                         what: "cascade",
-                        reason: "the first stage must have exactly the cascaded entity (same shared model)",
+                        reason: "the first stage's cascaded entity must share this controller's model",
                     });
                 }
-                Some((e, stage))
+                if stage.entities.len() > MAX_STAGE_ENTITIES {
+                    return Err(ControllerError::InvalidSetting {
+                        what: "cascade",
+                        reason: "the first stage has more than MAX_STAGE_ENTITIES entities",
+                    });
+                }
+                let mut map = Vec::with_capacity(stage.entities.len());
+                for out in &stage.output.entities {
+                    map.push(entity_index(&b, &out.name)?);
+                }
+                Some((e, se, map, stage))
             }
             None => None,
         };
@@ -357,8 +378,8 @@ impl Controller {
                 }
             };
             let imposed_only = match (&cascade_entity, &other) {
-                (Some((ce, _)), None) => *ce == p.entity,
-                (Some((ce, _)), Some(o)) => *ce == p.entity && *ce == o.entity,
+                (Some((_, _, map, _)), None) => map.contains(&p.entity),
+                (Some((_, _, map, _)), Some(o)) => map.contains(&p.entity) && map.contains(&o.entity),
                 (None, _) => false,
             };
             contacts.push(ContactRt {
@@ -560,11 +581,18 @@ impl Controller {
         }
 
         let cascade = match cascade_entity {
-            Some((e, stage)) => Some(Cascade {
-                entity: e,
-                stage: Box::new(stage),
-                imposed: BoundRows::new(&layout, VariableBlock::Acceleration(e))?,
-            }),
+            Some((e, _, map, stage)) => {
+                let mut imposed = Vec::with_capacity(map.len());
+                for &m in &map {
+                    imposed.push(BoundRows::new(&layout, VariableBlock::Acceleration(m))?);
+                }
+                Some(Cascade {
+                    entity: e,
+                    stage_map: map,
+                    stage: Box::new(stage),
+                    imposed,
+                })
+            }
             None => None,
         };
 
@@ -853,13 +881,19 @@ impl Controller {
         // 0. First stage of the cascade.
         let mut stage_failed = None;
         if let Some(c) = &mut self.cascade {
-            let out = c.stage.step(std::slice::from_ref(&states[c.entity]))?;
+            let mut inputs = [states[c.entity]; MAX_STAGE_ENTITIES];
+            let n = c.stage_map.len().min(MAX_STAGE_ENTITIES);
+            for (k, &e) in c.stage_map.iter().take(n).enumerate() {
+                inputs[k] = states[e];
+            }
+            let out = c.stage.step(&inputs[..n])?;
             if out.fallback {
                 stage_failed = Some(out.status);
             } else {
-                let acc = &out.entities[0].acceleration;
-                c.imposed.lower.copy_from_slice(acc);
-                c.imposed.upper.copy_from_slice(acc);
+                for (b, o) in c.imposed.iter_mut().zip(&out.entities) {
+                    b.lower.copy_from_slice(&o.acceleration);
+                    b.upper.copy_from_slice(&o.acceleration);
+                }
             }
         }
         let t_stage = Instant::now();
@@ -1023,7 +1057,9 @@ impl Controller {
             asm.add_bounds(&c.bounds)?;
         }
         if let Some(c) = &self.cascade {
-            asm.add_bounds(&c.imposed)?;
+            for b in &c.imposed {
+                asm.add_bounds(b)?;
+            }
         }
         asm.add_diagonal_regularisation(self.diagonal_regularisation)?;
         let problem = asm.finish()?;

@@ -31,7 +31,7 @@ pub use builder::{
     BackendChoice, ContactGains, ControllerBuilder, EntityContactSpec, EntitySpec, EnvironmentContactSpec,
     TaskSpec,
 };
-pub use controller::{Controller, EntityInput, MAX_CONTACTS_PER_ENTITY};
+pub use controller::{Controller, EntityInput, MAX_CONTACTS_PER_ENTITY, MAX_STAGE_ENTITIES};
 pub use error::ControllerError;
 pub use output::{ContactOutput, EntityOutput, StepOutput, StepTimings, TaskCost};
 

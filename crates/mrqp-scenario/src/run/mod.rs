@@ -1,0 +1,623 @@
+//! The closed-loop runs of the paper's experiments (section IV): the human reference from an MVNX take,
+//! the MRQP controller of a reconstruction method, the kinematic integrator, metrics, logs, plots and the
+//! summary.
+//!
+//! Timeline of a run at rate `f` (`Δt = 1/f`):
+//!
+//! 1. **Reach** (`REACH_S`): the mocap is held at its first frame; the human holds the pole; the robot's
+//!    mirrored-hand tasks (eqs. 8–12, no contact) bring its palms to the pole.
+//! 2. **Grasp**: the robot's grips become active (no rebuild, [`mrqp::Controller::set_contact_active`]), the
+//!    mirror switches to its contact mode (eq. 11).
+//! 3. **Motion**: the mocap plays; every tick sets the references (human posture `q, v, a` and palm poses
+//!    from the retargeted take, mirrored-hand inputs, the robot's CoM target), steps the controller and
+//!    integrates every entity with the QP's accelerations.
+//!
+//! **Robot CoM target.** The robot's balance comes from its CoM task and the CoM bound damper (eq. 7). Its
+//! target moves with the measured hand wrench so that the feet's centre of pressure stays at the support
+//! centre `p`: with `n_p` the hands' moment about `p` (world axes),
+//! `c*_xy = p_xy + (−n_p,y, n_p,x)/(m g)`, low-passed (0.2 s) and bounded to ±6 cm. Pulled by the pole,
+//! the robot leans back (the paper's Fig. 5).
+
+mod outputs;
+mod system;
+
+pub use outputs::{Outcome, run_scenario};
+
+use std::path::{Path, PathBuf};
+
+use std::time::Instant;
+
+use mrqp::{Controller, EntityInput, SolveStatus};
+use mrqp_contact::SupportPolygon;
+use mrqp_dynamics::spatial::{Mat3, Quat, Se3, Vec3};
+use mrqp_dynamics::{
+    Data, ReferenceFrame, center_of_mass, forward_kinematics_acceleration, frame_classical_acceleration,
+    frame_placement, frame_velocity, update_frame_placements,
+};
+use mrqp_mocap::retarget::{RetargetOptions, Retargeter, Sample};
+use mrqp_sim::{EntityState, KinematicIntegrator, Simulator};
+use mrqp_tasks::FrameTarget;
+
+use crate::report::{self, CsvLog, Progress, Stats};
+use crate::synth::SynthLayout;
+
+pub use system::{
+    HUMAN, HUMAN_PALMS, HUMAN_SOLES, Method, Models, POLE, POLE_MASS, ROBOT, ROBOT_FEET, ROBOT_PALMS, Tuning,
+    controller_builder, load_models,
+};
+
+/// Duration of the reach phase (s).
+pub const REACH_S: f64 = 1.5;
+/// Consecutive failed ticks after which a run stops (s of simulated time).
+pub const MAX_FAILED_S: f64 = 0.25;
+
+/// What went wrong in a scenario run. Every message says what to do.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ScenarioError {
+    /// Models, contacts or tasks could not be set up.
+    #[error("scenario set-up: {0}")]
+    Setup(String),
+    /// The motion capture file could not be read or retargeted.
+    #[error(
+        "motion capture: {0} (give an MVNX v3/v4 file exported by MVN, e.g. fixtures/mocap/balance-assist.mvnx)"
+    )]
+    Mocap(#[from] mrqp_mocap::MocapError),
+    /// The controller rejected its inputs.
+    #[error("controller: {0}")]
+    Controller(#[from] mrqp::ControllerError),
+    /// The simulation rejected a step.
+    #[error("simulation: {0}")]
+    Sim(#[from] mrqp_sim::SimError),
+    /// Writing logs, plots or the summary failed.
+    #[error(transparent)]
+    Report(#[from] report::ReportError),
+    /// The controller could not follow the motion (failed solves for too long, or the robot fell).
+    #[error("the controller could not follow the motion at t = {time_s:.3} s: {reason}")]
+    NotFollowed {
+        /// Simulated time (s).
+        time_s: f64,
+        /// What happened.
+        reason: String,
+    },
+}
+
+macro_rules! setup_from {
+    ($($t:ty),*) => {$(
+        impl From<$t> for ScenarioError {
+            fn from(e: $t) -> Self {
+                ScenarioError::Setup(e.to_string())
+            }
+        }
+    )*};
+}
+setup_from!(
+    mrqp_dynamics::DynamicsError,
+    mrqp_dynamics::ModelError,
+    mrqp_contact::ContactError,
+    mrqp_tasks::TaskError
+);
+
+/// One run's settings.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Scenario name (for the summary).
+    pub scenario: String,
+    /// Reconstruction method.
+    pub method: Method,
+    /// Control rate (Hz).
+    pub rate_hz: f64,
+    /// The robot's URDF (JVRC-1 from the model cache).
+    pub robot_urdf: PathBuf,
+    /// The MVNX take.
+    pub mocap: PathBuf,
+    /// Human stature (m), mass (kg), sex; `None` stature: the subject's own from the file.
+    pub height_m: Option<f64>,
+    /// Human mass (kg).
+    pub mass_kg: f64,
+    /// Human sex (mass distribution).
+    pub sex: mrqp_human::Sex,
+    /// Stop after this much of the take (s); `None`: the whole take.
+    pub max_motion_s: Option<f64>,
+    /// Show a progress bar.
+    pub progress: bool,
+    /// Weights and gains.
+    pub tuning: Tuning,
+}
+
+/// Per-tick record of a run (what the plots and metrics need; the CSV has everything).
+#[derive(Clone, Debug, Default)]
+pub struct Tick {
+    /// Time (s).
+    pub t: f64,
+    /// Robot grasping the pole.
+    pub grasp: bool,
+    /// Solve failed (fallback).
+    pub failed: bool,
+    /// Step wall time (µs).
+    pub step_us: f64,
+    /// Largest palm distance of the simulated human to the reference (m).
+    pub hand_error: f64,
+    /// CoM distance of the simulated human to the reference (m).
+    pub com_error: f64,
+    /// Robot CoM (m).
+    pub robot_com: [f64; 3],
+    /// Human CoM (m).
+    pub human_com: [f64; 3],
+    /// Robot CoM margin in its support polygon (m, positive inside).
+    pub robot_margin: f64,
+    /// Human CoM margin in its support polygon (m).
+    pub human_margin: f64,
+    /// Horizontal force of the robot's hands on the pole along human → robot (N, positive = pull).
+    pub pull_force: f64,
+    /// Force the robot's right hand receives, world x (N).
+    pub right_hand_fx: f64,
+    /// Robot palm distance to its mirrored target, worst hand (m).
+    pub mirror_error: f64,
+    /// Pole centre (m).
+    pub pole: [f64; 3],
+}
+
+/// The result of a run (complete or stopped early).
+#[derive(Debug)]
+pub struct RunResult {
+    /// The options.
+    pub method: Method,
+    /// Per-tick records.
+    pub ticks: Vec<Tick>,
+    /// Failed solves.
+    pub qp_failures: usize,
+    /// Why the run stopped early, if it did.
+    pub stopped: Option<ScenarioError>,
+    /// Robot and human support polygons (vertices, m).
+    pub robot_polygon: Vec<[f64; 2]>,
+    /// Human support polygon.
+    pub human_polygon: Vec<[f64; 2]>,
+    /// Unit direction from the human to the robot in the ground plane.
+    pub human_to_robot: [f64; 2],
+}
+
+struct RefKin {
+    data: Data,
+    q: Vec<f64>,
+    palms: [FrameTarget; 2],
+    com: Vec3,
+}
+
+/// Reads the MVNX take and fits the human: returns the retargeter inputs.
+fn read_take(opts: &RunOptions) -> Result<(mrqp_mocap::Clip, mrqp_human::HumanModel), ScenarioError> {
+    let clip = mrqp_mocap::mvnx::read_clip(&opts.mocap)?;
+    let params =
+        mrqp_mocap::retarget::params_for_subject(clip.subject(), opts.height_m, opts.mass_kg, opts.sex)?;
+    let human =
+        mrqp_human::build_human(&params).map_err(|e| ScenarioError::Setup(format!("human model: {e}")))?;
+    Ok((clip, human))
+}
+
+/// Runs one method of a scenario. Returns the records and, when it stopped early, why (the records up to
+/// there are kept, and so is the CSV log written to `log_path` every tick).
+pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, ScenarioError> {
+    if !(opts.rate_hz.is_finite() && opts.rate_hz >= 10.0 && opts.rate_hz <= 10_000.0) {
+        return Err(ScenarioError::Setup(format!(
+            "control rate {} Hz is outside [10, 10000] Hz; try --rate 200 or --rate 1000",
+            opts.rate_hz
+        )));
+    }
+    let dt = 1.0 / opts.rate_hz;
+    let (clip, human_model) = read_take(opts)?;
+    let m = load_models(&opts.robot_urdf, human_model)?;
+    let rt = Retargeter::new(&m.human_model, clip.subject(), RetargetOptions::default())?;
+    let mut spline = rt.spline(clip.frames.iter().map(Ok))?;
+    let (t0, t1) = (spline.start_time(), spline.end_time());
+    let motion_s = opts.max_motion_s.map_or(t1 - t0, |d| d.min(t1 - t0));
+    let mut sample = Sample::new();
+    spline.sample_into(t0, &mut sample)?;
+
+    // Place the take: feet midpoint and heading of its first frame onto the layout's human frame.
+    let layout = SynthLayout::default();
+    let world_from_href = layout.world_from_human();
+    let align = {
+        let (r, l) = (
+            sample.contact_poses[2].translation,
+            sample.contact_poses[3].translation,
+        );
+        let mid = (r + l) * 0.5;
+        let rot = Quat::new(sample.q[3], sample.q[4], sample.q[5], sample.q[6]).to_rotation();
+        let yaw = rot.m[1][0].atan2(rot.m[0][0]);
+        world_from_href * Se3::new(Mat3::rot_z(yaw), Vec3::new(mid.x, mid.y, 0.0)).inverse()
+    };
+    let mut rk = RefKin {
+        data: Data::new(&m.human),
+        q: sample.q.clone(),
+        palms: [FrameTarget::fixed(Se3::IDENTITY); 2],
+        com: Vec3::ZERO,
+    };
+    reference_kinematics(&m, &align, &sample, &mut rk)?;
+    let q_human0 = rk.q.clone();
+    // The pole between the palms, world axes.
+    let pole0 =
+        Se3::from_translation((rk.palms[0].placement.translation + rk.palms[1].placement.translation) * 0.5);
+    let palm_from_pole = rk.palms[0].placement.inverse() * pole0;
+    let q_pole0 = {
+        let p = pole0.translation;
+        vec![p.x, p.y, p.z, 0.0, 0.0, 0.0, 1.0]
+    };
+
+    let mut c = controller_builder(&m, opts.method, dt, &q_human0, &opts.tuning)?.build()?;
+    let with_human = opts.method != Method::HandTarget;
+    let mut entities = vec![(ROBOT.to_string(), m.robot.clone(), m.q_robot.clone())];
+    if with_human {
+        entities.push((HUMAN.to_string(), m.human.clone(), q_human0.clone()));
+    }
+    entities.push((POLE.to_string(), m.pole.clone(), q_pole0));
+    let mut sim = KinematicIntegrator::new(
+        entities
+            .into_iter()
+            .map(|(n, model, q)| {
+                let nv = model.nv;
+                (n, model, EntityState { q, v: vec![0.0; nv] })
+            })
+            .collect(),
+    )?;
+    let pole_index = sim.entity_names().len() - 1;
+    let mut log = match log_path {
+        Some(p) => Some(CsvLog::create(p, &log_header(&c, sim.entity_names()))?),
+        None => None,
+    };
+
+    // Support polygons (the feet never move).
+    let robot_polygon = SupportPolygon::from_points(&system::robot_sole_corners(&m.robot, &m.q_robot)?)?;
+    let human_polygon = SupportPolygon::from_points(&system::human_sole_corners(&m, &q_human0)?)?;
+    let p_robot = robot_polygon.centroid();
+    let href = world_from_href.translation;
+    let dir = {
+        let d = [p_robot[0] - href.x, p_robot[1] - href.y];
+        let n = d[0].hypot(d[1]).max(1e-9);
+        [d[0] / n, d[1] / n]
+    };
+    let robot_mass = m.robot.total_mass();
+    let c_robot0 = center_of_mass(&m.robot, &mut Data::new(&m.robot), &m.q_robot, None, None)?;
+
+    let grip_names = ["robot_right_grip", "robot_left_grip"];
+    let grips: Vec<usize> = grip_names.iter().filter_map(|n| c.contact_index(n)).collect();
+    let hand_target = c.contact_index("human_hand_target");
+    let palm_ids = [m.robot.frame_id(ROBOT_PALMS[0]), m.robot.frame_id(ROBOT_PALMS[1])];
+    let hpalm_ids = [m.human.frame_id(HUMAN_PALMS[0]), m.human.frame_id(HUMAN_PALMS[1])];
+
+    let reach_ticks = (REACH_S / dt).round() as usize;
+    let total = reach_ticks + (motion_s / dt).floor() as usize + 1;
+    let progress = if opts.progress {
+        Progress::new(total as u64, &format!("{} {}", opts.scenario, opts.method.name()))
+    } else {
+        Progress::hidden(total as u64)
+    };
+    let mut shift = [0.0f64; 2];
+    let mut ticks = Vec::with_capacity(total);
+    let mut failures = 0usize;
+    let mut failed_in_a_row = 0usize;
+    let mut stopped = None;
+    let mut acc: Vec<Vec<f64>> = sim.states().iter().map(|s| vec![0.0; s.v.len()]).collect();
+
+    for k in 0..total {
+        let t = k as f64 * dt;
+        let tm = t0 + (t - REACH_S).max(0.0);
+        if k == reach_ticks {
+            for &g in &grips {
+                c.set_contact_active(g, true)?;
+            }
+            for name in ["robot_right_hand", "robot_left_hand"] {
+                if let Some(task) = c.mirrored_hand_task_mut(name) {
+                    task.begin_contact()?;
+                }
+            }
+        }
+        spline.sample_into(tm.min(t1), &mut sample)?;
+        reference_kinematics(&m, &align, &sample, &mut rk)?;
+        set_references(&mut c, &m, &rk, &sample, &world_from_href)?;
+        if let Some(h) = hand_target {
+            c.set_contact_anchor(h, rk.palms[0].placement * palm_from_pole)?;
+        }
+        if let Some(task) = c.com_task_mut("robot_com") {
+            let target = Vec3::new(c_robot0.x + shift[0], c_robot0.y + shift[1], c_robot0.z);
+            task.set_target(target, Vec3::ZERO, Vec3::ZERO)?;
+        }
+
+        let states = sim.states();
+        let inputs: Vec<EntityInput> = states.iter().map(|s| EntityInput::new(&s.q, &s.v)).collect();
+        let t_step = Instant::now();
+        if let Err(e) = c.step(&inputs) {
+            stopped = Some(ScenarioError::Controller(e));
+            break;
+        }
+        let step_us = t_step.elapsed().as_secs_f64() * 1e6;
+        let failed = c.output().fallback;
+        if failed {
+            failures += 1;
+            failed_in_a_row += 1;
+        } else {
+            failed_in_a_row = 0;
+        }
+
+        // Metrics at this tick's state.
+        let mut rec = Tick {
+            t,
+            grasp: k >= reach_ticks,
+            failed,
+            step_us,
+            ..Default::default()
+        };
+        let rdata = c
+            .data(0)
+            .ok_or_else(|| ScenarioError::Setup("no robot data".into()))?;
+        let rc = rdata.com();
+        rec.robot_com = [rc.x, rc.y, rc.z];
+        rec.robot_margin = robot_polygon.signed_distance([rc.x, rc.y]);
+        let human_com = if with_human {
+            let hd = c
+                .data(1)
+                .ok_or_else(|| ScenarioError::Setup("no human data".into()))?;
+            let mut worst: f64 = 0.0;
+            for (i, id) in hpalm_ids.iter().enumerate() {
+                if let Some(id) = id {
+                    let p = frame_placement(&m.human, hd, *id)?.translation;
+                    worst = worst.max((p - rk.palms[i].placement.translation).norm());
+                }
+            }
+            rec.hand_error = worst;
+            rec.com_error = (hd.com() - rk.com).norm();
+            hd.com()
+        } else {
+            rk.com
+        };
+        rec.human_com = [human_com.x, human_com.y, human_com.z];
+        rec.human_margin = human_polygon.signed_distance([human_com.x, human_com.y]);
+        let mut f_pole = Vec3::ZERO;
+        let mut n_feet = Vec3::ZERO;
+        let p_ground = Vec3::new(p_robot[0], p_robot[1], 0.0);
+        for (i, &g) in grips.iter().enumerate() {
+            let co = &c.output().contacts[g];
+            f_pole += co.reaction_world.linear;
+            // Moment of the wrench on the robot about the support centre: n_O − p × f.
+            n_feet += co.wrench_world.angular - p_ground.cross(co.wrench_world.linear);
+            if i == 0 {
+                rec.right_hand_fx = co.wrench_world.linear.x;
+            }
+        }
+        rec.pull_force = f_pole.x * dir[0] + f_pole.y * dir[1];
+        if rec.grasp {
+            let mut worst: f64 = 0.0;
+            for (i, name) in ["robot_right_hand", "robot_left_hand"].iter().enumerate() {
+                if let (Some(task), Some(id)) = (c.mirrored_hand_task_mut(name), palm_ids[i]) {
+                    let want = task.desired()?.translation;
+                    let rdata = c
+                        .data(0)
+                        .ok_or_else(|| ScenarioError::Setup("no robot data".into()))?;
+                    let have = frame_placement(&m.robot, rdata, id)?.translation;
+                    worst = worst.max((want - have).norm());
+                }
+            }
+            rec.mirror_error = worst;
+        }
+        let out = c.output();
+        let ps = &sim.states()[pole_index].q;
+        rec.pole = [ps[0], ps[1], ps[2]];
+
+        // Robot CoM target from the hands' moment (see the module docs).
+        if !failed {
+            let mg = robot_mass * 9.81;
+            let want = [-n_feet.y / mg, n_feet.x / mg];
+            let alpha = dt / (0.2 + dt);
+            for i in 0..2 {
+                shift[i] += alpha * (want[i].clamp(-0.06, 0.06) - shift[i]);
+            }
+        }
+        if let Some(log) = log.as_mut() {
+            write_row(log, &rec, out.status, out.iterations, sim.states(), out)?;
+        }
+        for (a, e) in acc.iter_mut().zip(&out.entities) {
+            a.copy_from_slice(&e.acceleration);
+        }
+        ticks.push(rec);
+        let refs: Vec<&[f64]> = acc.iter().map(|a| a.as_slice()).collect();
+        sim.step(&refs, dt)?;
+        progress.inc(1);
+
+        if failed_in_a_row as f64 * dt > MAX_FAILED_S {
+            stopped = Some(ScenarioError::NotFollowed {
+                time_s: t,
+                reason: format!(
+                    "{failed_in_a_row} failed solves in a row (last status {:?}); the reference may not be \
+                     dynamically feasible for this method; try --method single",
+                    out.status
+                ),
+            });
+            break;
+        }
+        let margin = ticks.last().map_or(0.0, |r| r.robot_margin);
+        if margin < -0.05 {
+            stopped = Some(ScenarioError::NotFollowed {
+                time_s: t,
+                reason: format!(
+                    "the robot's CoM left its support polygon by {:.3} m (it fell)",
+                    -margin
+                ),
+            });
+            break;
+        }
+    }
+    progress.finish();
+    if let Some(log) = log {
+        log.finish()?;
+    }
+    Ok(RunResult {
+        method: opts.method,
+        ticks,
+        qp_failures: failures,
+        stopped,
+        robot_polygon: robot_polygon.vertices().to_vec(),
+        human_polygon: human_polygon.vertices().to_vec(),
+        human_to_robot: dir,
+    })
+}
+
+/// The reference human's configuration (placed by `align`), palm targets and CoM at `sample`.
+fn reference_kinematics(
+    m: &Models,
+    align: &Se3,
+    sample: &Sample,
+    rk: &mut RefKin,
+) -> Result<(), ScenarioError> {
+    rk.q.copy_from_slice(&sample.q);
+    let base = Se3::new(
+        Quat::new(sample.q[3], sample.q[4], sample.q[5], sample.q[6]).to_rotation(),
+        Vec3::new(sample.q[0], sample.q[1], sample.q[2]),
+    );
+    let placed = *align * base;
+    let quat = Quat::from_rotation(&placed.rotation);
+    rk.q[0..3].copy_from_slice(&[placed.translation.x, placed.translation.y, placed.translation.z]);
+    rk.q[3..7].copy_from_slice(&[quat.x, quat.y, quat.z, quat.w]);
+    forward_kinematics_acceleration(&m.human, &mut rk.data, &rk.q, &sample.v, &sample.a)?;
+    update_frame_placements(&m.human, &mut rk.data);
+    let lwa = ReferenceFrame::LocalWorldAligned;
+    for (i, palm) in HUMAN_PALMS.iter().enumerate() {
+        let id = m
+            .human
+            .frame_id(palm)
+            .ok_or_else(|| ScenarioError::Setup(format!("human has no frame {palm}")))?;
+        rk.palms[i] = FrameTarget {
+            placement: frame_placement(&m.human, &rk.data, id)?,
+            velocity: frame_velocity(&m.human, &rk.data, id, lwa)?,
+            acceleration: frame_classical_acceleration(&m.human, &rk.data, id, lwa)?,
+        };
+    }
+    rk.com = center_of_mass(&m.human, &mut rk.data, &rk.q, None, None)?;
+    Ok(())
+}
+
+fn set_references(
+    c: &mut Controller,
+    m: &Models,
+    rk: &RefKin,
+    sample: &Sample,
+    world_from_href: &Se3,
+) -> Result<(), ScenarioError> {
+    for name in ["human_right_hand", "human_left_hand"] {
+        let i = usize::from(name == "human_left_hand");
+        if let Some(task) = c.frame_pose_task_mut(name) {
+            task.set_target(rk.palms[i])?;
+        }
+        if let Some(stage) = c.first_stage_mut()
+            && let Some(task) = stage.frame_pose_task_mut(name)
+        {
+            task.set_target(rk.palms[i])?;
+        }
+    }
+    if let Some(task) = c.posture_task_mut("human_posture") {
+        task.set_target(&m.human, &rk.q)?;
+        task.set_reference(&sample.v, &sample.a)?;
+    }
+    if let Some(stage) = c.first_stage_mut()
+        && let Some(task) = stage.posture_task_mut("human_posture")
+    {
+        task.set_target(&m.human, &rk.q)?;
+        task.set_reference(&sample.v, &sample.a)?;
+    }
+    let href_from = world_from_href.inverse();
+    for (i, name) in ["robot_right_hand", "robot_left_hand"].iter().enumerate() {
+        if let Some(task) = c.mirrored_hand_task_mut(name) {
+            task.set_inputs(Se3::IDENTITY, href_from * rk.palms[i].placement)?;
+        }
+    }
+    Ok(())
+}
+
+/// The CSV header of a run's log: the metrics, every entity's `q` and `v`, every contact's wrench on its
+/// side A (world axes, moment about the world origin).
+fn log_header(c: &Controller, names: &[String]) -> Vec<String> {
+    let mut h: Vec<String> = [
+        "time_s",
+        "grasp",
+        "status",
+        "iterations",
+        "step_time_us",
+        "human_hand_error_m",
+        "human_com_error_m",
+        "robot_com_x_m",
+        "robot_com_y_m",
+        "robot_com_z_m",
+        "human_com_x_m",
+        "human_com_y_m",
+        "human_com_z_m",
+        "robot_com_margin_m",
+        "human_com_margin_m",
+        "robot_pull_force_n",
+        "robot_right_hand_fx_n",
+        "robot_mirror_error_m",
+        "pole_x_m",
+        "pole_y_m",
+        "pole_z_m",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for (e, name) in names.iter().enumerate() {
+        if let Some(model) = c.model(e) {
+            h.extend((0..model.nq).map(|i| format!("{name}_q{i}")));
+            h.extend((0..model.nv).map(|i| format!("{name}_v{i}")));
+        }
+    }
+    for co in &c.output().contacts {
+        for a in ["fx_n", "fy_n", "fz_n", "nx_nm", "ny_nm", "nz_nm"] {
+            h.push(format!("{}_{a}", co.name));
+        }
+    }
+    h
+}
+
+fn write_row(
+    log: &mut CsvLog,
+    r: &Tick,
+    status: SolveStatus,
+    iterations: u32,
+    states: &[EntityState],
+    out: &mrqp::StepOutput,
+) -> Result<(), ScenarioError> {
+    log.push_f64(r.t)
+        .push_u64(u64::from(r.grasp))
+        .push_str(&format!("{status:?}"))
+        .push_u64(u64::from(iterations))
+        .push_f64(r.step_us)
+        .push_f64(r.hand_error)
+        .push_f64(r.com_error)
+        .push_f64s(&r.robot_com)
+        .push_f64s(&r.human_com)
+        .push_f64(r.robot_margin)
+        .push_f64(r.human_margin)
+        .push_f64(r.pull_force)
+        .push_f64(r.right_hand_fx)
+        .push_f64(r.mirror_error)
+        .push_f64s(&r.pole);
+    for s in states {
+        log.push_f64s(&s.q).push_f64s(&s.v);
+    }
+    for c in &out.contacts {
+        let w = c.wrench_world;
+        log.push_f64s(&[
+            w.linear.x,
+            w.linear.y,
+            w.linear.z,
+            w.angular.x,
+            w.angular.y,
+            w.angular.z,
+        ]);
+    }
+    log.end_row()?;
+    Ok(())
+}
+
+/// Motion metrics of a run (see the summary keys).
+pub fn stats(r: &RunResult) -> (Stats, Stats) {
+    let hands: Vec<f64> = r.ticks.iter().filter(|t| t.grasp).map(|t| t.hand_error).collect();
+    let com: Vec<f64> = r.ticks.iter().filter(|t| t.grasp).map(|t| t.com_error).collect();
+    (Stats::of(&hands), Stats::of(&com))
+}
