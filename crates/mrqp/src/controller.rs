@@ -276,7 +276,7 @@ impl Controller {
                 for out in &stage.output.entities {
                     map.push(entity_index(&b, &out.name)?);
                 }
-                Some((e, se, map, stage))
+                Some((e, map, stage))
             }
             None => None,
         };
@@ -378,8 +378,8 @@ impl Controller {
                 }
             };
             let imposed_only = match (&cascade_entity, &other) {
-                (Some((_, _, map, _)), None) => map.contains(&p.entity),
-                (Some((_, _, map, _)), Some(o)) => map.contains(&p.entity) && map.contains(&o.entity),
+                (Some((_, map, _)), None) => map.contains(&p.entity),
+                (Some((_, map, _)), Some(o)) => map.contains(&p.entity) && map.contains(&o.entity),
                 (None, _) => false,
             };
             contacts.push(ContactRt {
@@ -581,7 +581,7 @@ impl Controller {
         }
 
         let cascade = match cascade_entity {
-            Some((e, _, map, stage)) => {
+            Some((e, map, stage)) => {
                 let mut imposed = Vec::with_capacity(map.len());
                 for &m in &map {
                     imposed.push(BoundRows::new(&layout, VariableBlock::Acceleration(m))?);
@@ -1065,39 +1065,29 @@ impl Controller {
         let problem = asm.finish()?;
         let t3 = Instant::now();
 
-        // 5. Solve.
-        if let Some(status) = stage_failed {
-            self.fail(status);
-            self.backend.reset_warm_start();
-            let t = Instant::now();
-            self.output.timings = StepTimings {
-                first_stage: t_stage - t0,
-                dynamics: t1 - t_stage,
-                rows: t2 - t1,
-                assembly: t3 - t2,
-                solve: Default::default(),
-                output: Default::default(),
-                total: t - t0,
-            };
-            self.write_fallback_outputs()?;
-            return Ok(&self.output);
+        // 5. Solve (not when the first stage failed: its status is the step's).
+        match stage_failed {
+            Some(status) => {
+                self.fail(status);
+                self.backend.reset_warm_start();
+            }
+            None => {
+                let out = &mut self.output;
+                let report = self.backend.solve(problem, &mut out.x);
+                if report.status.is_solved() && out.x.iter().all(|v| v.is_finite()) {
+                    out.status = report.status;
+                    out.iterations = report.iterations;
+                    out.fallback = false;
+                    out.objective = report.objective;
+                    out.primal_residual = report.primal_residual;
+                } else {
+                    self.fail(report.status);
+                    self.output.iterations = report.iterations;
+                    self.backend.reset_warm_start();
+                }
+            }
         }
-        let out = &mut self.output;
-        let report = self.backend.solve(problem, &mut out.x);
         let t4 = Instant::now();
-        let ok = report.status.is_solved() && out.x.iter().all(|v| v.is_finite());
-        out.status = report.status;
-        out.iterations = report.iterations;
-        out.fallback = !ok;
-        if ok {
-            out.objective = report.objective;
-            out.primal_residual = report.primal_residual;
-        } else {
-            out.objective = f64::NAN;
-            out.primal_residual = 0.0;
-            out.x.fill(0.0);
-            self.backend.reset_warm_start();
-        }
 
         // 6. Output.
         self.write_outputs()?;
@@ -1112,10 +1102,6 @@ impl Controller {
             total: t5 - t0,
         };
         Ok(&self.output)
-    }
-
-    fn write_fallback_outputs(&mut self) -> Result<(), ControllerError> {
-        self.write_outputs()
     }
 
     /// Accelerations, torques, wrenches and task costs from `output.x` (zeros on fallback).

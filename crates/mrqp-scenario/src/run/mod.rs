@@ -38,7 +38,7 @@ use mrqp_mocap::retarget::{RetargetOptions, Retargeter, Sample};
 use mrqp_sim::{EntityState, KinematicIntegrator, Simulator};
 use mrqp_tasks::FrameTarget;
 
-use crate::report::{self, CsvLog, Progress, Stats};
+use crate::report::{self, CsvLog, Progress};
 use crate::synth::SynthLayout;
 
 pub use system::{
@@ -238,12 +238,13 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
     let pole0 =
         Se3::from_translation((rk.palms[0].placement.translation + rk.palms[1].placement.translation) * 0.5);
     let palm_from_pole = rk.palms[0].placement.inverse() * pole0;
+    let grips_in_pole = rk.palms.map(|p| pole0.act_inv_point(p.placement.translation));
     let q_pole0 = {
         let p = pole0.translation;
         vec![p.x, p.y, p.z, 0.0, 0.0, 0.0, 1.0]
     };
 
-    let mut c = controller_builder(&m, opts.method, dt, &q_human0, &opts.tuning)?.build()?;
+    let mut c = controller_builder(&m, opts.method, dt, &q_human0, grips_in_pole, &opts.tuning)?.build()?;
     let with_human = opts.method != Method::HandTarget;
     let mut entities = vec![(ROBOT.to_string(), m.robot.clone(), m.q_robot.clone())];
     if with_human {
@@ -494,21 +495,15 @@ fn reference_kinematics(
     Ok(())
 }
 
-fn set_references(
+/// The human tracking references (posture `q, v, a` and palm targets) of one controller.
+fn set_human_references(
     c: &mut Controller,
     m: &Models,
     rk: &RefKin,
     sample: &Sample,
-    world_from_href: &Se3,
 ) -> Result<(), ScenarioError> {
-    for name in ["human_right_hand", "human_left_hand"] {
-        let i = usize::from(name == "human_left_hand");
+    for (i, name) in ["human_right_hand", "human_left_hand"].iter().enumerate() {
         if let Some(task) = c.frame_pose_task_mut(name) {
-            task.set_target(rk.palms[i])?;
-        }
-        if let Some(stage) = c.first_stage_mut()
-            && let Some(task) = stage.frame_pose_task_mut(name)
-        {
             task.set_target(rk.palms[i])?;
         }
     }
@@ -516,11 +511,21 @@ fn set_references(
         task.set_target(&m.human, &rk.q)?;
         task.set_reference(&sample.v, &sample.a)?;
     }
-    if let Some(stage) = c.first_stage_mut()
-        && let Some(task) = stage.posture_task_mut("human_posture")
-    {
-        task.set_target(&m.human, &rk.q)?;
-        task.set_reference(&sample.v, &sample.a)?;
+    Ok(())
+}
+
+/// Every reference of a tick: the human's (in the controller and in the first stage of a cascade) and the
+/// inputs of the robot's mirrored hands.
+fn set_references(
+    c: &mut Controller,
+    m: &Models,
+    rk: &RefKin,
+    sample: &Sample,
+    world_from_href: &Se3,
+) -> Result<(), ScenarioError> {
+    set_human_references(c, m, rk, sample)?;
+    if let Some(stage) = c.first_stage_mut() {
+        set_human_references(stage, m, rk, sample)?;
     }
     let href_from = world_from_href.inverse();
     for (i, name) in ["robot_right_hand", "robot_left_hand"].iter().enumerate() {
@@ -613,11 +618,4 @@ fn write_row(
     }
     log.end_row()?;
     Ok(())
-}
-
-/// Motion metrics of a run (see the summary keys).
-pub fn stats(r: &RunResult) -> (Stats, Stats) {
-    let hands: Vec<f64> = r.ticks.iter().filter(|t| t.grasp).map(|t| t.hand_error).collect();
-    let com: Vec<f64> = r.ticks.iter().filter(|t| t.grasp).map(|t| t.com_error).collect();
-    (Stats::of(&hands), Stats::of(&com))
 }

@@ -11,8 +11,8 @@ use mrqp::{
 use mrqp_contact::{ContactKind, ContactSurface};
 use mrqp_dynamics::spatial::{Se3, Vec3};
 use mrqp_dynamics::{
-    Data, FrameSpec, InertialSpec, JointType, Model, ModelSpec, RootJoint, center_of_mass, frame_placement,
-    neutral, update_frame_placements,
+    Data, FrameSpec, InertialSpec, JointType, Model, ModelSpec, RootJoint, center_of_mass,
+    forward_kinematics, frame_placement, neutral, update_frame_placements,
 };
 
 use super::ScenarioError;
@@ -84,7 +84,7 @@ fn frame_of(model: &Model, frame: &str) -> Result<usize, ScenarioError> {
 /// World placement of `frame` at `q`.
 pub fn placement(model: &Model, data: &mut Data, q: &[f64], frame: &str) -> Result<Se3, ScenarioError> {
     let f = frame_of(model, frame)?;
-    center_of_mass(model, data, q, None, None)?;
+    forward_kinematics(model, data, q)?;
     update_frame_placements(model, data);
     Ok(frame_placement(model, data, f)?)
 }
@@ -153,32 +153,39 @@ fn robot_standing(model: &Model) -> Result<Vec<f64>, ScenarioError> {
     Ok(q)
 }
 
-/// The corners of the robot's two soles in the world at `q` (m).
-pub fn robot_sole_corners(model: &Model, q: &[f64]) -> Result<Vec<[f64; 2]>, ScenarioError> {
+/// The ground projections (m) of the points of `soles` (frame name, surface in that frame) at `q`.
+fn ground_corners(
+    model: &Model,
+    q: &[f64],
+    soles: &[(&str, ContactSurface)],
+) -> Result<Vec<[f64; 2]>, ScenarioError> {
     let mut data = Data::new(model);
+    forward_kinematics(model, &mut data, q)?;
+    update_frame_placements(model, &mut data);
     let mut out = Vec::new();
-    for f in ROBOT_FEET {
-        let p = placement(model, &mut data, q, f)?;
-        for c in robot_sole()?.points() {
+    for (frame, surface) in soles {
+        let p = frame_placement(model, &data, frame_of(model, frame)?)?;
+        out.extend(surface.points().iter().map(|c| {
             let w = p.act_point(*c);
-            out.push([w.x, w.y]);
-        }
+            [w.x, w.y]
+        }));
     }
     Ok(out)
 }
 
-/// The corners of the human's two soles in the world at `q` (m).
+/// The corners of the robot's two soles on the ground at `q` (m).
+pub fn robot_sole_corners(model: &Model, q: &[f64]) -> Result<Vec<[f64; 2]>, ScenarioError> {
+    let sole = robot_sole()?;
+    ground_corners(model, q, &ROBOT_FEET.map(|f| (f, sole.clone())))
+}
+
+/// The corners of the human's two soles on the ground at `q` (m).
 pub fn human_sole_corners(m: &Models, q: &[f64]) -> Result<Vec<[f64; 2]>, ScenarioError> {
-    let mut data = Data::new(&m.human);
-    let mut out = Vec::new();
+    let mut soles = Vec::with_capacity(2);
     for f in HUMAN_SOLES {
-        let p = placement(&m.human, &mut data, q, f)?;
-        for c in human_sole(m, f)?.points() {
-            let w = p.act_point(*c);
-            out.push([w.x, w.y]);
-        }
+        soles.push((f, human_sole(m, f)?));
     }
-    Ok(out)
+    ground_corners(&m.human, q, &soles)
 }
 
 fn robot_sole() -> Result<ContactSurface, ScenarioError> {
@@ -357,11 +364,14 @@ fn common(b: ControllerBuilder) -> ControllerBuilder {
 }
 
 /// The controller of `method` at time step `dt` (s), with the human starting at `q_human0`.
+/// `human_grips_in_pole`: the human's palm positions in the pole frame (m), where the hand-target method
+/// holds the pole.
 pub fn controller_builder(
     m: &Models,
     method: Method,
     dt: f64,
     q_human0: &[f64],
+    human_grips_in_pole: [Vec3; 2],
     t: &Tuning,
 ) -> Result<ControllerBuilder, ScenarioError> {
     let b = robot_part(ControllerBuilder::new(dt), m, t)?;
@@ -372,8 +382,9 @@ pub fn controller_builder(
             let b = pole_part(b, m);
             let mut points = Vec::new();
             for p in grip_surface()?.points() {
-                points.push(*p + Vec3::new(0.0, 0.35, 0.0));
-                points.push(*p - Vec3::new(0.0, 0.35, 0.0));
+                for g in human_grips_in_pole {
+                    points.push(*p + g);
+                }
             }
             b.environment_contact(EnvironmentContactSpec::new(
                 "human_hand_target",
