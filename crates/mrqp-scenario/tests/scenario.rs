@@ -107,3 +107,84 @@ fn a_file_that_is_not_mvnx_is_a_clear_error() {
     o.rate_hz = 5.0;
     assert!(matches!(run(&o, None).unwrap_err(), ScenarioError::Setup(_)));
 }
+
+/// The balance-assist take moved elsewhere in its world (2 m, 1 m away, turned by 90°) and written as a
+/// user's MVNX, possibly edited by `edit` frame by frame.
+fn user_take(dir: &std::path::Path, edit: impl Fn(usize, &mut mrqp_mocap::Frame)) -> PathBuf {
+    use mrqp_dynamics::spatial::{Mat3, Quat, Vec3};
+    let mut clip = mrqp_mocap::mvnx::read_clip(fixture("balance-assist")).unwrap();
+    let r = Mat3::rot_z(std::f64::consts::FRAC_PI_2);
+    let t = Vec3::new(2.0, 1.0, 0.0);
+    for (k, f) in clip.frames.iter_mut().enumerate() {
+        for p in f.position.iter_mut() {
+            *p = r * *p + t;
+        }
+        for q in f.orientation.iter_mut() {
+            *q = Quat::from_rotation(&(r * q.to_rotation()));
+        }
+        f.center_of_mass = f.center_of_mass.map(|c| r * c + t);
+        (f.velocity, f.acceleration) = (None, None);
+        (f.angular_velocity, f.angular_acceleration) = (None, None);
+        edit(k, f);
+    }
+    let path = dir.join("user.mvnx");
+    mrqp_mocap::mvnx::write_mvnx(&path, &clip, &mrqp_scenario::synth::mvnx_options()).unwrap();
+    path
+}
+
+#[test]
+fn a_user_take_elsewhere_in_its_world_runs_like_the_fixture() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut o = options("balance-assist", Method::Single, 200.0, 2.0);
+    let reference = run(&o, None).unwrap();
+    o.mocap = user_take(dir.path(), |_, _| {});
+    let user = run(&o, None).unwrap();
+    assert!(
+        user.stopped.is_none() && user.qp_failures == 0,
+        "{:?}",
+        user.stopped
+    );
+    assert_eq!(user.ticks.len(), reference.ticks.len());
+    // Placed in front of the robot like the fixture, it gives the same interaction.
+    for (a, b) in user.ticks.iter().zip(&reference.ticks) {
+        assert!(
+            (a.human_margin - b.human_margin).abs() < 1e-3,
+            "t {}: {} vs {}",
+            a.t,
+            a.human_margin,
+            b.human_margin
+        );
+        assert!(
+            (a.pull_force - b.pull_force).abs() < 1.0,
+            "t {}: {} vs {}",
+            a.t,
+            a.pull_force,
+            b.pull_force
+        );
+        assert!(a.hand_error < 0.01);
+    }
+}
+
+#[test]
+fn a_motion_the_cascade_cannot_follow_stops_with_a_message_and_a_partial_log() {
+    let dir = tempfile::tempdir().unwrap();
+    // From frame 30 on the whole body is 0.5 m lower: a fall faster than gravity, with the feet on the ground.
+    let take = user_take(dir.path(), |k, f| {
+        if k >= 30 {
+            for p in f.position.iter_mut() {
+                p.z -= 0.5;
+            }
+        }
+    });
+    let mut o = options("balance-assist", Method::Cascaded, 200.0, 3.0);
+    o.mocap = take;
+    let log = dir.path().join("log.csv");
+    let r = run(&o, Some(&log)).unwrap();
+    let stopped = r.stopped.as_ref().expect("the run should stop");
+    assert!(matches!(stopped, ScenarioError::NotFollowed { .. }), "{stopped}");
+    assert!(stopped.to_string().contains("could not follow"), "{stopped}");
+    assert!(r.qp_failures > 0);
+    let rows = std::fs::read_to_string(&log).unwrap().lines().count();
+    assert_eq!(rows, r.ticks.len() + 1, "the partial log has every tick run");
+    assert!(r.ticks.len() < 300 + 1 + 600);
+}

@@ -12,6 +12,10 @@
 //!    from the retargeted take, mirrored-hand inputs, the robot's CoM target), steps the controller and
 //!    integrates every entity with the QP's accelerations.
 //!
+//! **When a run stops.** A run that cannot go on stops with [`ScenarioError::NotFollowed`] and keeps what it
+//! logged: failed solves for more than `MAX_FAILED_S` in a row, the reconstructed human's CoM more than
+//! `MAX_HUMAN_COM_ERROR_M` from the take's, or the robot's CoM 5 cm outside its support polygon.
+//!
 //! **Robot CoM target.** The robot's balance comes from its CoM task and the CoM bound damper (eq. 7). Its
 //! target moves with the measured hand wrench so that the feet's centre of pressure stays at the support
 //! centre `p`: with `n_p` the hands' moment about `p` (world axes),
@@ -50,6 +54,9 @@ pub use system::{
 pub const REACH_S: f64 = 1.5;
 /// Consecutive failed ticks after which a run stops (s of simulated time).
 pub const MAX_FAILED_S: f64 = 0.25;
+/// Distance (m) between the reconstructed human's CoM and the motion capture's beyond which a run stops:
+/// the reconstruction no longer follows the take.
+pub const MAX_HUMAN_COM_ERROR_M: f64 = 0.25;
 
 /// What went wrong in a scenario run. Every message says what to do.
 #[derive(Debug, thiserror::Error)]
@@ -430,6 +437,18 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
                     "{failed_in_a_row} failed solves in a row (last status {:?}); the reference may not be \
                      dynamically feasible for this method; try --method single",
                     out.status
+                ),
+            });
+            break;
+        }
+        let com_error = ticks.last().map_or(0.0, |r| r.com_error);
+        if com_error > MAX_HUMAN_COM_ERROR_M {
+            stopped = Some(ScenarioError::NotFollowed {
+                time_s: t,
+                reason: format!(
+                    "the reconstructed human's CoM is {com_error:.3} m from the motion capture's ({failures} \
+                     failed solves so far); check that the take is a person standing on the ground, at the \
+                     right --height"
                 ),
             });
             break;
