@@ -3,6 +3,7 @@
 
 use std::sync::Arc;
 
+use mrqp_collision::Geometry;
 use mrqp_contact::{ContactKind, ContactSurface};
 use mrqp_dynamics::spatial::{Se3, Vec3};
 use mrqp_dynamics::{JointType, Model};
@@ -10,6 +11,7 @@ use mrqp_qp::{ActiveSetSettings, ClarabelSettings};
 use mrqp_tasks::{DamperParams, Gains, TorqueLimits};
 
 use crate::controller::Controller;
+use crate::controller::collision::{AvoidanceSpec, GeometrySpec};
 use crate::error::ControllerError;
 
 /// One entity of the controller: a robot, the human, an object.
@@ -371,6 +373,8 @@ pub struct ControllerBuilder {
     pub(crate) tasks: Vec<TaskSpec>,
     pub(crate) dampers: Vec<String>,
     pub(crate) com_dampers: Vec<ComDamperSpec>,
+    pub(crate) geometries: Vec<GeometrySpec>,
+    pub(crate) avoidances: Vec<AvoidanceSpec>,
     pub(crate) kinematic_only: bool,
     pub(crate) cascade: Option<(String, Box<ControllerBuilder>)>,
     pub(crate) backend: BackendChoice,
@@ -388,6 +392,8 @@ impl ControllerBuilder {
             tasks: Vec::new(),
             dampers: Vec::new(),
             com_dampers: Vec::new(),
+            geometries: Vec::new(),
+            avoidances: Vec::new(),
             kinematic_only: false,
             cascade: None,
             backend: BackendChoice::default(),
@@ -524,6 +530,44 @@ impl ControllerBuilder {
         self.com_dampers.push(ComDamperSpec {
             entity: entity.into(),
             support: support.iter().map(|s| s.to_string()).collect(),
+            params,
+        });
+        self
+    }
+
+    /// Attaches the convex `geometry` (placed in the frame) to frame `frame` of `entity` under `name`
+    /// (unique within the entity), for [`collision_avoidance`](Self::collision_avoidance).
+    pub fn collision_geometry(
+        mut self,
+        entity: impl Into<String>,
+        frame: impl Into<String>,
+        name: impl Into<String>,
+        geometry: Geometry,
+    ) -> Self {
+        self.geometries.push(GeometrySpec {
+            entity: entity.into(),
+            frame: frame.into(),
+            name: name.into(),
+            geometry,
+        });
+        self
+    }
+
+    /// Keeps geometry `a = (entity, geometry name)` away from geometry `b` with a collision velocity damper
+    /// (one inequality row, active while their distance is below `params.interaction`; see
+    /// [`mrqp_tasks::CollisionDamper`]): between two entities (robot vs human) or within one (self-collision).
+    /// The pair's distance, witness points and normal are in [`StepOutput::collisions`](crate::StepOutput).
+    pub fn collision_avoidance(
+        mut self,
+        name: impl Into<String>,
+        a: (&str, &str),
+        b: (&str, &str),
+        params: DamperParams,
+    ) -> Self {
+        self.avoidances.push(AvoidanceSpec {
+            name: name.into(),
+            a: (a.0.to_string(), a.1.to_string()),
+            b: (b.0.to_string(), b.1.to_string()),
             params,
         });
         self

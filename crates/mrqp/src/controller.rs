@@ -16,6 +16,8 @@ use mrqp_tasks::{
     prepare_entity,
 };
 
+pub(crate) mod collision;
+
 use crate::builder::{BackendChoice, ContactSpec, ControllerBuilder, TaskSpec, check_entity};
 use crate::error::ControllerError;
 use crate::output::{ContactOutput, EntityOutput, StepOutput, StepTimings, TaskCost};
@@ -171,6 +173,7 @@ pub struct Controller {
     contact_names: Vec<String>,
     tasks: Vec<TaskRt>,
     com_dampers: Vec<ComDamperRt>,
+    collisions: collision::Collisions,
     cascade: Option<Cascade>,
     assembler: QpAssembler,
     backend: Box<dyn QpBackend>,
@@ -475,6 +478,10 @@ impl Controller {
             });
         }
 
+        // Collision avoidance.
+        let collisions = collision::Collisions::new(&b, &layout, &entities)?;
+        n_in += collisions.len();
+
         // Tasks.
         let mut tasks = Vec::with_capacity(b.tasks.len());
         let mut max_rows = 0;
@@ -635,6 +642,11 @@ impl Controller {
                     frame_placement: Se3::IDENTITY,
                 })
                 .collect(),
+            collisions: b
+                .avoidances
+                .iter()
+                .map(|p| collision::initial_output(&p.name))
+                .collect(),
             task_costs: tasks
                 .iter()
                 .map(|t| TaskCost {
@@ -652,6 +664,7 @@ impl Controller {
             contacts,
             tasks,
             com_dampers,
+            collisions,
             cascade,
             assembler,
             backend,
@@ -1013,6 +1026,7 @@ impl Controller {
             }
             d.damper.update(&self.entities[d.entity].data)?;
         }
+        self.collisions.update(&self.entities)?;
         for t in &mut self.tasks {
             let e = &self.entities[t.entity];
             match &mut t.kind {
@@ -1051,6 +1065,9 @@ impl Controller {
         }
         for d in &self.com_dampers {
             asm.add_inequality(&d.damper.rows)?;
+        }
+        for rows in self.collisions.rows() {
+            asm.add_inequality(rows)?;
         }
         for c in &self.contacts {
             asm.add_inequality(&c.rows.rows)?;
@@ -1131,6 +1148,7 @@ impl Controller {
                 .contact
                 .wrench(Side::A, lam, &c.contact_from_frame, Vec3::ZERO)?;
         }
+        self.collisions.write_outputs(&mut out.collisions);
         for (t, o) in self.tasks.iter().zip(&mut out.task_costs) {
             o.value = if out.fallback {
                 f64::NAN

@@ -1,5 +1,6 @@
 //! [`ControllerError`]: invalid controller descriptions and invalid per-tick inputs.
 
+use mrqp_collision::CollisionError;
 use mrqp_contact::ContactError;
 use mrqp_dynamics::DynamicsError;
 use mrqp_qp::{AssemblyError, QpError};
@@ -25,6 +26,14 @@ pub enum ControllerError {
         entity: String,
         /// The missing frame.
         frame: String,
+    },
+    /// A collision pair names a geometry that was not attached to the entity.
+    #[error("entity '{entity}' has no collision geometry '{geometry}' (attach it with collision_geometry)")]
+    UnknownGeometry {
+        /// The entity.
+        entity: String,
+        /// The missing geometry.
+        geometry: String,
     },
     /// Two entities, contacts or tasks share a name.
     #[error("duplicate {what} name '{name}'")]
@@ -93,6 +102,9 @@ pub enum ControllerError {
     /// A contact description is invalid.
     #[error(transparent)]
     Contact(#[from] ContactError),
+    /// A collision geometry or query is invalid.
+    #[error(transparent)]
+    Collision(#[from] CollisionError),
     /// The QP backend rejected its settings or dimensions.
     #[error(transparent)]
     Qp(#[from] QpError),

@@ -15,7 +15,7 @@
 //! min  Σ_tasks ½ w ‖J q̈ − r‖²_W + ½ ε ‖x‖²
 //! s.t. M q̈ + b − Σ_c Jᵀ G λ_c ∈ {0} (unactuated) or [τ_min, τ_max] (actuated)
 //!      J_c q̈ = −J̇_c v − K_d v_c − K_p e_c        (each contact frame held at its anchor)
-//!      λ_c ≥ 0 (unilateral),  joint-limit dampers on q̈ (optional)
+//!      λ_c ≥ 0 (unilateral),  joint-limit, CoM-bound and collision dampers on q̈ (optional)
 //! ```
 //!
 //! Failure policy: invalid input (wrong sizes, NaN, a non-unit quaternion) is a typed error; a failed solve
@@ -33,7 +33,8 @@ pub use builder::{
 };
 pub use controller::{Controller, EntityInput, MAX_CONTACTS_PER_ENTITY, MAX_STAGE_ENTITIES};
 pub use error::ControllerError;
-pub use output::{ContactOutput, EntityOutput, StepOutput, StepTimings, TaskCost};
+pub use output::{CollisionOutput, ContactOutput, EntityOutput, StepOutput, StepTimings, TaskCost};
 
+pub use mrqp_collision::Geometry;
 pub use mrqp_qp::SolveStatus;
 pub use mrqp_tasks::{DamperParams, Gains};

@@ -42,6 +42,23 @@ pub struct ContactOutput {
     pub frame_placement: Se3,
 }
 
+/// Per-collision-pair result of a step (world frame).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CollisionOutput {
+    /// Pair name.
+    pub name: String,
+    /// Signed distance between the two geometries at the step's state (m; negative when penetrating).
+    pub distance: f64,
+    /// Witness point on geometry A (m).
+    pub point_a: Vec3,
+    /// Witness point on geometry B (m).
+    pub point_b: Vec3,
+    /// Unit normal from A to B.
+    pub normal: Vec3,
+    /// Whether the damper row was active (distance below the interaction distance).
+    pub active: bool,
+}
+
 /// Wall time of each stage of a step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepTimings {
@@ -81,6 +98,8 @@ pub struct StepOutput {
     pub entities: Vec<EntityOutput>,
     /// Per contact, in the builder's order.
     pub contacts: Vec<ContactOutput>,
+    /// Per collision pair, in the builder's order.
+    pub collisions: Vec<CollisionOutput>,
     /// Each task's term `½ w ‖J x − r‖²` of the objective, in the builder's order (NaN on fallback).
     pub task_costs: Vec<TaskCost>,
     /// Stage timings.

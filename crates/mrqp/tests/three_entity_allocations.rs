@@ -1,12 +1,14 @@
 //! The three-entity step (JVRC-1, human, pole; feet and hand contacts) allocates nothing after the first
-//! step, including contact changes at run time (counting global allocator; a single test in this binary).
+//! step, including contact changes at run time and collision-avoidance rows (robot hand and chest vs the
+//! human's torso, always active; counting global allocator; a single test in this binary).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
 
 use common::ROBOT;
 use common::three::*;
-use mrqp::EntityInput;
+use mrqp::{EntityInput, Geometry};
+use mrqp_dynamics::spatial::{Se3, Vec3};
 use mrqp_sim::{EntityState, KinematicIntegrator, Simulator};
 
 #[global_allocator]
@@ -16,7 +18,23 @@ static GLOBAL: mrqp_test_support::alloc::Counting = mrqp_test_support::alloc::Co
 fn three_entity_step_allocates_nothing_after_the_first() {
     let dt = 0.005;
     let s = system();
-    let mut c = three_entity_builder(&s, dt).build().unwrap();
+    let far = mrqp::DamperParams {
+        interaction: 3.0,
+        security: 0.01,
+        damping: 0.0,
+        damping_offset: 0.05,
+    };
+    let sphere = Geometry::sphere(0.05, Se3::from_translation(Vec3::new(0.0, 0.0, -0.09))).unwrap();
+    let capsule = Geometry::capsule(Vec3::ZERO, Vec3::new(0.0, 0.0, 0.2), 0.12, Se3::IDENTITY).unwrap();
+    let cuboid = Geometry::cuboid(Vec3::new(0.1, 0.14, 0.12), Se3::IDENTITY).unwrap();
+    let mut c = three_entity_builder(&s, dt)
+        .collision_geometry(ROBOT, "r_wrist", "hand", sphere)
+        .collision_geometry(ROBOT, "WAIST_R_S", "chest", cuboid)
+        .collision_geometry(HUMAN, "T8", "torso", capsule)
+        .collision_avoidance("hand_torso", (ROBOT, "hand"), (HUMAN, "torso"), far)
+        .collision_avoidance("chest_torso", (ROBOT, "chest"), (HUMAN, "torso"), far)
+        .build()
+        .unwrap();
     let mut sim = KinematicIntegrator::new(vec![
         (
             ROBOT.to_string(),
@@ -53,7 +71,7 @@ fn three_entity_step_allocates_nothing_after_the_first() {
             EntityInput::new(&st[2].q, &st[2].v),
         ];
         let out = c.step(&inputs).unwrap();
-        let ok = !out.fallback;
+        let ok = !out.fallback && out.collisions.iter().all(|p| p.active && p.distance.is_finite());
         for (a, e) in acc.iter_mut().zip(&out.entities) {
             a.copy_from_slice(&e.acceleration);
         }

@@ -124,7 +124,7 @@ pub fn robot_pole_builder(s: &System, dt: f64) -> ControllerBuilder {
     b
 }
 
-fn robot_part(b: ControllerBuilder, s: &System) -> ControllerBuilder {
+pub fn robot_part(b: ControllerBuilder, s: &System) -> ControllerBuilder {
     let c = center_of_mass(&s.robot, &mut Data::new(&s.robot), &s.q_robot, None, None).unwrap();
     let mut b = b
         .entity(EntitySpec::robot(ROBOT, s.robot.clone()))
