@@ -43,6 +43,14 @@ pub enum ContactKind {
     /// `[t₁ t₂ n]`, so `λ_p` is the point force in the contact frame, each component in
     /// `[−max_force, max_force]` (3 coefficients per point).
     Bilateral(BilateralBounds),
+    /// A contact that can only push, with the exact Coulomb cone: `G_p = [t₁ t₂ n]` as for a bilateral
+    /// contact (λ_p is the point force in the contact frame, 3 coefficients per point, unbounded boxes), and
+    /// the second-order cone `(μ λ_z, λ_x, λ_y) ∈ K₃`, i.e. `‖(λ_x, λ_y)‖ ≤ μ λ_z` (which implies `λ_z ≥ 0`),
+    /// is imposed by the QP (it needs a conic solver; see [`crate::SocFrictionRows`]).
+    UnilateralSoc {
+        /// Friction coefficient `μ > 0`.
+        mu: f64,
+    },
 }
 
 impl ContactKind {
@@ -56,10 +64,45 @@ impl ContactKind {
         Ok(ContactKind::Bilateral(BilateralBounds::new(max_force)?))
     }
 
-    /// True for [`ContactKind::Unilateral`].
+    /// A unilateral contact with the exact (second-order) friction cone of coefficient `mu`.
+    ///
+    /// Error: [`ContactError::InvalidFriction`] unless `mu` is finite and `> 0`.
+    pub fn unilateral_soc(mu: f64) -> Result<Self, ContactError> {
+        if !(mu.is_finite() && mu > 0.0) {
+            return Err(ContactError::InvalidFriction { mu });
+        }
+        Ok(ContactKind::UnilateralSoc { mu })
+    }
+
+    /// True for a contact that can only push ([`ContactKind::Unilateral`], [`ContactKind::UnilateralSoc`]).
     #[inline]
     pub fn is_unilateral(&self) -> bool {
-        matches!(self, ContactKind::Unilateral(_))
+        matches!(
+            self,
+            ContactKind::Unilateral(_) | ContactKind::UnilateralSoc { .. }
+        )
+    }
+
+    /// The friction coefficient of a [`ContactKind::UnilateralSoc`] contact, whose coefficients must be kept
+    /// in the cone `(μ λ_z, λ_x, λ_y) ∈ K₃` at each point; `None` for the other kinds.
+    #[inline]
+    pub fn second_order_cone(&self) -> Option<f64> {
+        match self {
+            ContactKind::UnilateralSoc { mu } => Some(*mu),
+            _ => None,
+        }
+    }
+
+    /// `‖(f_x, f_y)‖ − μ f_z` (N) of the point force `f` in the contact frame: `≤ 0` inside the exact cone.
+    /// For a pyramid it is the exact cone of the pyramid's `μ` (the inscribed pyramid lies inside it); `−∞`
+    /// for a bilateral contact (no friction limit).
+    pub fn cone_violation(&self, f_contact: Vec3) -> f64 {
+        let mu = match self {
+            ContactKind::Unilateral(cone) => cone.mu(),
+            ContactKind::UnilateralSoc { mu } => *mu,
+            ContactKind::Bilateral(_) => return f64::NEG_INFINITY,
+        };
+        f_contact.x.hypot(f_contact.y) - mu * f_contact.z
     }
 
     /// Number of coefficients per contact point (`n` generators, or 3 for a bilateral contact).
@@ -67,17 +110,18 @@ impl ContactKind {
     pub fn coefficients_per_point(&self) -> usize {
         match self {
             ContactKind::Unilateral(cone) => cone.n_generators(),
-            ContactKind::Bilateral(_) => 3,
+            ContactKind::Bilateral(_) | ContactKind::UnilateralSoc { .. } => 3,
         }
     }
 
-    /// Bounds `(lower, upper)` of every coefficient: `(0, +∞)` for a unilateral contact,
-    /// `(−max_force, max_force)` for a bilateral one.
+    /// Bounds `(lower, upper)` of every coefficient: `(0, +∞)` for a unilateral (pyramid) contact,
+    /// `(−max_force, max_force)` for a bilateral one, `(−∞, +∞)` for the exact cone (the cone bounds them).
     #[inline]
     pub fn coefficient_bounds(&self) -> (f64, f64) {
         match self {
             ContactKind::Unilateral(_) => (0.0, f64::INFINITY),
             ContactKind::Bilateral(b) => (-b.max_force, b.max_force),
+            ContactKind::UnilateralSoc { .. } => (f64::NEG_INFINITY, f64::INFINITY),
         }
     }
 
@@ -104,7 +148,7 @@ impl ContactKind {
     pub(crate) fn write_point_generators(&self, r: &Mat3, sign: f64, out: &mut MatMut<'_, f64>, col0: usize) {
         match self {
             ContactKind::Unilateral(cone) => cone.write_generators(r, sign, out, col0),
-            ContactKind::Bilateral(_) => {
+            ContactKind::Bilateral(_) | ContactKind::UnilateralSoc { .. } => {
                 for c in 0..3 {
                     for i in 0..3 {
                         out[(i, col0 + c)] = sign * r.m[i][c];
@@ -118,7 +162,9 @@ impl ContactKind {
     pub(crate) fn point_force_in_contact(&self, lambda_p: &[f64]) -> Vec3 {
         match self {
             ContactKind::Unilateral(cone) => cone.force_in_contact(lambda_p),
-            ContactKind::Bilateral(_) => Vec3::new(lambda_p[0], lambda_p[1], lambda_p[2]),
+            ContactKind::Bilateral(_) | ContactKind::UnilateralSoc { .. } => {
+                Vec3::new(lambda_p[0], lambda_p[1], lambda_p[2])
+            }
         }
     }
 }
