@@ -228,7 +228,7 @@ struct Workspace {
 
 impl Workspace {
     fn new(dims: QpDims) -> Self {
-        let QpDims { n, n_eq, n_in } = dims;
+        let QpDims { n, n_eq, n_in, .. } = dims;
         let n_gen = n_eq + n_in;
         let n_tot = n_gen + n;
         Self {
@@ -790,7 +790,7 @@ impl Workspace {
 
     /// Tests whether `d` (in `self.dir`, normalised to `‖d‖∞ = 1`) certifies an unbounded problem.
     fn is_unbounded_direction(&self, problem: &QpProblem) -> bool {
-        let QpDims { n, n_eq, n_in } = problem.dims();
+        let QpDims { n, n_eq, n_in, .. } = problem.dims();
         let d = &self.dir;
         let tol = 1e-7;
         let h = problem.hessian();
@@ -1078,6 +1078,7 @@ impl QpBackend for ActiveSetBackend {
     }
 
     fn setup(&mut self, dims: QpDims) -> Result<(), QpError> {
+        crate::backend::reject_soc(dims)?;
         self.dims = Some(dims);
         self.ws = Some(Workspace::new(dims));
         self.multipliers = Multipliers::new(dims);

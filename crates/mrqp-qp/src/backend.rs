@@ -49,8 +49,8 @@ pub struct SolveReport {
     pub solve_time: Duration,
     /// Largest absolute constraint violation of the returned `x` ([`QpProblem::primal_residual`]).
     pub primal_residual: f64,
-    /// Stationarity residual `‖H x + g + A_eqᵀ y + Cᵀ z + w‖∞` of the returned `x` and multipliers
-    /// ([`QpProblem::dual_residual`]).
+    /// Stationarity residual `‖H x + g + A_eqᵀ y + Cᵀ z + w − Dᵀ λ‖∞` of the returned `x` and multipliers
+    /// ([`QpProblem::dual_residual_soc`]; `λ` is absent without cone rows).
     pub dual_residual: f64,
     /// Set when `status` is [`SolveStatus::InvalidInput`].
     pub error: Option<QpError>,
@@ -77,11 +77,20 @@ impl SolveReport {
 ///
 /// with `y` free, `z_i ≥ 0` when row `i` is at its upper side `u_i`, `z_i ≤ 0` at its lower side `l_i`,
 /// `z_i = 0` when inactive (free when `l_i = u_i`), and the same for the bound multipliers `w` with `ub`, `lb`.
+///
+/// With second-order-cone rows `D x + e ∈ K` the stationarity condition gains `− Dᵀ λ`:
+///
+/// $$ H x + g + A_{eq}^\top y + C^\top z + w - D^\top \lambda = 0, $$
+///
+/// with each cone's part of `λ` ([`soc`](Self::soc)) in that (self-dual) cone and complementary to it,
+/// `λ_iᵀ (D x + e)_i = 0`. For a friction cone over a contact force, `λ` is a force-like vector in the cone;
+/// it is zero when the cone constraint is inactive (the force strictly inside).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Multipliers {
     eq: Vec<f64>,
     ineq: Vec<f64>,
     bounds: Vec<f64>,
+    soc: Vec<f64>,
 }
 
 impl Multipliers {
@@ -91,6 +100,7 @@ impl Multipliers {
             eq: vec![0.0; dims.n_eq],
             ineq: vec![0.0; dims.n_in],
             bounds: vec![0.0; dims.n],
+            soc: vec![0.0; dims.n_soc],
         }
     }
     /// `y` (m_eq): multipliers of `A_eq x = b_eq`.
@@ -105,15 +115,25 @@ impl Multipliers {
     pub fn bounds(&self) -> &[f64] {
         &self.bounds
     }
-    /// All three, writable (for backends).
+    /// `λ` (m_soc): multipliers of the cone rows `D x + e ∈ K`, each cone's part in its cone (empty without
+    /// cone rows).
+    pub fn soc(&self) -> &[f64] {
+        &self.soc
+    }
+    /// `y`, `z`, `w`, writable (for backends).
     pub fn parts_mut(&mut self) -> (&mut [f64], &mut [f64], &mut [f64]) {
         (&mut self.eq, &mut self.ineq, &mut self.bounds)
+    }
+    /// `y`, `z`, `w`, `λ`, writable (for backends).
+    pub fn all_parts_mut(&mut self) -> (&mut [f64], &mut [f64], &mut [f64], &mut [f64]) {
+        (&mut self.eq, &mut self.ineq, &mut self.bounds, &mut self.soc)
     }
     /// Sets all multipliers to zero.
     pub fn clear(&mut self) {
         self.eq.fill(0.0);
         self.ineq.fill(0.0);
         self.bounds.fill(0.0);
+        self.soc.fill(0.0);
     }
 }
 
@@ -144,8 +164,33 @@ pub trait QpBackend {
     fn reset_warm_start(&mut self) {}
 }
 
-/// Checks `problem` against the dimensions a backend was set up with and its own values.
+/// The error of a backend without cone support given cone rows.
+const NO_SOC: QpError = QpError::Unsupported {
+    what: "second-order cone rows",
+};
+
+/// For the `setup` of a backend that cannot solve cone rows: [`QpError::Unsupported`] when `dims` has some.
+pub(crate) fn reject_soc(dims: QpDims) -> Result<(), QpError> {
+    if dims.n_soc > 0 { Err(NO_SOC) } else { Ok(()) }
+}
+
+/// Checks `problem` against the dimensions a backend **without cone support** was set up with and its own
+/// values: a problem with cone rows is [`QpError::Unsupported`].
 pub(crate) fn check_problem(dims: Option<QpDims>, problem: &QpProblem, x: &[f64]) -> Result<QpDims, QpError> {
+    let dims = dims.ok_or(QpError::NotSetUp)?;
+    if problem.has_soc() {
+        return Err(NO_SOC);
+    }
+    check_conic_problem(Some(dims), problem, x)
+}
+
+/// Checks `problem` against the dimensions a backend that solves cone rows was set up with (cone rows
+/// included) and its own values.
+pub(crate) fn check_conic_problem(
+    dims: Option<QpDims>,
+    problem: &QpProblem,
+    x: &[f64],
+) -> Result<QpDims, QpError> {
     let dims = dims.ok_or(QpError::NotSetUp)?;
     let pd = problem.dims();
     if pd.n != dims.n {
@@ -167,6 +212,13 @@ pub(crate) fn check_problem(dims: Option<QpDims>, problem: &QpProblem, x: &[f64]
             what: "inequality rows",
             expected: dims.n_in,
             found: pd.n_in,
+        });
+    }
+    if pd.n_soc != dims.n_soc {
+        return Err(QpError::DimensionMismatch {
+            what: "cone rows",
+            expected: dims.n_soc,
+            found: pd.n_soc,
         });
     }
     if x.len() != dims.n {

@@ -202,7 +202,7 @@ struct Layout {
 
 impl Layout {
     fn new(problem: &QpProblem, pattern: PatternSource, previous: Option<&Layout>) -> Self {
-        let QpDims { n, n_eq, n_in } = problem.dims();
+        let QpDims { n, n_eq, n_in, .. } = problem.dims();
         let dense = pattern == PatternSource::Dense;
         let mark = |v: f64, old: Option<bool>| dense || v != 0.0 || old.unwrap_or(false);
         let h = problem.hessian();
@@ -329,7 +329,7 @@ impl Layout {
 
     /// `true` when `problem` fits this layout: same finite/equal sides and no nonzero outside the pattern.
     fn fits(&self, problem: &QpProblem) -> bool {
-        let QpDims { n, n_eq, n_in } = problem.dims();
+        let QpDims { n, n_eq, n_in, .. } = problem.dims();
         for i in 0..n_in {
             if classify(problem.ineq_lower()[i], problem.ineq_upper()[i]) != self.ineq_sides[i] {
                 return false;

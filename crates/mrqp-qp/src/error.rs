@@ -72,4 +72,19 @@ pub enum QpError {
     /// The underlying third-party solver refused its data at setup (the reason is its own message).
     #[error("backend setup failed: {0}")]
     BackendSetup(&'static str),
+    /// Second-order cone number `index` has `size < 2` (a cone needs its `s₀` and at least one more row).
+    #[error("second-order cone {index} has size {size}, at least 2 needed")]
+    BadCone {
+        /// Index of the cone in [`QpProblem::soc_cones`](crate::QpProblem::soc_cones).
+        index: usize,
+        /// Its size.
+        size: usize,
+    },
+    /// The backend that reports it cannot solve this kind of problem (the active-set backend and
+    /// second-order cone rows: `what = "second-order cone rows"`).
+    #[error("the backend does not support {what}")]
+    Unsupported {
+        /// What it does not support.
+        what: &'static str,
+    },
 }

@@ -2,11 +2,18 @@
 //!
 //! $$
 //! \min_x \tfrac12 x^\top H x + g^\top x \quad\text{s.t.}\quad
-//! A_{eq} x = b_{eq},\quad l \le C x \le u,\quad lb \le x \le ub .
+//! A_{eq} x = b_{eq},\quad l \le C x \le u,\quad lb \le x \le ub,\quad
+//! D x + e \in \mathcal K_{k_1} \times \dots \times \mathcal K_{k_p} ,
 //! $$
 //!
-//! All storage is dense and column-major ([`faer::Mat`]); it is sized once by [`QpProblem::new`] and only its
-//! values are overwritten afterwards, so filling a problem each control tick allocates nothing.
+//! with the second-order (Lorentz) cones `K_k = { (s₀, s₁, …, s_{k−1}) | ‖(s₁, …, s_{k−1})‖ ≤ s₀ }`. The cone
+//! rows are optional: a problem from [`QpProblem::new`] with [`QpDims::new`] has none, and it is then a plain
+//! QP. Only the interior-point backend ([`ClarabelBackend`](crate::ClarabelBackend)) solves cone rows; the
+//! active-set backend rejects them with [`QpError::Unsupported`].
+//!
+//! All storage is dense and column-major ([`faer::Mat`]); it is sized once by [`QpProblem::new`] (or
+//! [`QpProblem::with_soc`]) and only its values are overwritten afterwards, so filling a problem each control
+//! tick allocates nothing.
 
 use faer::{Mat, MatMut, MatRef};
 
@@ -21,23 +28,38 @@ pub struct QpDims {
     pub n_eq: usize,
     /// Number of two-sided inequality rows `m_in` (rows of `C`).
     pub n_in: usize,
+    /// Number of second-order-cone rows `m_soc` (rows of `D`), the sum of the cone sizes of the problem
+    /// (see [`QpProblem::with_soc`]). 0 for a plain QP.
+    pub n_soc: usize,
 }
 
 impl QpDims {
-    /// Dimensions `n` variables, `n_eq` equality rows, `n_in` two-sided inequality rows.
+    /// Dimensions `n` variables, `n_eq` equality rows, `n_in` two-sided inequality rows, no cone rows.
     pub fn new(n: usize, n_eq: usize, n_in: usize) -> Self {
-        Self { n, n_eq, n_in }
+        Self {
+            n,
+            n_eq,
+            n_in,
+            n_soc: 0,
+        }
     }
 
-    /// Total number of constraint rows seen by a solver: equalities, inequalities and one bound per variable.
+    /// The same dimensions with `n_soc` second-order-cone rows (the sum of the cone sizes).
+    #[must_use]
+    pub fn with_soc(self, n_soc: usize) -> Self {
+        Self { n_soc, ..self }
+    }
+
+    /// Total number of constraint rows seen by a solver: equalities, inequalities, one bound per variable and
+    /// the cone rows.
     pub fn n_constraints(&self) -> usize {
-        self.n_eq + self.n_in + self.n
+        self.n_eq + self.n_in + self.n + self.n_soc
     }
 }
 
-/// A dense convex QP with equalities, two-sided inequality rows and box bounds.
+/// A dense convex QP with equalities, two-sided inequality rows, box bounds and optional second-order cones.
 ///
-/// Field meanings and shapes (`n = dims.n`, `m_eq = dims.n_eq`, `m_in = dims.n_in`):
+/// Field meanings and shapes (`n = dims.n`, `m_eq = dims.n_eq`, `m_in = dims.n_in`, `m_soc = dims.n_soc`):
 ///
 /// | accessor | symbol | shape | allowed values |
 /// |---|---|---|---|
@@ -48,6 +70,14 @@ impl QpDims {
 /// | [`ineq_matrix`](Self::ineq_matrix) | `C` | m_in × n | finite |
 /// | [`ineq_lower`](Self::ineq_lower), [`ineq_upper`](Self::ineq_upper) | `l`, `u` | m_in | `l ≤ u`, `l < +∞`, `u > −∞`, ±∞ otherwise allowed |
 /// | [`lower_bounds`](Self::lower_bounds), [`upper_bounds`](Self::upper_bounds) | `lb`, `ub` | n | same rules as `l`, `u` |
+/// | [`soc_matrix`](Self::soc_matrix) | `D` | m_soc × n | finite |
+/// | [`soc_offset`](Self::soc_offset) | `e` | m_soc | finite |
+/// | [`soc_cones`](Self::soc_cones) | `k_1, …, k_p` | p | every `k_i ≥ 2`, `Σ k_i = m_soc`; fixed at construction |
+///
+/// The cone constraint is `D x + e ∈ K_{k_1} × … × K_{k_p}`: rows `r_i .. r_i + k_i` of `D x + e`
+/// (`r_i = k_1 + … + k_{i−1}`) form the cone variable `s = (s₀, s₁, …)` of cone `i`, with `‖(s₁, …)‖ ≤ s₀`.
+/// The cone sizes belong to the problem (they are not `Copy` data like [`QpDims`]); `dims.n_soc` only
+/// counts the rows. A new problem has `D = 0`, `e = 0`, so every cone holds trivially (`s = 0` is the apex).
 ///
 /// `H` is stored in full; backends read its **lower triangle** (entries `H[i, j]`, `i ≥ j`), and
 /// [`validate`](Self::validate) checks that the upper triangle mirrors it.
@@ -65,12 +95,29 @@ pub struct QpProblem {
     ineq_upper: Vec<f64>,
     lower_bounds: Vec<f64>,
     upper_bounds: Vec<f64>,
+    soc_matrix: Mat<f64>,
+    soc_offset: Vec<f64>,
+    soc_cones: Vec<usize>,
 }
 
 impl QpProblem {
-    /// Allocates a problem of the given dimensions: zero matrices and vectors, infinite bounds.
+    /// Allocates a problem of the given dimensions: zero matrices and vectors, infinite bounds, no cones.
+    ///
+    /// With `dims.n_soc > 0` the cone rows are allocated but no cone is declared, which
+    /// [`validate`](Self::validate) rejects: use [`with_soc`](Self::with_soc) for cone rows.
     pub fn new(dims: QpDims) -> Self {
-        let QpDims { n, n_eq, n_in } = dims;
+        Self::with_soc(dims, &[])
+    }
+
+    /// Allocates a problem with second-order-cone rows: `cone_sizes` are `k_1, …, k_p`, in row order of
+    /// `D`, and should sum to `dims.n_soc` (build `dims` with [`QpDims::with_soc`]). Zero values, infinite
+    /// bounds, as [`new`](Self::new).
+    ///
+    /// The sizes are not checked here: [`validate`](Self::validate) (called by every backend's `solve`)
+    /// rejects a cone of size below 2 ([`QpError::BadCone`]) and sizes whose sum is not `dims.n_soc`
+    /// ([`QpError::DimensionMismatch`]).
+    pub fn with_soc(dims: QpDims, cone_sizes: &[usize]) -> Self {
+        let QpDims { n, n_eq, n_in, n_soc } = dims;
         Self {
             dims,
             hessian: Mat::zeros(n, n),
@@ -82,6 +129,9 @@ impl QpProblem {
             ineq_upper: vec![f64::INFINITY; n_in],
             lower_bounds: vec![f64::NEG_INFINITY; n],
             upper_bounds: vec![f64::INFINITY; n],
+            soc_matrix: Mat::zeros(n_soc, n),
+            soc_offset: vec![0.0; n_soc],
+            soc_cones: cone_sizes.to_vec(),
         }
     }
 
@@ -162,6 +212,30 @@ impl QpProblem {
     pub fn upper_bounds_mut(&mut self) -> &mut [f64] {
         &mut self.upper_bounds
     }
+    /// `D` (m_soc × n).
+    pub fn soc_matrix(&self) -> MatRef<'_, f64> {
+        self.soc_matrix.as_ref()
+    }
+    /// `D` (m_soc × n), writable.
+    pub fn soc_matrix_mut(&mut self) -> MatMut<'_, f64> {
+        self.soc_matrix.as_mut()
+    }
+    /// `e` (m_soc).
+    pub fn soc_offset(&self) -> &[f64] {
+        &self.soc_offset
+    }
+    /// `e` (m_soc), writable.
+    pub fn soc_offset_mut(&mut self) -> &mut [f64] {
+        &mut self.soc_offset
+    }
+    /// The cone sizes `k_1, …, k_p` in row order of `D` (empty for a plain QP).
+    pub fn soc_cones(&self) -> &[usize] {
+        &self.soc_cones
+    }
+    /// `true` when the problem has cone rows (`m_soc > 0` or a declared cone).
+    pub fn has_soc(&self) -> bool {
+        self.dims.n_soc > 0 || !self.soc_cones.is_empty()
+    }
 
     /// Resets every value to the state of [`QpProblem::new`] (zeros, infinite bounds), without allocating.
     pub fn clear(&mut self) {
@@ -174,6 +248,8 @@ impl QpProblem {
         self.ineq_upper.fill(f64::INFINITY);
         self.lower_bounds.fill(f64::NEG_INFINITY);
         self.upper_bounds.fill(f64::INFINITY);
+        self.soc_matrix.fill(0.0);
+        self.soc_offset.fill(0.0);
     }
 
     /// Tasks-style static Hessian regularisation: adds `added` to every diagonal entry `H[i, i] < threshold`.
@@ -190,7 +266,9 @@ impl QpProblem {
     }
 
     /// Checks the values: all matrix and vector entries finite where required, `H` symmetric (to a relative
-    /// `1e-9`), every `l ≤ u` and `lb ≤ ub` with no NaN, no `+∞` lower side and no `−∞` upper side.
+    /// `1e-9`), every `l ≤ u` and `lb ≤ ub` with no NaN, no `+∞` lower side and no `−∞` upper side; `D` and
+    /// `e` finite, every cone of size at least 2 ([`QpError::BadCone`]) and the cone sizes summing to
+    /// `m_soc` ([`QpError::DimensionMismatch`] with `what = "soc cone sizes"`).
     ///
     /// Allocates nothing; on failure the error names the first offending entry.
     pub fn validate(&self) -> Result<(), QpError> {
@@ -211,6 +289,22 @@ impl QpProblem {
         check_finite_mat("ineq_matrix", self.ineq_matrix.as_ref())?;
         check_sides("ineq", &self.ineq_lower, &self.ineq_upper)?;
         check_sides("bounds", &self.lower_bounds, &self.upper_bounds)?;
+        if let Some(index) = self.soc_cones.iter().position(|&k| k < 2) {
+            return Err(QpError::BadCone {
+                index,
+                size: self.soc_cones[index],
+            });
+        }
+        let total: usize = self.soc_cones.iter().sum();
+        if total != self.dims.n_soc {
+            return Err(QpError::DimensionMismatch {
+                what: "soc cone sizes",
+                expected: self.dims.n_soc,
+                found: total,
+            });
+        }
+        check_finite_mat("soc_matrix", self.soc_matrix.as_ref())?;
+        check_finite_vec("soc_offset", &self.soc_offset)?;
         Ok(())
     }
 
@@ -229,9 +323,13 @@ impl QpProblem {
         quad + dot(&self.gradient, x)
     }
 
-    /// Largest constraint violation of `x` (∞-norm over equalities, inequality rows and bounds; absolute).
+    /// Largest constraint violation of `x` (∞-norm over equalities, inequality rows and bounds; absolute),
+    /// and over the cones `max(0, ‖(s₁, …)‖ − s₀)` with `s = D x + e` restricted to each cone.
+    ///
+    /// The cone part assumes valid cone sizes (see [`validate`](Self::validate)); cones past the rows of `D`
+    /// are ignored.
     pub fn primal_residual(&self, x: &[f64]) -> f64 {
-        let QpDims { n, n_eq, n_in } = self.dims;
+        let QpDims { n, n_eq, n_in, .. } = self.dims;
         let mut r: f64 = 0.0;
         for i in 0..n_eq {
             r = r.max((row_dot(self.eq_matrix.as_ref(), i, x) - self.eq_rhs[i]).abs());
@@ -245,15 +343,55 @@ impl QpProblem {
                 .max(self.lower_bounds[j] - x[j])
                 .max(x[j] - self.upper_bounds[j]);
         }
+        r.max(self.soc_violation(x))
+    }
+
+    /// Largest cone violation `max_i max(0, ‖(s₁, …)‖ − s₀)` of `s = D x + e` (0 without cones).
+    pub fn soc_violation(&self, x: &[f64]) -> f64 {
+        let d = self.soc_matrix.as_ref();
+        let mut r: f64 = 0.0;
+        let mut r0 = 0;
+        for &k in &self.soc_cones {
+            if k == 0 || r0 + k > self.dims.n_soc {
+                break;
+            }
+            let s0 = row_dot(d, r0, x) + self.soc_offset[r0];
+            let mut t2 = 0.0;
+            for i in (r0 + 1)..(r0 + k) {
+                let si = row_dot(d, i, x) + self.soc_offset[i];
+                t2 += si * si;
+            }
+            r = r.max(t2.sqrt() - s0);
+            r0 += k;
+        }
         r
     }
 
     /// Stationarity residual `‖H x + g + A_eqᵀ y + Cᵀ z + w‖∞` for multipliers `y` (m_eq), `z` (m_in), `w` (n),
     /// written into `scratch` (length `n`) on the way. This is the sign convention of [`Multipliers`].
     ///
+    /// The cone multipliers are taken as zero: for a problem with cone rows use
+    /// [`dual_residual_soc`](Self::dual_residual_soc).
+    ///
     /// [`Multipliers`]: crate::Multipliers
     pub fn dual_residual(&self, x: &[f64], y: &[f64], z: &[f64], w: &[f64], scratch: &mut [f64]) -> f64 {
-        let QpDims { n, n_eq, n_in } = self.dims;
+        self.dual_residual_soc(x, y, z, w, &[], scratch)
+    }
+
+    /// Stationarity residual `‖H x + g + A_eqᵀ y + Cᵀ z + w − Dᵀ λ‖∞` with the cone multipliers `λ` (m_soc,
+    /// each cone's part in its cone; an empty slice stands for `λ = 0`), written into `scratch` (length `n`).
+    /// This is the sign convention of [`Multipliers`](crate::Multipliers).
+    pub fn dual_residual_soc(
+        &self,
+        x: &[f64],
+        y: &[f64],
+        z: &[f64],
+        w: &[f64],
+        lambda: &[f64],
+        scratch: &mut [f64],
+    ) -> f64 {
+        let QpDims { n, n_eq, n_in, .. } = self.dims;
+        let n_soc = lambda.len().min(self.dims.n_soc);
         scratch.copy_from_slice(&self.gradient);
         for j in 0..n {
             let col = self.hessian.col_as_slice(j);
@@ -275,6 +413,10 @@ impl QpProblem {
             let ci = self.ineq_matrix.col_as_slice(j);
             for i in 0..n_in {
                 s += ci[i] * z[i];
+            }
+            let cd = self.soc_matrix.col_as_slice(j);
+            for i in 0..n_soc {
+                s -= cd[i] * lambda[i];
             }
             scratch[j] += s;
         }

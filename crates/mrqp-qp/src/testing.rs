@@ -747,7 +747,7 @@ impl KktViolation {
 /// Checks the KKT conditions of `x` with multipliers `(y, z, w)` in the convention of
 /// [`Multipliers`](crate::Multipliers): an independent certificate of optimality.
 pub fn kkt_violation(problem: &QpProblem, x: &[f64], y: &[f64], z: &[f64], w: &[f64]) -> KktViolation {
-    let QpDims { n, n_eq, n_in } = problem.dims();
+    let QpDims { n, n_eq, n_in, .. } = problem.dims();
     let mut out = KktViolation::default();
     let a = problem.eq_matrix();
     let c = problem.ineq_matrix();
