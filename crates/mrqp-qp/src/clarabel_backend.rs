@@ -5,14 +5,20 @@
 //! * `A_eq x = b_eq`, every row with `l_i = u_i` and every bound with `lb_j = ub_j` become zero-cone rows;
 //! * each finite upper side `C_i x ≤ u_i` is a non-negative-cone row, each finite lower side a row
 //!   `−C_i x ≤ −l_i`; infinite sides are left out; bounds the same with unit rows;
+//! * the cone rows `D x + e ∈ K_{k_1} × …` come last, one `SecondOrderConeT(k_i)` per cone, as
+//!   `A = −D`, `b = e` (so that Clarabel's slack `s = b − A x` is the cone variable `D x + e`);
 //! * `P` is the upper triangle of `H` (read from its lower triangle), `q = g`.
+//!
+//! Clarabel's duals map onto [`Multipliers`] directly for the cone rows (`λ = z`, which lies in the cone), and
+//! with the side signs above for the others.
 //!
 //! **Structure.** The sparsity pattern of `P` and `A` is fixed when the Clarabel solver is built and then
 //! only values are updated (Clarabel's `update_P/q/A/b`, which reuse the symbolic factorisation and the
 //! equilibration of the first build). With [`PatternSource::Dense`] every entry of the dense blocks is
 //! structural; with [`PatternSource::FirstProblem`] (the default) the structural entries are the nonzeros of
-//! the first problem solved after [`setup`](QpBackend::setup). A later problem with a nonzero outside the
-//! pattern, or whose bounds change which sides are finite or equal, triggers a rebuild (which allocates);
+//! the first problem solved after [`setup`](QpBackend::setup) (`D` included). A later problem with a nonzero
+//! outside the pattern, whose bounds change which sides are finite or equal, or with other cone sizes,
+//! triggers a rebuild (which allocates);
 //! [`ClarabelBackend::rebuilds`] counts them. Clarabel's presolve and zero dropping are disabled so that
 //! data updates stay allowed; chordal decomposition is compiled out (the `sdp` feature is off).
 //!
@@ -26,11 +32,11 @@ use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
 
-use crate::backend::{Multipliers, QpBackend, SolveReport, SolveStatus, check_problem};
+use crate::backend::{Multipliers, QpBackend, SolveReport, SolveStatus, check_conic_problem};
 use crate::error::QpError;
 use crate::problem::{QpDims, QpProblem};
 
-/// Which entries of `H`, `A_eq` and `C` are structural (kept in Clarabel's sparse matrices).
+/// Which entries of `H`, `A_eq`, `C` and `D` are structural (kept in Clarabel's sparse matrices).
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Default)]
 pub enum PatternSource {
     /// Every entry of the dense blocks: always valid, slow (the KKT system becomes dense).
@@ -168,6 +174,7 @@ enum Row {
     BoundEqual(usize),
     BoundUpper(usize),
     BoundLower(usize),
+    Soc(usize),
 }
 
 /// Source of one structural entry of `A`.
@@ -176,6 +183,7 @@ enum Entry {
     Eq { row: usize, col: usize },
     Ineq { row: usize, col: usize, sign: f64 },
     Unit { sign: f64 },
+    Soc { row: usize, col: usize },
 }
 
 /// Cone layout, sparsity pattern and value buffers of one built Clarabel problem.
@@ -186,8 +194,11 @@ struct Layout {
     h_pattern: Vec<bool>,
     eq_pattern: Vec<bool>,
     in_pattern: Vec<bool>,
+    soc_pattern: Vec<bool>,
+    soc_cones: Vec<usize>,
     rows: Vec<Row>,
     n_zero_rows: usize,
+    n_nonneg_rows: usize,
     p_colptr: Vec<usize>,
     p_rowval: Vec<usize>,
     p_source: Vec<(usize, usize)>,
@@ -202,7 +213,7 @@ struct Layout {
 
 impl Layout {
     fn new(problem: &QpProblem, pattern: PatternSource, previous: Option<&Layout>) -> Self {
-        let QpDims { n, n_eq, n_in, .. } = problem.dims();
+        let QpDims { n, n_eq, n_in, n_soc } = problem.dims();
         let dense = pattern == PatternSource::Dense;
         let mark = |v: f64, old: Option<bool>| dense || v != 0.0 || old.unwrap_or(false);
         let h = problem.hessian();
@@ -224,6 +235,13 @@ impl Layout {
         for j in 0..n {
             for i in 0..n_in {
                 in_pattern[i + j * n_in] = mark(c[(i, j)], previous.map(|p| p.in_pattern[i + j * n_in]));
+            }
+        }
+        let d = problem.soc_matrix();
+        let mut soc_pattern = vec![false; n_soc * n];
+        for j in 0..n {
+            for i in 0..n_soc {
+                soc_pattern[i + j * n_soc] = mark(d[(i, j)], previous.map(|p| p.soc_pattern[i + j * n_soc]));
             }
         }
         let ineq_sides: Vec<Sides> = (0..n_in)
@@ -262,6 +280,8 @@ impl Layout {
                 rows.push(Row::BoundLower(j));
             }
         }
+        let n_nonneg_rows = rows.len() - n_zero_rows;
+        rows.extend((0..n_soc).map(Row::Soc));
 
         // P: upper triangle in CSC order; entry (i, j), i ≤ j, takes H[j, i] from the lower triangle.
         let mut p_colptr = Vec::with_capacity(n + 1);
@@ -297,6 +317,7 @@ impl Layout {
                     }),
                     Row::BoundEqual(k) | Row::BoundUpper(k) => (k == j).then_some(Entry::Unit { sign: 1.0 }),
                     Row::BoundLower(k) => (k == j).then_some(Entry::Unit { sign: -1.0 }),
+                    Row::Soc(i) => soc_pattern[i + j * n_soc].then_some(Entry::Soc { row: i, col: j }),
                 };
                 if let Some(e) = entry {
                     a_rowval.push(r);
@@ -312,8 +333,11 @@ impl Layout {
             h_pattern,
             eq_pattern,
             in_pattern,
+            soc_pattern,
+            soc_cones: problem.soc_cones().to_vec(),
             rows,
             n_zero_rows,
+            n_nonneg_rows,
             p_colptr,
             p_rowval,
             p_source,
@@ -327,9 +351,13 @@ impl Layout {
         }
     }
 
-    /// `true` when `problem` fits this layout: same finite/equal sides and no nonzero outside the pattern.
+    /// `true` when `problem` fits this layout: same finite/equal sides, same cones and no nonzero outside the
+    /// pattern.
     fn fits(&self, problem: &QpProblem) -> bool {
-        let QpDims { n, n_eq, n_in, .. } = problem.dims();
+        let QpDims { n, n_eq, n_in, n_soc } = problem.dims();
+        if problem.soc_cones() != self.soc_cones.as_slice() {
+            return false;
+        }
         for i in 0..n_in {
             if classify(problem.ineq_lower()[i], problem.ineq_upper()[i]) != self.ineq_sides[i] {
                 return false;
@@ -343,6 +371,7 @@ impl Layout {
         let h = problem.hessian();
         let a_eq = problem.eq_matrix();
         let c = problem.ineq_matrix();
+        let d = problem.soc_matrix();
         for j in 0..n {
             for i in j..n {
                 if !self.h_pattern[i + j * n] && h[(i, j)] != 0.0 {
@@ -359,6 +388,11 @@ impl Layout {
                     return false;
                 }
             }
+            for i in 0..n_soc {
+                if !self.soc_pattern[i + j * n_soc] && d[(i, j)] != 0.0 {
+                    return false;
+                }
+            }
         }
         true
     }
@@ -371,11 +405,13 @@ impl Layout {
         }
         let a_eq = problem.eq_matrix();
         let c = problem.ineq_matrix();
+        let d = problem.soc_matrix();
         for (v, e) in self.a_values.iter_mut().zip(&self.a_source) {
             *v = match *e {
                 Entry::Eq { row, col } => a_eq[(row, col)],
                 Entry::Ineq { row, col, sign } => sign * c[(row, col)],
                 Entry::Unit { sign } => sign,
+                Entry::Soc { row, col } => -d[(row, col)],
             };
         }
         self.q_values.copy_from_slice(problem.gradient());
@@ -390,15 +426,27 @@ impl Layout {
                 Row::BoundEqual(j) => lb[j],
                 Row::BoundUpper(j) => ub[j],
                 Row::BoundLower(j) => -lb[j],
+                Row::Soc(i) => problem.soc_offset()[i],
             };
         }
     }
 
-    fn cones(&self) -> [SupportedConeT<f64>; 2] {
-        [
-            SupportedConeT::ZeroConeT(self.n_zero_rows),
-            SupportedConeT::NonnegativeConeT(self.rows.len() - self.n_zero_rows),
-        ]
+    /// Clarabel's cones: zero, non-negative (each left out when empty), then the second-order cones.
+    /// Allocates (only called when a solver is built).
+    fn cones(&self) -> Vec<SupportedConeT<f64>> {
+        let mut cones = Vec::with_capacity(2 + self.soc_cones.len());
+        if self.n_zero_rows > 0 {
+            cones.push(SupportedConeT::ZeroConeT(self.n_zero_rows));
+        }
+        if self.n_nonneg_rows > 0 {
+            cones.push(SupportedConeT::NonnegativeConeT(self.n_nonneg_rows));
+        }
+        cones.extend(
+            self.soc_cones
+                .iter()
+                .map(|&k| SupportedConeT::SecondOrderConeT(k)),
+        );
+        cones
     }
 
     fn build_solver(&self, settings: DefaultSettings<f64>) -> Result<DefaultSolver<f64>, QpError> {
@@ -418,20 +466,13 @@ impl Layout {
             self.a_values.clone(),
         );
         let cones = self.cones();
-        let n_nonneg = self.rows.len() - self.n_zero_rows;
-        let cones: &[SupportedConeT<f64>] = match (self.n_zero_rows, n_nonneg) {
-            (0, 0) => &[],
-            (0, _) => &cones[1..],
-            (_, 0) => &cones[..1],
-            _ => &cones,
-        };
-        DefaultSolver::new(&p, &self.q_values, &a, &self.b_values, cones, settings)
+        DefaultSolver::new(&p, &self.q_values, &a, &self.b_values, &cones, settings)
             .map_err(|_| QpError::BackendSetup("clarabel rejected the problem data"))
     }
 
     fn multipliers(&self, z: &[f64], out: &mut Multipliers) {
         out.clear();
-        let (y, zin, w) = out.parts_mut();
+        let (y, zin, w, soc) = out.all_parts_mut();
         for (row, &zr) in self.rows.iter().zip(z) {
             match *row {
                 Row::Eq(i) => y[i] = zr,
@@ -439,6 +480,7 @@ impl Layout {
                 Row::InLower(i) => zin[i] -= zr,
                 Row::BoundEqual(j) | Row::BoundUpper(j) => w[j] += zr,
                 Row::BoundLower(j) => w[j] -= zr,
+                Row::Soc(i) => soc[i] = zr,
             }
         }
     }
@@ -526,7 +568,7 @@ impl QpBackend for ClarabelBackend {
 
     fn solve(&mut self, problem: &QpProblem, x: &mut [f64]) -> SolveReport {
         let start = Instant::now();
-        if let Err(e) = check_problem(self.dims, problem, x) {
+        if let Err(e) = check_conic_problem(self.dims, problem, x) {
             return SolveReport::invalid(e, start.elapsed());
         }
         if let Err(e) = self.prepare(problem) {
@@ -550,12 +592,9 @@ impl QpBackend for ClarabelBackend {
         };
         x.copy_from_slice(&solution.x);
         layout.multipliers(&solution.z, &mut self.multipliers);
-        let (y, z, w) = (
-            self.multipliers.eq(),
-            self.multipliers.ineq(),
-            self.multipliers.bounds(),
-        );
-        let dual_residual = problem.dual_residual(x, y, z, w, &mut self.scratch);
+        let m = &self.multipliers;
+        let dual_residual =
+            problem.dual_residual_soc(x, m.eq(), m.ineq(), m.bounds(), m.soc(), &mut self.scratch);
         SolveReport {
             status,
             iterations: solution.iterations,

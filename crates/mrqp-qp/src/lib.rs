@@ -3,11 +3,14 @@
 //! $$
 //! \begin{aligned}
 //! \min_{x \in \mathbb R^n}\ & \tfrac12 x^\top H x + g^\top x \\
-//! \text{s.t. }\ & A_{eq} x = b_{eq}, \quad l \le C x \le u, \quad lb \le x \le ub
+//! \text{s.t. }\ & A_{eq} x = b_{eq}, \quad l \le C x \le u, \quad lb \le x \le ub, \\
+//! & D x + e \in \mathcal K_{k_1} \times \dots \times \mathcal K_{k_p}
 //! \end{aligned}
 //! $$
 //!
-//! with `H` symmetric positive semi-definite and `±∞` allowed in `l, u, lb, ub`.
+//! with `H` symmetric positive semi-definite, `±∞` allowed in `l, u, lb, ub`, and optional second-order cones
+//! `K_k = { s ∈ ℝᵏ | ‖(s₁, …, s_{k−1})‖ ≤ s₀ }` (e.g. exact Coulomb friction cones); a problem without cone
+//! rows is a plain QP.
 //!
 //! * [`QpProblem`] owns preallocated dense column-major storage sized once from [`QpDims`]; each control tick
 //!   overwrites its values. [`QpProblem::validate`] turns bad values into a [`QpError`].
@@ -16,8 +19,8 @@
 //!   error), and [`Multipliers`] carry the duals in one sign convention.
 //! * [`ActiveSetBackend`]: a dense dual active-set method (Goldfarb–Idnani in DAQP's range-space form) with
 //!   warm starts from the previous working set and a block-diagonal Hessian factorisation; allocation-free
-//!   after setup. The real-time path.
-//! * [`ClarabelBackend`]: Clarabel's interior-point method, the reference backend.
+//!   after setup. The real-time path. It does not solve cone rows ([`QpError::Unsupported`]).
+//! * [`ClarabelBackend`]: Clarabel's interior-point method, the reference backend, and the one for cone rows.
 //! * [`QpAssembler`] ([`assembly`]): fills the problem of one tick from the task and constraint rows of
 //!   `mrqp-tasks`, over a `VariableLayout`, exploiting the rows' block structure; allocation-free.
 //! * [`testing`]: seeded generators of small QPs and of whole-body-like multi-robot QPs for tests and
