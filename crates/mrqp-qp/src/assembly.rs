@@ -16,7 +16,8 @@
 //! 3. [`add_equality`](QpAssembler::add_equality) appends rows `J x = b` to `A_eq` (every row must have
 //!    `lower == upper`), [`add_inequality`](QpAssembler::add_inequality) appends two-sided rows
 //!    `l ≤ J x ≤ u` to `C`, [`add_bounds`](QpAssembler::add_bounds) intersects `lb ≤ x ≤ ub` on a block
-//!    with the bounds already present;
+//!    with the bounds already present, [`add_cone`](QpAssembler::add_cone) writes the next second-order
+//!    cone `J x + e ∈ K_k` (rows of `D`, `e`) of an assembler built [`with_cones`](QpAssembler::with_cones);
 //! 4. [`add_force_regularisation`](QpAssembler::add_force_regularisation) adds `w` to the diagonal of every
 //!    force block (`½ w ‖λ‖²` in the objective) and
 //!    [`add_diagonal_regularisation`](QpAssembler::add_diagonal_regularisation) a small `ε` to the whole
@@ -24,9 +25,11 @@
 //! 5. [`finish`](QpAssembler::finish) checks that every equality row was written and returns the filled
 //!    problem for a [`QpBackend`](crate::QpBackend).
 //!
-//! The row counts (equalities, inequalities) are fixed at construction, like the rows of the tasks
-//! themselves (ADR 0006: rows are never added or removed; an inactive inequality has infinite sides).
-//! Inequality rows not written in a tick stay inactive. Nothing here allocates after [`QpAssembler::new`].
+//! The row counts (equalities, inequalities, cone sizes) are fixed at construction, like the rows of the
+//! tasks themselves (ADR 0006: rows are never added or removed; an inactive inequality has infinite sides).
+//! Inequality rows not written in a tick stay inactive; a cone not written in a tick is `0 ∈ K` (its rows of
+//! `D` and `e` are zero), which every `x` satisfies. Nothing here allocates after [`QpAssembler::new`] or
+//! [`QpAssembler::with_cones`].
 
 use std::ops::Range;
 
@@ -67,7 +70,7 @@ pub enum AssemblyError {
     /// More rows were added than the assembler was sized for.
     #[error("{what}: {requested} rows requested, {capacity} allocated")]
     CapacityExceeded {
-        /// `"equality"` or `"inequality"`.
+        /// `"equality"`, `"inequality"` or `"cone"`.
         what: &'static str,
         /// Rows that would be used after this call.
         requested: usize,
@@ -88,6 +91,16 @@ pub enum AssemblyError {
         /// Rows allocated.
         capacity: usize,
     },
+    /// The rows given to [`QpAssembler::add_cone`] do not have the size of the next cone.
+    #[error("cone {cone} has {expected} rows, {found} given")]
+    ConeSize {
+        /// Index of the cone being written.
+        cone: usize,
+        /// Its size.
+        expected: usize,
+        /// Rows given.
+        found: usize,
+    },
     /// A regularisation weight is negative or not finite.
     #[error("regularisation weight {0} must be finite and >= 0")]
     BadWeight(f64),
@@ -101,6 +114,8 @@ pub struct QpAssembler {
     force_columns: Vec<Range<usize>>,
     n_eq_used: usize,
     n_in_used: usize,
+    n_cones_used: usize,
+    n_soc_used: usize,
     /// Per column of `x`: the rows `[first, end)` holding the nonzeros of the task being added.
     spans: Vec<(usize, usize)>,
 }
@@ -109,14 +124,26 @@ impl QpAssembler {
     /// An assembler over `layout` with exactly `n_eq` equality rows and room for `n_in` inequality rows per
     /// tick. Allocates the problem (`n × n` Hessian, `n_eq × n` and `n_in × n` constraint matrices).
     pub fn new(layout: &VariableLayout, n_eq: usize, n_in: usize) -> Self {
+        Self::with_cones(layout, n_eq, n_in, &[])
+    }
+
+    /// As [`new`](Self::new), with second-order cones of the given sizes (`D` is `Σ k × n`), written each
+    /// tick in this order by [`add_cone`](Self::add_cone).
+    ///
+    /// Sizes below 2 are not rejected here: the problem's [`validate`](QpProblem::validate) reports them
+    /// ([`QpError::BadCone`](crate::QpError::BadCone)) when it is solved.
+    pub fn with_cones(layout: &VariableLayout, n_eq: usize, n_in: usize, cone_sizes: &[usize]) -> Self {
         let force_columns = (0..layout.contacts().len())
             .filter_map(|c| layout.block(VariableBlock::Force(c)).ok())
             .collect();
+        let n_soc = cone_sizes.iter().sum();
         QpAssembler {
-            problem: QpProblem::new(QpDims::new(layout.n(), n_eq, n_in)),
+            problem: QpProblem::with_soc(QpDims::new(layout.n(), n_eq, n_in).with_soc(n_soc), cone_sizes),
             force_columns,
             n_eq_used: 0,
             n_in_used: 0,
+            n_cones_used: 0,
+            n_soc_used: 0,
             spans: vec![(0, 0); layout.n()],
         }
     }
@@ -136,11 +163,19 @@ impl QpAssembler {
         self.n_in_used
     }
 
-    /// Resets the problem (zero `H`, `g`, matrices; infinite bounds) and the row counters.
+    /// Cones written since the last [`clear`](Self::clear).
+    pub fn cones_used(&self) -> usize {
+        self.n_cones_used
+    }
+
+    /// Resets the problem (zero `H`, `g`, matrices, cone offsets; infinite bounds) and the row and cone
+    /// counters.
     pub fn clear(&mut self) {
         self.problem.clear();
         self.n_eq_used = 0;
         self.n_in_used = 0;
+        self.n_cones_used = 0;
+        self.n_soc_used = 0;
     }
 
     fn check_rows(&self, j: &BlockRows) -> Result<(), AssemblyError> {
@@ -288,6 +323,46 @@ impl QpAssembler {
         self.problem.ineq_lower_mut()[r0..r0 + k].copy_from_slice(&rows.lower);
         self.problem.ineq_upper_mut()[r0..r0 + k].copy_from_slice(&rows.upper);
         self.n_in_used += k;
+        Ok(())
+    }
+
+    /// Writes the next cone (in the order given to [`with_cones`](Self::with_cones)): its rows of `D` are
+    /// `jacobian` (k × n, pieces over its blocks) and its part of `e` is `offset` (k), so that the constraint
+    /// is `J x + e ∈ K_k`, i.e. `‖(J x + e)_{1..}‖ ≤ (J x + e)_0`.
+    ///
+    /// For the exact friction cone of a contact whose force variables are the force in the contact frame
+    /// (tangential `x`, `y`, normal `z` components): `J = [[0, 0, μ], [1, 0, 0], [0, 1, 0]]` on the force
+    /// block and `e = 0`.
+    pub fn add_cone(&mut self, jacobian: &BlockRows, offset: &[f64]) -> Result<(), AssemblyError> {
+        self.check_rows(jacobian)?;
+        let k = jacobian.nrows();
+        if offset.len() != k {
+            return Err(AssemblyError::WrongLength {
+                what: "cone offset",
+                expected: k,
+                found: offset.len(),
+            });
+        }
+        let cap = self.problem.dims().n_soc;
+        let Some(&size) = self.problem.soc_cones().get(self.n_cones_used) else {
+            return Err(AssemblyError::CapacityExceeded {
+                what: "cone",
+                requested: self.n_soc_used + k,
+                capacity: cap,
+            });
+        };
+        if size != k {
+            return Err(AssemblyError::ConeSize {
+                cone: self.n_cones_used,
+                expected: size,
+                found: k,
+            });
+        }
+        let r0 = self.n_soc_used;
+        copy_rows(jacobian, self.problem.soc_matrix_mut(), r0);
+        self.problem.soc_offset_mut()[r0..r0 + k].copy_from_slice(offset);
+        self.n_soc_used += k;
+        self.n_cones_used += 1;
         Ok(())
     }
 
