@@ -10,10 +10,10 @@ use mrqp_dynamics::spatial::{Force, Motion, Se3, Vec3, log3};
 use mrqp_dynamics::{Data, Model, crba, nonlinear_effects};
 use mrqp_qp::{ActiveSetBackend, ClarabelBackend, QpAssembler, QpBackend, SolveStatus};
 use mrqp_tasks::{
-    BoundRows, ComBoundDamper, ComTask, ContactKinematicRows, ContactTerm, DynamicsRows, EntityScratch,
-    ForceRegularisationTask, FramePoseTask, FramePositionTask, FrameState, FrameTarget, HumanTorqueTask,
-    JointLimitDamper, MirroredHandTask, PostureTask, SurfaceSide, TaskRows, VariableBlock, VariableLayout,
-    prepare_entity,
+    BlockRows, BoundRows, ComBoundDamper, ComTask, ContactKinematicRows, ContactTerm, DynamicsRows,
+    EntityScratch, ForceRegularisationTask, FramePoseTask, FramePositionTask, FrameState, FrameTarget,
+    HumanTorqueTask, JointLimitDamper, MirroredHandTask, PostureTask, SurfaceSide, TaskRows, VariableBlock,
+    VariableLayout, prepare_entity,
 };
 
 pub(crate) mod collision;
@@ -89,6 +89,9 @@ struct ContactRt {
     anchor: Option<Se3>,
     /// Rows only on accelerations imposed by the first stage of a cascade: left out of the QP.
     imposed_only: bool,
+    /// Exact friction cone ([`ContactKind::UnilateralSoc`](mrqp_contact::ContactKind)): per point, the rows
+    /// `(μ λ_z, λ_x, λ_y)` of its cone (constant, written at build); empty for the other kinds.
+    cones: Vec<BlockRows>,
 }
 
 enum TaskKind {
@@ -385,6 +388,17 @@ impl Controller {
                 (Some((_, map, _)), Some(o)) => map.contains(&p.entity) && map.contains(&o.entity),
                 (None, _) => false,
             };
+            let mut cones = Vec::new();
+            if let Some(mu) = p.contact.kind().second_order_cone() {
+                for k in 0..p.contact.n_points() {
+                    let mut rows = BlockRows::new(&layout, 3, &[VariableBlock::Force(i)])?;
+                    let mut d = rows.piece_mut(0);
+                    d[(0, 3 * k + 2)] = mu;
+                    d[(1, 3 * k)] = 1.0;
+                    d[(2, 3 * k + 1)] = 1.0;
+                    cones.push(rows);
+                }
+            }
             contacts.push(ContactRt {
                 entity: p.entity,
                 contact_from_frame: p.contact.surface().link_from_contact().inverse(),
@@ -399,6 +413,7 @@ impl Controller {
                 active: spec.active(),
                 anchor: None,
                 imposed_only,
+                cones,
             });
         }
 
@@ -603,7 +618,15 @@ impl Controller {
             None => None,
         };
 
-        let assembler = QpAssembler::new(&layout, n_eq, n_in);
+        let cone_sizes: Vec<usize> = contacts.iter().flat_map(|c| c.cones.iter().map(|_| 3)).collect();
+        if !cone_sizes.is_empty() && matches!(b.backend, BackendChoice::ActiveSet(_)) {
+            return Err(ControllerError::InvalidSetting {
+                what: "exact friction cones (ContactKind::UnilateralSoc)",
+                reason: "they need a conic solver: choose BackendChoice::Clarabel, or use ContactKind::unilateral \
+                         (linearised cone) with the active-set backend",
+            });
+        }
+        let assembler = QpAssembler::with_cones(&layout, n_eq, n_in, &cone_sizes);
         let mut backend: Box<dyn QpBackend> = match &b.backend {
             BackendChoice::ActiveSet(s) => Box::new(ActiveSetBackend::new(s.clone())?),
             BackendChoice::Clarabel(s) => Box::new(ClarabelBackend::new(s.clone())?),
@@ -1072,6 +1095,9 @@ impl Controller {
         for c in &self.contacts {
             asm.add_inequality(&c.rows.rows)?;
             asm.add_bounds(&c.bounds)?;
+            for cone in &c.cones {
+                asm.add_cone(cone, &[0.0; 3])?;
+            }
         }
         if let Some(c) = &self.cascade {
             for b in &c.imposed {

@@ -53,3 +53,38 @@ fn soc_rows_reject_bad_inputs() {
         Err(ContactError::NonFinite { .. })
     ));
 }
+
+#[test]
+fn the_exact_cone_kind_has_contact_frame_coefficients_and_reports_its_violation() {
+    use mrqp_contact::ContactKind;
+    let kind = ContactKind::unilateral_soc(0.5).unwrap();
+    assert!(kind.is_unilateral());
+    assert_eq!(kind.second_order_cone(), Some(0.5));
+    assert_eq!(kind.coefficients_per_point(), 3);
+    assert_eq!(kind.coefficient_bounds(), (f64::NEG_INFINITY, f64::INFINITY));
+    // G_p is the contact frame's rotation: the coefficients are the force in the contact frame.
+    let r = Mat3::from_rows([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]);
+    let mut g = faer::Mat::<f64>::zeros(3, 3);
+    kind.point_generators_into(&r, 1.0, g.as_mut()).unwrap();
+    for i in 0..3 {
+        for j in 0..3 {
+            assert_eq!(g[(i, j)], r.m[i][j]);
+        }
+    }
+    // ‖(3, 4)‖ − 0.5 · 10 = 0: on the boundary; outside and inside around it.
+    assert!(kind.cone_violation(Vec3::new(3.0, 4.0, 10.0)).abs() < 1e-12);
+    assert!(kind.cone_violation(Vec3::new(3.0, 4.0, 9.0)) > 0.0);
+    assert!(kind.cone_violation(Vec3::new(3.0, 4.0, 11.0)) < 0.0);
+    // Pyramids are measured against the exact cone of their μ; bilateral contacts have no friction limit.
+    let pyramid = ContactKind::unilateral(0.5, 4).unwrap();
+    assert_eq!(pyramid.second_order_cone(), None);
+    assert!(pyramid.cone_violation(Vec3::new(3.0, 4.0, 10.0)).abs() < 1e-12);
+    assert_eq!(
+        ContactKind::bilateral(10.0).unwrap().cone_violation(Vec3::X),
+        f64::NEG_INFINITY
+    );
+    assert!(matches!(
+        ContactKind::unilateral_soc(-1.0),
+        Err(ContactError::InvalidFriction { .. })
+    ));
+}

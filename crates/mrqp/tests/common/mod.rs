@@ -101,6 +101,17 @@ pub fn standing_builder(model: &Arc<Model>, q0: &[f64], com_target: Vec3, dt: f6
 
 /// [`standing_builder`] with an explicit entity description (e.g. other torque limits).
 pub fn standing_builder_for(spec: EntitySpec, q0: &[f64], com_target: Vec3, dt: f64) -> ControllerBuilder {
+    standing_builder_with_feet(spec, q0, com_target, dt, ContactKind::unilateral(MU, 4).unwrap())
+}
+
+/// [`standing_builder_for`] with the feet's contact kind `feet` (e.g. the exact friction cone).
+pub fn standing_builder_with_feet(
+    spec: EntitySpec,
+    q0: &[f64],
+    com_target: Vec3,
+    dt: f64,
+    feet: ContactKind,
+) -> ControllerBuilder {
     let mut b = ControllerBuilder::new(dt)
         .entity(spec)
         .com_task(
@@ -130,7 +141,7 @@ pub fn standing_builder_for(spec: EntitySpec, q0: &[f64], com_target: Vec3, dt: 
             ROBOT,
             frame,
             sole_surface(),
-            ContactKind::unilateral(MU, 4).unwrap(),
+            feet.clone(),
         ));
     }
     b
