@@ -52,6 +52,12 @@ fn balance_assist_the_robot_pulls_leans_back_and_stays_balanced() {
         s.robot_com_backward_shift_m
     );
     assert!(s.robot_com_margin_m.min > 0.0);
+    // The collision pairs are evaluated every tick and the robot stays clear of the human's body.
+    let clearance = s.robot_human_min_distance_m;
+    assert!(
+        clearance.is_finite() && clearance > mrqp_scenario::run::COLLISION_DAMPER.security,
+        "robot-human clearance {clearance}"
+    );
     assert!(s.human_tracking_error_m.hands_max < 0.10);
     let cascaded = s.cascaded.as_ref().unwrap();
     assert!(cascaded.hands_max < s.human_tracking_error_m.hands_max);

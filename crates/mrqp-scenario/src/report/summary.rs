@@ -215,12 +215,20 @@ pub struct Summary {
     pub pole_lateral_travel_m: f64,
     /// Error of the robot's hand to the mirrored human hand pose (m).
     pub robot_mirror_error_m: MaxRms,
+    /// Smallest distance between the robot's and the human's collision geometries over the run (m; `null`
+    /// when not measured).
+    #[serde(with = "nan_as_null", default = "not_measured")]
+    pub robot_human_min_distance_m: f64,
     /// Plot files, relative to the directory of `summary.json`.
     pub plots: Vec<String>,
     /// A comparison run, if any; `null` otherwise.
     pub comparison: Option<Comparison>,
     /// Free-form remarks (what was skipped, warnings).
     pub notes: Vec<String>,
+}
+
+fn not_measured() -> f64 {
+    f64::NAN
 }
 
 impl Summary {
@@ -257,6 +265,7 @@ impl Summary {
             robot_com_backward_shift_m: nan,
             pole_lateral_travel_m: nan,
             robot_mirror_error_m: MaxRms { max: nan, rms: nan },
+            robot_human_min_distance_m: nan,
             plots: Vec::new(),
             comparison: None,
             notes: Vec::new(),

@@ -46,8 +46,8 @@ use crate::report::{self, CsvLog, Progress};
 use crate::synth::SynthLayout;
 
 pub use system::{
-    HUMAN, HUMAN_PALMS, HUMAN_SOLES, Method, Models, POLE, POLE_MASS, ROBOT, ROBOT_FEET, ROBOT_PALMS, Tuning,
-    controller_builder, load_models,
+    COLLISION_DAMPER, HUMAN, HUMAN_PALMS, HUMAN_SOLES, Method, Models, POLE, POLE_MASS, ROBOT, ROBOT_FEET,
+    ROBOT_PALMS, Tuning, controller_builder, load_models,
 };
 
 /// Duration of the reach phase (s).
@@ -163,6 +163,9 @@ pub struct Tick {
     pub mirror_error: f64,
     /// Pole centre (m).
     pub pole: [f64; 3],
+    /// Smallest distance between the robot's and the human's collision geometries (m; `+∞` without a
+    /// human entity).
+    pub robot_human_distance: f64,
 }
 
 /// The result of a run (complete or stopped early).
@@ -352,6 +355,7 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
             grasp: k >= reach_ticks,
             failed,
             step_us,
+            robot_human_distance: f64::INFINITY,
             ..Default::default()
         };
         let rdata = c
@@ -407,6 +411,11 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
             rec.mirror_error = worst;
         }
         let out = c.output();
+        rec.robot_human_distance = out
+            .collisions
+            .iter()
+            .map(|p| p.distance)
+            .fold(f64::INFINITY, f64::min);
         let ps = &sim.states()[pole_index].q;
         rec.pole = [ps[0], ps[1], ps[2]];
 
@@ -580,6 +589,7 @@ fn log_header(c: &Controller, names: &[String]) -> Vec<String> {
         "pole_x_m",
         "pole_y_m",
         "pole_z_m",
+        "robot_human_min_distance_m",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -620,7 +630,8 @@ fn write_row(
         .push_f64(r.pull_force)
         .push_f64(r.right_hand_fx)
         .push_f64(r.mirror_error)
-        .push_f64s(&r.pole);
+        .push_f64s(&r.pole)
+        .push_f64(r.robot_human_distance);
     for s in states {
         log.push_f64s(&s.q).push_f64s(&s.v);
     }

@@ -229,6 +229,11 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
         .map(|t| t.mirror_error)
         .collect();
     s.robot_mirror_error_m = MaxRms::of(&mirror);
+    s.robot_human_min_distance_m = main
+        .ticks
+        .iter()
+        .map(|t| t.robot_human_distance)
+        .fold(f64::INFINITY, f64::min);
     s.plots = plots;
     let hp = pull(hand);
     let mut metrics = std::collections::BTreeMap::new();

@@ -5,8 +5,8 @@ use std::path::Path;
 use std::sync::Arc;
 
 use mrqp::{
-    ContactGains, ControllerBuilder, DamperParams, EntityContactSpec, EntitySpec, EnvironmentContactSpec,
-    Gains, TaskSpec,
+    ContactGains, ControllerBuilder, ControllerError, DamperParams, EntityContactSpec, EntitySpec,
+    EnvironmentContactSpec, Gains, Geometry, TaskSpec,
 };
 use mrqp_contact::{ContactKind, ContactSurface};
 use mrqp_dynamics::spatial::{Se3, Vec3};
@@ -355,6 +355,47 @@ fn human_grips(mut b: ControllerBuilder) -> Result<ControllerBuilder, ScenarioEr
     Ok(b)
 }
 
+/// Robot geometries kept away from the human's: palms (spheres, 6 cm) and chest (a box on the waist-roll link,
+/// 0.2 × 0.28 × 0.24 m; the URDF has only meshes), each against the human's torso (a capsule on T8, radius
+/// 12 cm) and head (a sphere, 10 cm), with collision dampers switching on at 10 cm and holding 3 cm.
+pub const COLLISION_DAMPER: DamperParams = DamperParams {
+    interaction: 0.10,
+    security: 0.03,
+    damping: 0.0,
+    damping_offset: 0.02,
+};
+
+fn collision_part(b: ControllerBuilder) -> Result<ControllerBuilder, ScenarioError> {
+    let g = |r: Result<Geometry, mrqp_collision::CollisionError>| r.map_err(ControllerError::from);
+    let palm = g(Geometry::sphere(0.06, Se3::IDENTITY))?;
+    let chest = g(Geometry::cuboid(
+        Vec3::new(0.1, 0.14, 0.12),
+        Se3::from_translation(Vec3::new(0.0, 0.0, 0.2)),
+    ))?;
+    let torso = g(Geometry::capsule(
+        Vec3::new(0.0, 0.0, -0.1),
+        Vec3::new(0.0, 0.0, 0.15),
+        0.12,
+        Se3::IDENTITY,
+    ))?;
+    let head = g(Geometry::sphere(
+        0.1,
+        Se3::from_translation(Vec3::new(0.0, 0.0, 0.1)),
+    ))?;
+    let mut b = b
+        .collision_geometry(ROBOT, ROBOT_PALMS[0], "right_palm", palm.clone())
+        .collision_geometry(ROBOT, ROBOT_PALMS[1], "left_palm", palm)
+        .collision_geometry(ROBOT, "WAIST_R_S", "chest", chest)
+        .collision_geometry(HUMAN, "T8", "torso", torso)
+        .collision_geometry(HUMAN, "Head", "head", head);
+    for r in ["right_palm", "left_palm", "chest"] {
+        for h in ["torso", "head"] {
+            b = b.collision_avoidance(format!("{r}_{h}"), (ROBOT, r), (HUMAN, h), COLLISION_DAMPER);
+        }
+    }
+    Ok(b)
+}
+
 fn common(b: ControllerBuilder) -> ControllerBuilder {
     b.force_regularisation("forces", 1e-5)
         .contact_gains(ContactGains {
@@ -397,7 +438,7 @@ pub fn controller_builder(
         Method::Single | Method::Cascaded => {
             let b = human_part(b, m, q_human0, t)?;
             let b = pole_part(b, m);
-            let b = human_grips(b)?;
+            let b = collision_part(human_grips(b)?)?;
             if method == Method::Cascaded {
                 // The first stage tracks the mocap on the human holding the pole (kinematics only), so
                 // that its palm accelerations keep the pole rigid.
