@@ -10,7 +10,7 @@ use common::three::*;
 use mrqp::{ControllerBuilder, ControllerError, DamperParams, EntityInput, Geometry};
 use mrqp_collision::distance;
 use mrqp_dynamics::spatial::{Se3, Vec3};
-use mrqp_sim::{EntityState, KinematicIntegrator, Simulator};
+use mrqp_sim::Simulator;
 use mrqp_tasks::Gains;
 
 const DT: f64 = 0.005;
@@ -83,25 +83,7 @@ struct Run {
 
 fn run(s: &System, b: ControllerBuilder, seconds: f64) -> Run {
     let mut c = b.build().unwrap();
-    let mut sim = KinematicIntegrator::new(vec![
-        (
-            ROBOT.to_string(),
-            s.robot.clone(),
-            EntityState {
-                q: s.q_robot.clone(),
-                v: vec![0.0; s.robot.nv],
-            },
-        ),
-        (
-            HUMAN.to_string(),
-            s.human.clone(),
-            EntityState {
-                q: s.q_human.clone(),
-                v: vec![0.0; s.human.nv],
-            },
-        ),
-    ])
-    .unwrap();
+    let mut sim = common::at_rest(&[(ROBOT, &s.robot, &s.q_robot), (HUMAN, &s.human, &s.q_human)]);
     let mut r = Run {
         hand_torso: Vec::new(),
         hand_chest: Vec::new(),

@@ -9,7 +9,7 @@ use common::ROBOT;
 use common::three::*;
 use mrqp::{EntityInput, Geometry};
 use mrqp_dynamics::spatial::{Se3, Vec3};
-use mrqp_sim::{EntityState, KinematicIntegrator, Simulator};
+use mrqp_sim::{KinematicIntegrator, Simulator};
 
 #[global_allocator]
 static GLOBAL: mrqp_test_support::alloc::Counting = mrqp_test_support::alloc::Counting;
@@ -35,33 +35,11 @@ fn three_entity_step_allocates_nothing_after_the_first() {
         .collision_avoidance("chest_torso", (ROBOT, "chest"), (HUMAN, "torso"), far)
         .build()
         .unwrap();
-    let mut sim = KinematicIntegrator::new(vec![
-        (
-            ROBOT.to_string(),
-            s.robot.clone(),
-            EntityState {
-                q: s.q_robot.clone(),
-                v: vec![0.0; s.robot.nv],
-            },
-        ),
-        (
-            HUMAN.to_string(),
-            s.human.clone(),
-            EntityState {
-                q: s.q_human.clone(),
-                v: vec![0.0; s.human.nv],
-            },
-        ),
-        (
-            POLE.to_string(),
-            s.pole.clone(),
-            EntityState {
-                q: s.q_pole.clone(),
-                v: vec![0.0; 6],
-            },
-        ),
-    ])
-    .unwrap();
+    let mut sim = common::at_rest(&[
+        (ROBOT, &s.robot, &s.q_robot),
+        (HUMAN, &s.human, &s.q_human),
+        (POLE, &s.pole, &s.q_pole),
+    ]);
     let mut acc: Vec<Vec<f64>> = vec![vec![0.0; s.robot.nv], vec![0.0; s.human.nv], vec![0.0; 6]];
     let tick = |c: &mut mrqp::Controller, sim: &mut KinematicIntegrator, acc: &mut Vec<Vec<f64>>| {
         let st = sim.states();

@@ -164,3 +164,18 @@ pub fn standing_controller(dt: f64) -> (Arc<Model>, Vec<f64>, Controller) {
     (model, q0, c)
 }
 pub mod three;
+
+/// A kinematic integrator over `(name, model, q)` entities, all at rest.
+pub fn at_rest(entities: &[(&str, &Arc<Model>, &[f64])]) -> mrqp_sim::KinematicIntegrator {
+    let list = entities
+        .iter()
+        .map(|(name, model, q)| {
+            let state = mrqp_sim::EntityState {
+                q: q.to_vec(),
+                v: vec![0.0; model.nv],
+            };
+            (name.to_string(), Arc::clone(model), state)
+        })
+        .collect();
+    mrqp_sim::KinematicIntegrator::new(list).unwrap()
+}
