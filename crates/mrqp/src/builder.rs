@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use mrqp_collision::Geometry;
 use mrqp_contact::{ContactKind, ContactSurface};
-use mrqp_dynamics::spatial::{Se3, Vec3};
+use mrqp_dynamics::spatial::{Mat3, Se3, Vec3};
 use mrqp_dynamics::{JointType, Model};
 use mrqp_qp::{ActiveSetSettings, ClarabelSettings};
 use mrqp_tasks::{DamperParams, Gains, TorqueLimits};
@@ -280,6 +280,50 @@ pub enum TaskSpec {
         /// Weight.
         weight: f64,
     },
+    /// Orientation of frame `frame` of `entity` towards `target` (world from frame; 3 rows, the position is
+    /// free).
+    FrameOrientation {
+        /// Task name.
+        name: String,
+        /// Entity.
+        entity: String,
+        /// Frame name.
+        frame: String,
+        /// Target rotation, world from frame.
+        target: Mat3,
+        /// PD gains.
+        gains: Gains,
+        /// Weight.
+        weight: f64,
+    },
+    /// Pose of frame `a.1` of entity `a.0` relative to frame `b.1` of entity `b.0` (6 rows over both
+    /// acceleration blocks, or one when they are the same entity), target `b_from_a`.
+    RelativePose {
+        /// Task name.
+        name: String,
+        /// (entity, frame) of side A.
+        a: (String, String),
+        /// (entity, frame) of side B.
+        b: (String, String),
+        /// Target placement of A's frame in B's frame.
+        target: Se3,
+        /// PD gains.
+        gains: Gains,
+        /// Weight.
+        weight: f64,
+    },
+    /// Centroidal momentum `h = A_G v` of `entity` towards `h* = 0` (`A_G q̈ = −Ȧ_G v − K h`, 6 rows;
+    /// kg·m/s and kg·m²/s about the CoM); set another target with [`Controller::momentum_task_mut`].
+    Momentum {
+        /// Task name.
+        name: String,
+        /// Entity.
+        entity: String,
+        /// Gain `K` (1/s).
+        gain: f64,
+        /// Weight.
+        weight: f64,
+    },
     /// The mirrored hand of the paper (eqs. 8–12) on the robot hand frame `frame` of `entity`; its inputs
     /// (robot reference frame, human hand in the human reference frame) are set every tick with
     /// [`Controller::mirrored_hand_task_mut`].
@@ -322,6 +366,9 @@ impl TaskSpec {
             | TaskSpec::Posture { name, .. }
             | TaskSpec::FramePose { name, .. }
             | TaskSpec::FramePosition { name, .. }
+            | TaskSpec::FrameOrientation { name, .. }
+            | TaskSpec::RelativePose { name, .. }
+            | TaskSpec::Momentum { name, .. }
             | TaskSpec::MirroredHand { name, .. }
             | TaskSpec::JointTorque { name, .. }
             | TaskSpec::ForceRegularisation { name, .. } => name,
@@ -500,6 +547,62 @@ impl ControllerBuilder {
             frame: frame.into(),
             target,
             gains,
+            weight,
+        })
+    }
+
+    /// Adds a [`TaskSpec::FrameOrientation`] task.
+    pub fn frame_orientation_task(
+        self,
+        name: impl Into<String>,
+        entity: impl Into<String>,
+        frame: impl Into<String>,
+        target: Mat3,
+        gains: Gains,
+        weight: f64,
+    ) -> Self {
+        self.task(TaskSpec::FrameOrientation {
+            name: name.into(),
+            entity: entity.into(),
+            frame: frame.into(),
+            target,
+            gains,
+            weight,
+        })
+    }
+
+    /// Adds a [`TaskSpec::RelativePose`] task: frame `a = (entity, frame)` held at `b_from_a` in frame `b`.
+    pub fn relative_pose_task(
+        self,
+        name: impl Into<String>,
+        a: (&str, &str),
+        b: (&str, &str),
+        b_from_a: Se3,
+        gains: Gains,
+        weight: f64,
+    ) -> Self {
+        self.task(TaskSpec::RelativePose {
+            name: name.into(),
+            a: (a.0.to_string(), a.1.to_string()),
+            b: (b.0.to_string(), b.1.to_string()),
+            target: b_from_a,
+            gains,
+            weight,
+        })
+    }
+
+    /// Adds a [`TaskSpec::Momentum`] task (target zero momentum, gain `gain` in 1/s).
+    pub fn momentum_task(
+        self,
+        name: impl Into<String>,
+        entity: impl Into<String>,
+        gain: f64,
+        weight: f64,
+    ) -> Self {
+        self.task(TaskSpec::Momentum {
+            name: name.into(),
+            entity: entity.into(),
+            gain,
             weight,
         })
     }

@@ -11,9 +11,9 @@ use mrqp_dynamics::{Data, Model, crba, nonlinear_effects};
 use mrqp_qp::{ActiveSetBackend, ClarabelBackend, QpAssembler, QpBackend, SolveStatus};
 use mrqp_tasks::{
     BlockRows, BoundRows, ComBoundDamper, ComTask, ContactKinematicRows, ContactTerm, DynamicsRows,
-    EntityScratch, ForceRegularisationTask, FramePoseTask, FramePositionTask, FrameState, FrameTarget,
-    HumanTorqueTask, JointLimitDamper, MirroredHandTask, PostureTask, SurfaceSide, TaskRows, VariableBlock,
-    VariableLayout, prepare_entity,
+    EntityScratch, ForceRegularisationTask, FrameOrientationTask, FramePoseTask, FramePositionTask,
+    FrameState, FrameTarget, HumanTorqueTask, JointLimitDamper, MirroredHandTask, MomentumTask, PostureTask,
+    RelativePoseTask, SurfaceSide, TaskRows, VariableBlock, VariableLayout, prepare_entity,
 };
 
 pub(crate) mod collision;
@@ -56,6 +56,8 @@ struct EntityRt {
     /// The contacts this entity takes part in and its side, in the order of its dynamics rows' force blocks.
     contacts: Vec<(usize, Side)>,
     damper: Option<JointLimitDamper>,
+    /// A momentum task needs the centroidal quantities of `prepare_entity`.
+    centroidal: bool,
 }
 
 /// Side B of an entity-entity contact: the frame of the other entity and the point rigidly attached to it
@@ -99,6 +101,12 @@ enum TaskKind {
     Posture(PostureTask),
     FramePose(Box<FramePoseTask>),
     FramePosition(Box<FramePositionTask>),
+    FrameOrientation(Box<FrameOrientationTask>),
+    Relative {
+        task: Box<RelativePoseTask>,
+        other: usize,
+    },
+    Momentum(MomentumTask),
     Mirror(Box<MirroredHandTask>),
     Torque(HumanTorqueTask),
     Force(ForceRegularisationTask),
@@ -111,6 +119,9 @@ impl TaskKind {
             TaskKind::Posture(t) => t.rows(),
             TaskKind::FramePose(t) => t.rows(),
             TaskKind::FramePosition(t) => t.rows(),
+            TaskKind::FrameOrientation(t) => t.rows(),
+            TaskKind::Relative { task, .. } => task.rows(),
+            TaskKind::Momentum(t) => t.rows(),
             TaskKind::Mirror(t) => t.rows(),
             TaskKind::Torque(t) => t.rows(),
             TaskKind::Force(t) => t.rows(),
@@ -449,6 +460,10 @@ impl Controller {
                 dynamics,
                 contacts: own,
                 damper,
+                centroidal: b
+                    .tasks
+                    .iter()
+                    .any(|t| matches!(t, TaskSpec::Momentum { entity, .. } if *entity == spec.name)),
                 model,
             });
         }
@@ -559,6 +574,55 @@ impl Controller {
                     let mut task = FramePositionTask::new(&layout, e, model, frame, *gains, *weight)?;
                     task.set_target(FrameTarget::fixed(Se3::from_translation(*target)))?;
                     (e, TaskKind::FramePosition(Box::new(task)))
+                }
+                TaskSpec::FrameOrientation {
+                    entity,
+                    frame,
+                    target,
+                    gains,
+                    weight,
+                    ..
+                } => {
+                    let e = entity_index(&b, entity)?;
+                    let model = &b.entities[e].model;
+                    frame_state(model, entity, frame)?;
+                    let mut task = FrameOrientationTask::new(&layout, e, model, frame, *gains, *weight)?;
+                    task.set_target(FrameTarget::fixed(Se3::new(*target, Vec3::ZERO)))?;
+                    (e, TaskKind::FrameOrientation(Box::new(task)))
+                }
+                TaskSpec::RelativePose {
+                    a,
+                    b: side_b,
+                    target,
+                    gains,
+                    weight,
+                    ..
+                } => {
+                    let ea = entity_index(&b, &a.0)?;
+                    let eb = entity_index(&b, &side_b.0)?;
+                    let (ma, mb) = (&b.entities[ea].model, &b.entities[eb].model);
+                    frame_state(ma, &a.0, &a.1)?;
+                    frame_state(mb, &side_b.0, &side_b.1)?;
+                    let mut task =
+                        RelativePoseTask::new(&layout, (ea, ma, &a.1), (eb, mb, &side_b.1), *gains, *weight)?;
+                    task.set_target(*target)?;
+                    (
+                        ea,
+                        TaskKind::Relative {
+                            task: Box::new(task),
+                            other: eb,
+                        },
+                    )
+                }
+                TaskSpec::Momentum {
+                    entity, gain, weight, ..
+                } => {
+                    let e = entity_index(&b, entity)?;
+                    let model = &b.entities[e].model;
+                    (
+                        e,
+                        TaskKind::Momentum(MomentumTask::new(&layout, e, model, *gain, *weight)?),
+                    )
                 }
                 TaskSpec::MirroredHand {
                     entity,
@@ -863,6 +927,30 @@ impl Controller {
         }
     }
 
+    /// The frame orientation task named `name`.
+    pub fn frame_orientation_task_mut(&mut self, name: &str) -> Option<&mut FrameOrientationTask> {
+        match self.task_mut(name) {
+            Some(TaskKind::FrameOrientation(t)) => Some(t.as_mut()),
+            _ => None,
+        }
+    }
+
+    /// The relative pose task named `name`.
+    pub fn relative_pose_task_mut(&mut self, name: &str) -> Option<&mut RelativePoseTask> {
+        match self.task_mut(name) {
+            Some(TaskKind::Relative { task, .. }) => Some(task.as_mut()),
+            _ => None,
+        }
+    }
+
+    /// The momentum task named `name`.
+    pub fn momentum_task_mut(&mut self, name: &str) -> Option<&mut MomentumTask> {
+        match self.task_mut(name) {
+            Some(TaskKind::Momentum(t)) => Some(t),
+            _ => None,
+        }
+    }
+
     /// The mirrored hand task named `name`.
     pub fn mirrored_hand_task_mut(&mut self, name: &str) -> Option<&mut MirroredHandTask> {
         match self.task_mut(name) {
@@ -941,7 +1029,7 @@ impl Controller {
             e.m.copy_from(e.data.mass_matrix());
             nonlinear_effects(&e.model, &mut e.data, s.q, s.v).map_err(err)?;
             e.b.copy_from_slice(&e.data.tau);
-            prepare_entity(&e.model, &mut e.data, &e.scratch, s.q, s.v, false)?;
+            prepare_entity(&e.model, &mut e.data, &e.scratch, s.q, s.v, e.centroidal)?;
         }
         let t1 = Instant::now();
 
@@ -1060,6 +1148,12 @@ impl Controller {
                 }
                 TaskKind::FramePose(task) => task.update(&e.model, &e.data)?,
                 TaskKind::FramePosition(task) => task.update(&e.model, &e.data)?,
+                TaskKind::FrameOrientation(task) => task.update(&e.model, &e.data)?,
+                TaskKind::Relative { task, other } => {
+                    let o = &self.entities[*other];
+                    task.update(&e.model, &e.data, &o.model, &o.data)?
+                }
+                TaskKind::Momentum(task) => task.update(&e.model, &e.data)?,
                 TaskKind::Mirror(task) => task.update(&e.model, &e.data)?,
                 TaskKind::Torque(task) => {
                     let mut terms = [empty; MAX_CONTACTS_PER_ENTITY];
