@@ -427,6 +427,7 @@ pub struct ControllerBuilder {
     pub(crate) backend: BackendChoice,
     pub(crate) contact_gains: ContactGains,
     pub(crate) diagonal_regularisation: f64,
+    pub(crate) torque_variables: bool,
 }
 
 impl ControllerBuilder {
@@ -446,6 +447,7 @@ impl ControllerBuilder {
             backend: BackendChoice::default(),
             contact_gains: ContactGains::default(),
             diagonal_regularisation: 0.0,
+            torque_variables: false,
         }
     }
 
@@ -707,6 +709,16 @@ impl ControllerBuilder {
     /// factorised with a condition number ~1e11). Use it for backends that need a definite `H`.
     pub fn diagonal_regularisation(mut self, epsilon: f64) -> Self {
         self.diagonal_regularisation = epsilon;
+        self
+    }
+
+    /// Keeps the actuated torques as QP variables (`x = [q̈ | τ | λ]`, the actuated rows of the dynamics become
+    /// equalities `M q̈ + b − Σ JᵀGλ − τ = 0` and the torque limits box bounds on `τ`) instead of eliminating
+    /// them (the default: the actuated rows are the inequalities `τ_min ≤ M q̈ + b − Σ JᵀGλ ≤ τ_max`). The
+    /// optimum is the same; the QP is larger. Ignored by a [`kinematic_only`](Self::kinematic_only)
+    /// controller, which has no dynamics rows.
+    pub fn torques_as_variables(mut self) -> Self {
+        self.torque_variables = true;
         self
     }
 

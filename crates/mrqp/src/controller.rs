@@ -356,7 +356,11 @@ impl Controller {
         // Layout.
         let mut lb = VariableLayout::builder();
         for e in &b.entities {
-            lb = lb.entity(e.name.clone(), &e.actuated);
+            lb = if b.torque_variables && !b.kinematic_only && e.actuated.iter().any(|&a| a) {
+                lb.entity_with_torques(e.name.clone(), &e.actuated)
+            } else {
+                lb.entity(e.name.clone(), &e.actuated)
+            };
         }
         for (c, p) in b.contacts.iter().zip(&parsed) {
             lb = lb.contact(c.name().to_string(), p.contact.n_coefficients());
@@ -1175,6 +1179,9 @@ impl Controller {
             if !self.kinematic_only {
                 asm.add_equality(&e.dynamics.unactuated)?;
                 asm.add_inequality(&e.dynamics.actuated)?;
+                if let Some(tb) = &e.dynamics.torque_bounds {
+                    asm.add_bounds(tb)?;
+                }
             }
             if let Some(d) = &e.damper {
                 asm.add_bounds(&d.bounds)?;

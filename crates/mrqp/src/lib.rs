@@ -9,7 +9,8 @@
 //! [`Controller::step`] takes the entities' states ([`EntityInput`], builder order) and returns a
 //! [`StepOutput`]: per entity the accelerations and torques, per contact the coefficients, point forces and
 //! wrench (world and contact frame), the solve status, objective and stage timings. The decision vector is
-//! `x = [q̈_1 | … | q̈_n | λ_1 | … | λ_m]` (torques eliminated, recomputed from the solution).
+//! `x = [q̈_1 | … | q̈_n | λ_1 | … | λ_m]` (torques eliminated, recomputed from the solution; with
+//! [`ControllerBuilder::torques_as_variables`] the actuated torques get their own blocks after the accelerations).
 //!
 //! ```text
 //! min  Σ_tasks ½ w ‖J q̈ − r‖²_W + ½ ε ‖x‖²

@@ -431,3 +431,64 @@ fn bad_entity_contacts_are_typed_errors() {
     ));
     assert!(matches!(unknown.build().err(), Some(ControllerError::UnknownEntity(ref n)) if n == "ghost"));
 }
+
+#[test]
+fn torques_as_variables_give_the_same_motion_and_torques_as_eliminated_ones() {
+    let s = system();
+    let states = [
+        (s.q_robot.clone(), wavy(s.robot.nv, 0.02, 0.0)),
+        (s.q_human.clone(), vec![0.0; s.human.nv]),
+        (s.q_pole.clone(), vec![0.0; 6]),
+    ];
+    let inputs: Vec<EntityInput> = states.iter().map(|(q, v)| EntityInput::new(q, v)).collect();
+    let mut eliminated = three_entity_builder(&s, 0.005).build().unwrap();
+    let a = eliminated.step(&inputs).unwrap().clone();
+    let mut variables = three_entity_builder(&s, 0.005)
+        .torques_as_variables()
+        .build()
+        .unwrap();
+    let n_eliminated = eliminated.layout().n();
+    let n_variables = variables.layout().n();
+    // Torque blocks for the robot and the human (the pole has no actuated coordinate).
+    assert_eq!(n_variables, n_eliminated + (s.robot.nv - 6) + (s.human.nv - 6));
+    let b = variables.step(&inputs).unwrap().clone();
+    assert!(
+        a.status.is_solved() && b.status.is_solved(),
+        "{:?} {:?}",
+        a.status,
+        b.status
+    );
+    let residual = physics_residual(
+        &variables,
+        &b,
+        &[&s.robot, &s.human, &s.pole],
+        &states,
+        &sides_three(),
+    );
+    assert!(residual < 1e-8, "equation of motion residual {residual:e}");
+    // The torque variables are the torques the output reports (recomputed from q̈ and λ).
+    for e in 0..2 {
+        let block = variables
+            .layout()
+            .block(mrqp_tasks::VariableBlock::Torque(e))
+            .unwrap();
+        let idx = &variables.layout().entities()[e].actuated_indices;
+        for (k, &i) in idx.iter().enumerate() {
+            let d = (b.x[block.start + k] - b.entities[e].torques[i]).abs();
+            assert!(
+                d < 1e-7,
+                "entity {e} coordinate {i}: variable vs recomputed torque differ by {d:e}"
+            );
+        }
+    }
+    // Same optimum: the torques do not enter the objective.
+    let mut worst: f64 = 0.0;
+    for (ea, eb) in a.entities.iter().zip(&b.entities) {
+        for (x, y) in ea.acceleration.iter().zip(&eb.acceleration) {
+            worst = worst.max((x - y).abs());
+        }
+    }
+    println!("torques as variables: n {n_eliminated} -> {n_variables}, accelerations differ by {worst:e}");
+    assert!(worst < 1e-6, "accelerations differ by {worst:e}");
+    assert!((a.objective - b.objective).abs() <= 1e-8 * a.objective.abs().max(1.0));
+}
