@@ -47,6 +47,18 @@ fn step(c: &mut Criterion) {
             assert!(!out.fallback);
         })
     });
+    // The same problem with the actuated torques as QP variables (228 -> 338 variables).
+    let mut with_torques = common::three::three_entity_builder(&s, 0.005)
+        .torques_as_variables()
+        .build()
+        .unwrap();
+    with_torques.step(&states).unwrap();
+    g.bench_function("three_entity_torque_variables", |b| {
+        b.iter(|| {
+            let out = with_torques.step(&states).unwrap();
+            assert!(!out.fallback);
+        })
+    });
     // Per stage, from the step's own timers (median over a run of steps).
     let mut stages: Vec<[f64; 6]> = Vec::new();
     for _ in 0..200 {
