@@ -52,12 +52,12 @@ use std::time::{Duration, Instant};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{LltRegularization, cholesky_in_place, cholesky_in_place_scratch};
 use faer::linalg::matmul::matmul;
-use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
-use faer::{Accum, Mat, MatMut, Par};
+use faer::linalg::triangular_solve::{solve_lower_triangular_in_place, solve_upper_triangular_in_place};
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 
 use crate::backend::{Multipliers, QpBackend, SolveReport, SolveStatus, check_problem};
 use crate::error::QpError;
-use crate::problem::{QpDims, QpProblem, dot};
+use crate::problem::{QpDims, QpProblem};
 
 /// Settings of [`ActiveSetBackend`].
 #[derive(Clone, Debug, PartialEq)]
@@ -202,6 +202,8 @@ struct Workspace {
     xu: Vec<f64>,
     /// `a_iᵀ x_u` for the general rows.
     axu: Vec<f64>,
+    /// `m_iᵀ v` for the general rows (set by `primal`).
+    mv: Vec<f64>,
     x: Vec<f64>,
     x_center: Vec<f64>,
     step_prev: Vec<f64>,
@@ -249,6 +251,7 @@ impl Workspace {
             g_eff: vec![0.0; n],
             xu: vec![0.0; n],
             axu: vec![0.0; n_gen],
+            mv: vec![0.0; n_gen],
             x: vec![0.0; n],
             x_center: vec![0.0; n],
             step_prev: vec![0.0; n],
@@ -602,6 +605,12 @@ impl Workspace {
                 self.v[k] -= lam * col[k];
             }
         }
+        if self.n_gen > 0 {
+            let mg = self.mt.as_ref().submatrix(0, 0, self.n, self.n_gen);
+            let v = MatRef::from_column_major_slice(&self.v, self.n, 1);
+            let mv = MatMut::from_column_major_slice_mut(&mut self.mv, self.n_gen, 1);
+            matmul(mv, Accum::Replace, mg.transpose(), v, 1.0, Par::Seq);
+        }
         self.x.copy_from_slice(&self.v);
         block_backward(&self.lh, &self.block_start, &mut self.x);
         for (x, xu) in self.x.iter_mut().zip(&self.xu) {
@@ -615,8 +624,7 @@ impl Workspace {
         if i >= self.n_gen {
             return self.x[i - self.n_gen];
         }
-        let (s, e) = self.col_range[i];
-        self.axu[i] + dot(&self.mt.col_as_slice(i)[s..e], &self.v[s..e])
+        self.axu[i] + self.mv[i]
     }
 
     /// Corrects the multipliers so that the working-set rows hold more exactly at `x` (see
@@ -838,27 +846,47 @@ impl Workspace {
     }
 }
 
+/// `aᵀb` with eight independent partial sums: the sequential sum is bound by the latency of one addition per
+/// element, which dominated the solve time (the working-set solves, the violation scan and the projections
+/// are all dot products of length up to `n`).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f64; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..8 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let mut tail = 0.0;
+    for (x, y) in ra.iter().zip(rb) {
+        tail += x * y;
+    }
+    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
+}
+
 /// Solves `L y = b` in place (`l` column-major with leading dimension `ld`, leading q × q used).
 fn forward(l: &[f64], ld: usize, b: &mut [f64]) {
     let q = b.len();
-    for k in 0..q {
-        let lk = &l[k * ld..k * ld + q];
-        b[k] /= lk[k];
-        let bk = b[k];
-        for r in (k + 1)..q {
-            b[r] -= lk[r] * bk;
-        }
+    if q == 0 {
+        return;
     }
+    let lm = MatRef::from_column_major_slice_with_stride(&l[..(q - 1) * ld + q], q, q, ld);
+    let rhs = MatMut::from_column_major_slice_mut(b, q, 1);
+    solve_lower_triangular_in_place(lm, rhs, Par::Seq);
 }
 
 /// Solves `Lᵀ z = y` in place (`l` column-major with leading dimension `ld`, leading q × q used).
 fn backward(l: &[f64], ld: usize, y: &mut [f64]) {
     let q = y.len();
-    for k in (0..q).rev() {
-        let lk = &l[k * ld..k * ld + q];
-        let s = dot(&lk[k + 1..q], &y[k + 1..q]);
-        y[k] = (y[k] - s) / lk[k];
+    if q == 0 {
+        return;
     }
+    let lm = MatRef::from_column_major_slice_with_stride(&l[..(q - 1) * ld + q], q, q, ld);
+    let rhs = MatMut::from_column_major_slice_mut(y, q, 1);
+    solve_upper_triangular_in_place(lm.transpose(), rhs, Par::Seq);
 }
 
 /// Solves `L y = b` in place with the block-diagonal factor `lh`.
