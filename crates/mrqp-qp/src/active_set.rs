@@ -17,8 +17,8 @@
 //! Each iteration either takes the full dual step (`λ = λ*`, then adds the most violated constraint) or a
 //! partial step to the first multiplier that would change sign (and removes that constraint). A constraint
 //! that is linearly dependent on `W` takes a pure dual step along the null-space direction; when no
-//! multiplier blocks it, the problem is primal infeasible. Equalities (and rows with `l = u`) are always in
-//! `W` and have free multipliers.
+//! multiplier blocks it, that direction is a certificate of primal infeasibility (see *Infeasibility*).
+//! Equalities (and rows with `l = u`) are always in `W` and have free multipliers.
 //!
 //! # Structure and warm starts
 //!
@@ -41,6 +41,30 @@
 //! original, unregularised problem; when the steps `x_{k+1} − x_k` settle on a direction `d` with `Hd ≈ 0`,
 //! `gᵀd < 0` that keeps every constraint satisfied, the problem is reported dual infeasible (unbounded).
 //! For a positive definite `H` there is a single pass and the result is exact.
+//!
+//! `E` changes the objective only: every pass has the original constraints, so a primal-infeasible problem
+//! is already found infeasible by the first pass (below), never by passes that fail to converge.
+//!
+//! # Infeasibility
+//!
+//! Write every constraint side as `a_iᵀx ≤ b_i` after a sign (`y_i ≥ 0` at an upper side, `y_i ≤ 0` at a
+//! lower side, free for equalities). Summing with multipliers `y` gives `(Aᵀy)ᵀx ≤ bᵀy` for every feasible
+//! `x` (Farkas), so `Aᵀy = 0`, `bᵀy < 0` proves there is none. The unblocked dependent step supplies `y`:
+//! the violated row `j` (side sign `σ`) with `m_j = M_Wᵀ c` gives `y_j = σ`, `y_W = −σ c` (`m = L⁻¹a`, so
+//! `a_j = A_Wᵀ c` too), with the signs right because no multiplier blocks, and `bᵀy = −σ (a_jᵀx − b_j) < 0`
+//! at the current point. Since `c` comes out of a factorisation and a dependency tolerance, the certificate
+//! is checked on the original data before `PrimalInfeasible` is reported: with any residual,
+//! `(Aᵀy)ᵀx ≤ bᵀy` still excludes every `x` with `‖x‖₁ < R = −bᵀy / ‖Aᵀy‖∞`, and it is accepted when
+//!
+//! $$ R \ge \frac{1}{\varepsilon}\,\frac{\sum_i |y_i|(1 + |b_i|)}{\max_k \sum_i |y_i a_{ik}|} ,
+//! \qquad \varepsilon = \texttt{infeasibility\_tolerance} , $$
+//!
+//! the right-hand side being `1/ε` times the size of `x` at which the rows of the certificate reach their
+//! bounds. A certificate that fails the check is reported as [`SolveStatus::NumericalError`]. The test costs
+//! one pass over the rows of `W` when it is reached, nothing before. Detection takes as many working-set
+//! changes as the certificate has rows (about 160 for a whole-body QP with 228 variables whose contact
+//! forces would have to pull), so a cold infeasible solve costs several feasible warm ones;
+//! [`ActiveSetSettings::time_limit`] bounds it.
 //!
 //! # Allocation
 //!
@@ -86,7 +110,14 @@ pub struct ActiveSetSettings {
     /// re-evaluated with the original data (`A_W x − b_W`) and the multipliers corrected with the factor of
     /// `S`. Improves the working-set residuals of ill-conditioned problems (tiny force regularisation).
     pub refinement_steps: u32,
-    /// Wall-time limit of one solve; `None` for no limit.
+    /// Acceptance of a Farkas certificate of primal infeasibility (see the module docs, *Infeasibility*): a
+    /// combination `y` of the rows with `Aᵀy ≈ 0` and `bᵀy < 0` proves that no feasible point has
+    /// `‖x‖₁ < −bᵀy / ‖Aᵀy‖∞`; the problem is reported infeasible when that radius is at least
+    /// `1 / infeasibility_tolerance` times the certificate's own scale
+    /// `Σ |y_i| (1 + |b_i|) / max_k Σ_i |y_i a_ik|`. Must be in `(0, 1)`.
+    pub infeasibility_tolerance: f64,
+    /// Wall-time limit of one solve; `None` for no limit. Checked before the factorisations and at every
+    /// working-set change and proximal pass; a solve that reaches it reports [`SolveStatus::MaxTime`].
     pub time_limit: Option<Duration>,
 }
 
@@ -102,6 +133,7 @@ impl Default for ActiveSetSettings {
             proximal_tolerance: 1e-11,
             max_proximal_iterations: 500,
             refinement_steps: 3,
+            infeasibility_tolerance: 1e-6,
             time_limit: None,
         }
     }
@@ -124,6 +156,9 @@ impl ActiveSetSettings {
         }
         if !pos(self.proximal_tolerance) {
             return Err(QpError::BadSetting("proximal_tolerance"));
+        }
+        if !pos(self.infeasibility_tolerance) || self.infeasibility_tolerance >= 1.0 {
+            return Err(QpError::BadSetting("infeasibility_tolerance"));
         }
         if self.max_iterations == 0 {
             return Err(QpError::BadSetting("max_iterations"));
@@ -172,6 +207,8 @@ pub struct ActiveConstraint {
 enum Inner {
     Optimal,
     Infeasible,
+    /// A dependent step that no multiplier blocks, whose Farkas certificate did not pass the check.
+    Uncertified,
     MaxIterations,
     MaxTime,
 }
@@ -699,7 +736,11 @@ impl Workspace {
                     }
                 }
                 let Some((k, t)) = best else {
-                    return Inner::Infeasible;
+                    return if self.farkas_certified(problem, j, sigma, settings) {
+                        Inner::Infeasible
+                    } else {
+                        Inner::Uncertified
+                    };
                 };
                 for p in 0..q {
                     self.lam[p] -= sigma * t * self.r[p];
@@ -794,6 +835,70 @@ impl Workspace {
                 }
             }
         }
+    }
+
+    /// Checks the Farkas certificate of a dependent step that no multiplier blocks (see the module docs,
+    /// *Infeasibility*): `y_j = σ`, `y_W = −σ c` with `c` in `self.r` (from the dependent step), evaluated on
+    /// the original rows and bounds. Uses `self.lam_star` (for `y`) and `self.dir` (for `Aᵀy`) as scratch.
+    fn farkas_certified(
+        &mut self,
+        problem: &QpProblem,
+        j: usize,
+        sigma: f64,
+        settings: &ActiveSetSettings,
+    ) -> bool {
+        let q = self.q();
+        let (n, n_eq, n_gen) = (self.n, self.n_eq, self.n_gen);
+        // bᵀy and its scale Σ |y_i| (1 + |b_i|), with b_i the side each multiplier belongs to.
+        let bj = if sigma > 0.0 { self.hi[j] } else { self.lo[j] };
+        let mut margin = sigma * bj;
+        let mut margin_scale = 1.0 + bj.abs();
+        for p in 0..q {
+            let y = -sigma * self.r[p];
+            self.lam_star[p] = y;
+            let i = self.w_idx[p];
+            let b = if self.w_side[p] == ActiveSide::Upper {
+                self.hi[i]
+            } else {
+                self.lo[i]
+            };
+            margin += y * b;
+            margin_scale += y.abs() * (1.0 + b.abs());
+        }
+        if margin.is_nan() || margin >= 0.0 {
+            return false;
+        }
+        // ‖Aᵀy‖∞ and its scale max_k Σ_i |y_i a_ik|.
+        let a_eq = problem.eq_matrix();
+        let c = problem.ineq_matrix();
+        let entry = |i: usize, k: usize| -> f64 {
+            if i < n_eq {
+                a_eq[(i, k)]
+            } else if i < n_gen {
+                c[(i - n_eq, k)]
+            } else if i - n_gen == k {
+                1.0
+            } else {
+                0.0
+            }
+        };
+        let mut res_norm: f64 = 0.0;
+        let mut res_scale: f64 = 0.0;
+        for k in 0..n {
+            let mut res = sigma * entry(j, k);
+            let mut abs = res.abs();
+            for p in 0..q {
+                let t = self.lam_star[p] * entry(self.w_idx[p], k);
+                res += t;
+                abs += t.abs();
+            }
+            self.dir[k] = res;
+            res_norm = res_norm.max(res.abs());
+            res_scale = res_scale.max(abs);
+        }
+        // Every feasible x has ‖x‖₁ ≥ −bᵀy / ‖Aᵀy‖∞; accept when that exceeds the certificate's own scale
+        // (Σ |y_i|(1 + |b_i|)) / (max_k Σ_i |y_i a_ik|) by the factor 1 / infeasibility_tolerance.
+        res_norm * margin_scale <= settings.infeasibility_tolerance * (-margin) * res_scale
     }
 
     /// Tests whether `d` (in `self.dir`, normalised to `‖d‖∞ = 1`) certifies an unbounded problem.
@@ -979,6 +1084,11 @@ impl ActiveSetBackend {
             return (SolveStatus::InvalidInput, 0);
         };
         let deadline = settings.time_limit.map(|t| start + t);
+        if deadline.is_some_and(|d| Instant::now() >= d) {
+            self.has_saved = false;
+            self.multipliers.clear();
+            return (SolveStatus::MaxTime, 0);
+        }
         ws.load_sides(problem);
         if !ws.factor_hessian(problem, settings) {
             self.has_saved = false;
@@ -1022,6 +1132,7 @@ impl ActiveSetBackend {
             status = match ws.inner(problem, settings, &mut iterations, deadline) {
                 Inner::Optimal => SolveStatus::Solved,
                 Inner::Infeasible => SolveStatus::PrimalInfeasible,
+                Inner::Uncertified => SolveStatus::NumericalError,
                 Inner::MaxIterations => SolveStatus::MaxIterations,
                 Inner::MaxTime => SolveStatus::MaxTime,
             };
