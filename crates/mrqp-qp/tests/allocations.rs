@@ -61,6 +61,29 @@ fn solve_allocations() {
         let (r, n_bad) = mrqp_test_support::alloc::count(|| a.solve(&bad, &mut x));
         assert_eq!(r.status, SolveStatus::InvalidInput);
         assert_eq!(n_bad, 0, "{name}: rejecting input allocated");
+        // Neither must finding infeasibility (the dependent step and the Farkas check) nor the time limit.
+        // (Problems with no inequality row have torque bounds instead: skipped.)
+        if dims.n_in > 0 && dims.n_eq > 0 {
+            let mut infeasible = p1.clone();
+            for j in 0..dims.n {
+                let a0 = infeasible.eq_matrix()[(0, j)];
+                infeasible.ineq_matrix_mut()[(0, j)] = a0;
+            }
+            let b0 = infeasible.eq_rhs()[0];
+            infeasible.ineq_lower_mut()[0] = b0 + 1.0;
+            infeasible.ineq_upper_mut()[0] = b0 + 2.0;
+            let (r, n_inf) = mrqp_test_support::alloc::count(|| a.solve(&infeasible, &mut x));
+            assert_eq!(r.status, SolveStatus::PrimalInfeasible, "{name}");
+            assert_eq!(n_inf, 0, "{name}: an infeasible solve allocated {n_inf} times");
+        }
+        let limited = ActiveSetSettings {
+            time_limit: Some(std::time::Duration::ZERO),
+            ..Default::default()
+        };
+        a.set_settings(limited).expect("valid");
+        let (r, n_time) = mrqp_test_support::alloc::count(|| a.solve(&p1, &mut x));
+        assert_eq!(r.status, SolveStatus::MaxTime, "{name}");
+        assert_eq!(n_time, 0, "{name}: a timed-out solve allocated {n_time} times");
 
         let mut c = ClarabelBackend::new(ClarabelSettings::default()).expect("valid");
         c.setup(dims).expect("setup");
