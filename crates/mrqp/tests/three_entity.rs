@@ -376,10 +376,11 @@ fn the_cascade_imposes_the_first_stage_accelerations_and_reports_infeasible_refe
         .build()
         .unwrap();
     let out = c.step(&inputs).unwrap();
-    assert!(
-        !out.status.is_solved(),
-        "a dynamically infeasible reference was solved: {:?}",
-        out.status
+    // Reported as infeasible (a checked Farkas certificate), not as a solve that ran out of iterations or time.
+    assert_eq!(
+        out.status,
+        mrqp::SolveStatus::PrimalInfeasible,
+        "a dynamically infeasible reference"
     );
     assert!(out.fallback);
     assert!(out.x.iter().all(|x| x.is_finite()));
