@@ -47,24 +47,25 @@
 //!
 //! # Infeasibility
 //!
-//! Write every constraint side as `a_iᵀx ≤ b_i` after a sign (`y_i ≥ 0` at an upper side, `y_i ≤ 0` at a
-//! lower side, free for equalities). Summing with multipliers `y` gives `(Aᵀy)ᵀx ≤ bᵀy` for every feasible
-//! `x` (Farkas), so `Aᵀy = 0`, `bᵀy < 0` proves there is none. The unblocked dependent step supplies `y`:
-//! the violated row `j` (side sign `σ`) with `m_j = M_Wᵀ c` gives `y_j = σ`, `y_W = −σ c` (`m = L⁻¹a`, so
-//! `a_j = A_Wᵀ c` too), with the signs right because no multiplier blocks, and `bᵀy = −σ (a_jᵀx − b_j) < 0`
-//! at the current point. Since `c` comes out of a factorisation and a dependency tolerance, the certificate
-//! is checked on the original data before `PrimalInfeasible` is reported: with any residual,
-//! `(Aᵀy)ᵀx ≤ bᵀy` still excludes every `x` with `‖x‖₁ < R = −bᵀy / ‖Aᵀy‖∞`, and it is accepted when
+//! Take multipliers `y` with `y_i ≥ 0` on upper sides (`a_iᵀx ≤ u_i`), `y_i ≤ 0` on lower sides
+//! (`a_iᵀx ≥ l_i`), free on equalities, and `b_i` the matching side: every feasible `x` has
+//! `(Aᵀy)ᵀx ≤ bᵀy`, so `Aᵀy = 0`, `bᵀy < 0` proves there is none (Farkas). The unblocked dependent step
+//! supplies `y`: the violated row `j` (side sign `σ`) with `m_j = M_Wᵀ c` gives `y_j = σ`, `y_W = −σ c`
+//! (`m = L⁻¹a`, so `a_j = A_Wᵀ c` too), with the signs right because no multiplier blocks, and, as `W` holds
+//! with equality, `bᵀy = −σ (a_jᵀx − b_j) < 0` at the current point. Since `c` comes out of a factorisation
+//! and a dependency tolerance, the certificate is checked on the original data before `PrimalInfeasible` is
+//! reported: with any residual, `(Aᵀy)ᵀx ≤ bᵀy` still excludes every `x` with `‖x‖₁ < R = −bᵀy / ‖Aᵀy‖∞`,
+//! and it is accepted when
 //!
 //! $$ R \ge \frac{1}{\varepsilon}\,\frac{\sum_i |y_i|(1 + |b_i|)}{\max_k \sum_i |y_i a_{ik}|} ,
 //! \qquad \varepsilon = \texttt{infeasibility\_tolerance} , $$
 //!
 //! the right-hand side being `1/ε` times the size of `x` at which the rows of the certificate reach their
-//! bounds. A certificate that fails the check is reported as [`SolveStatus::NumericalError`]. The test costs
-//! one pass over the rows of `W` when it is reached, nothing before. Detection takes as many working-set
-//! changes as the certificate has rows (about 160 for a whole-body QP with 228 variables whose contact
-//! forces would have to pull), so a cold infeasible solve costs several feasible warm ones;
-//! [`ActiveSetSettings::time_limit`] bounds it.
+//! bounds. A certificate that fails the check is reported as [`SolveStatus::NumericalError`]. The check
+//! costs one pass over the rows of `W`, once. Reaching the certificate takes the working-set changes that
+//! build it (161 from a cold start for the 228-variable whole-body QP of the cascade squat test in `mrqp`,
+//! whose contact forces would have to pull, against one for a feasible tick), so an infeasible solve costs
+//! several feasible ones; [`ActiveSetSettings::time_limit`] bounds it.
 //!
 //! # Allocation
 //!
