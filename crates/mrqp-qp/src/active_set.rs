@@ -77,8 +77,8 @@ use std::time::{Duration, Instant};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{LltRegularization, cholesky_in_place, cholesky_in_place_scratch};
 use faer::linalg::matmul::matmul;
-use faer::linalg::triangular_solve::{solve_lower_triangular_in_place, solve_upper_triangular_in_place};
-use faer::{Accum, Mat, MatMut, MatRef, Par};
+use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
+use faer::{Accum, Mat, MatMut, Par};
 
 use crate::backend::{Multipliers, QpBackend, SolveReport, SolveStatus, check_problem};
 use crate::error::QpError;
@@ -643,11 +643,9 @@ impl Workspace {
                 self.v[k] -= lam * col[k];
             }
         }
-        if self.n_gen > 0 {
-            let mg = self.mt.as_ref().submatrix(0, 0, self.n, self.n_gen);
-            let v = MatRef::from_column_major_slice(&self.v, self.n, 1);
-            let mv = MatMut::from_column_major_slice_mut(&mut self.mv, self.n_gen, 1);
-            matmul(mv, Accum::Replace, mg.transpose(), v, 1.0, Par::Seq);
+        for i in 0..self.n_gen {
+            let (s, e) = self.col_range[i];
+            self.mv[i] = dot(&self.mt.col_as_slice(i)[s..e], &self.v[s..e]);
         }
         self.x.copy_from_slice(&self.v);
         block_backward(&self.lh, &self.block_start, &mut self.x);
@@ -976,23 +974,24 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// Solves `L y = b` in place (`l` column-major with leading dimension `ld`, leading q × q used).
 fn forward(l: &[f64], ld: usize, b: &mut [f64]) {
     let q = b.len();
-    if q == 0 {
-        return;
+    for k in 0..q {
+        let lk = &l[k * ld..k * ld + q];
+        let bk = b[k] / lk[k];
+        b[k] = bk;
+        for (br, &lr) in b[k + 1..].iter_mut().zip(&lk[k + 1..]) {
+            *br -= lr * bk;
+        }
     }
-    let lm = MatRef::from_column_major_slice_with_stride(&l[..(q - 1) * ld + q], q, q, ld);
-    let rhs = MatMut::from_column_major_slice_mut(b, q, 1);
-    solve_lower_triangular_in_place(lm, rhs, Par::Seq);
 }
 
 /// Solves `Lᵀ z = y` in place (`l` column-major with leading dimension `ld`, leading q × q used).
 fn backward(l: &[f64], ld: usize, y: &mut [f64]) {
     let q = y.len();
-    if q == 0 {
-        return;
+    for k in (0..q).rev() {
+        let lk = &l[k * ld..k * ld + q];
+        let s = dot(&lk[k + 1..], &y[k + 1..]);
+        y[k] = (y[k] - s) / lk[k];
     }
-    let lm = MatRef::from_column_major_slice_with_stride(&l[..(q - 1) * ld + q], q, q, ld);
-    let rhs = MatMut::from_column_major_slice_mut(y, q, 1);
-    solve_upper_triangular_in_place(lm.transpose(), rhs, Par::Seq);
 }
 
 /// Solves `L y = b` in place with the block-diagonal factor `lh`.
