@@ -28,7 +28,9 @@
 //!   cost, and `M = A L⁻ᵀ` is formed block by block.
 //! * With [`ActiveSetSettings::warm_start`], a solve starts from the working set of the previous solve
 //!   (constraints re-added with zero multipliers, which is dual feasible), so that a tick whose active set
-//!   did not change needs one factorisation and no add/remove iterations.
+//!   did not change needs one factorisation and no add/remove iterations. The working set of a solve found
+//!   infeasible (the rows of its certificate) is kept too: a next tick that is still infeasible finds its
+//!   certificate again in a few changes instead of rebuilding it.
 //!
 //! # Positive semi-definite `H`
 //!
@@ -1058,7 +1060,8 @@ impl ActiveSetBackend {
     }
 
     /// The inequality and bound members of the working set kept for the next warm start (empty after a cold
-    /// reset or a failed solve). Equalities are always active and not listed.
+    /// reset or a failed solve other than [`SolveStatus::PrimalInfeasible`]). Equalities are always active
+    /// and not listed.
     pub fn working_set(&self) -> &[ActiveConstraint] {
         match &self.ws {
             Some(ws) if self.has_saved => &ws.saved,
@@ -1194,7 +1197,7 @@ impl ActiveSetBackend {
             }
         }
         ws.saved.clear();
-        if status == SolveStatus::Solved {
+        if matches!(status, SolveStatus::Solved | SolveStatus::PrimalInfeasible) {
             for p in 0..ws.q() {
                 if ws.w_side[p] != ActiveSide::Equal {
                     ws.saved.push(ActiveConstraint {

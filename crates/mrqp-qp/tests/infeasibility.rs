@@ -133,6 +133,47 @@ fn random_infeasible_qps_are_reported_by_both_backends() {
 }
 
 #[test]
+fn the_working_set_of_an_infeasible_solve_is_kept_for_the_next_one() {
+    for seed in 0..6 {
+        for psd in [false, true] {
+            let infeasible = random_infeasible_qp(seed, psd);
+            let (feasible, _) = random_feasible_qp(seed, 30, 5, 20, psd);
+            let mut a = active_set(ActiveSetSettings::default());
+            let (first, _) = solve(&mut a, &infeasible);
+            assert_eq!(first.status, SolveStatus::PrimalInfeasible);
+            assert!(!a.working_set().is_empty(), "seed {seed} psd {psd}");
+            // The same infeasible tick again: fewer changes from the kept working set (its members restart at
+            // zero multipliers, so those of the certificate that the dependent step would decrease leave and
+            // come back: 10 to 50 % fewer here; 154 to 1 for the whole-body squat QP of `mrqp`'s tests).
+            let mut x = vec![0.0; infeasible.dims().n];
+            let again = a.solve(&infeasible, &mut x);
+            assert_eq!(
+                again.status,
+                SolveStatus::PrimalInfeasible,
+                "seed {seed} psd {psd}"
+            );
+            assert!(
+                again.iterations < first.iterations,
+                "seed {seed} psd {psd}: {} then {} iterations",
+                first.iterations,
+                again.iterations
+            );
+            // A feasible tick after it, warm-started from that working set, has the cold solution.
+            let warm = a.solve(&feasible, &mut x);
+            let (cold, _) = solve(&mut active_set(ActiveSetSettings::default()), &feasible);
+            assert_eq!(warm.status, SolveStatus::Solved, "seed {seed} psd {psd}");
+            let rel = (warm.objective - cold.objective).abs() / cold.objective.abs().max(1.0);
+            assert!(
+                rel < 1e-8,
+                "seed {seed} psd {psd}: {} vs {}",
+                warm.objective,
+                cold.objective
+            );
+        }
+    }
+}
+
+#[test]
 fn a_certificate_that_fails_the_check_is_not_reported_as_infeasible() {
     // The certificate of the random problems has a rounding-size residual `Aᵀy`; with a tolerance far below
     // it, the backend must not claim infeasibility.
