@@ -65,7 +65,7 @@
 //! the right-hand side being `1/ε` times the size of `x` at which the rows of the certificate reach their
 //! bounds. A certificate that fails the check is reported as [`SolveStatus::NumericalError`]. The check
 //! costs one pass over the rows of `W`, once. Reaching the certificate takes the working-set changes that
-//! build it (161 from a cold start for the 228-variable whole-body QP of the cascade squat test in `mrqp`,
+//! build it (about 160 from a cold start for the 228-variable whole-body QP of the cascade squat test in `mrqp`,
 //! whose contact forces would have to pull, against one for a feasible tick), so an infeasible solve costs
 //! several feasible ones; [`ActiveSetSettings::time_limit`] bounds it.
 //!
@@ -242,8 +242,6 @@ struct Workspace {
     xu: Vec<f64>,
     /// `a_iᵀ x_u` for the general rows.
     axu: Vec<f64>,
-    /// `m_iᵀ v` for the general rows (set by `primal`).
-    mv: Vec<f64>,
     x: Vec<f64>,
     x_center: Vec<f64>,
     step_prev: Vec<f64>,
@@ -291,7 +289,6 @@ impl Workspace {
             g_eff: vec![0.0; n],
             xu: vec![0.0; n],
             axu: vec![0.0; n_gen],
-            mv: vec![0.0; n_gen],
             x: vec![0.0; n],
             x_center: vec![0.0; n],
             step_prev: vec![0.0; n],
@@ -645,10 +642,6 @@ impl Workspace {
                 self.v[k] -= lam * col[k];
             }
         }
-        for i in 0..self.n_gen {
-            let (s, e) = self.col_range[i];
-            self.mv[i] = dot(&self.mt.col_as_slice(i)[s..e], &self.v[s..e]);
-        }
         self.x.copy_from_slice(&self.v);
         block_backward(&self.lh, &self.block_start, &mut self.x);
         for (x, xu) in self.x.iter_mut().zip(&self.xu) {
@@ -662,7 +655,8 @@ impl Workspace {
         if i >= self.n_gen {
             return self.x[i - self.n_gen];
         }
-        self.axu[i] + self.mv[i]
+        let (s, e) = self.col_range[i];
+        self.axu[i] + dot(&self.mt.col_as_slice(i)[s..e], &self.v[s..e])
     }
 
     /// Corrects the multipliers so that the working-set rows hold more exactly at `x` (see
