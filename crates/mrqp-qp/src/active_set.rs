@@ -17,8 +17,8 @@
 //! Each iteration either takes the full dual step (`λ = λ*`, then adds the most violated constraint) or a
 //! partial step to the first multiplier that would change sign (and removes that constraint). A constraint
 //! that is linearly dependent on `W` takes a pure dual step along the null-space direction; when no
-//! multiplier blocks it, the problem is primal infeasible. Equalities (and rows with `l = u`) are always in
-//! `W` and have free multipliers.
+//! multiplier blocks it, that direction is a certificate of primal infeasibility (see *Infeasibility*).
+//! Equalities (and rows with `l = u`) are always in `W` and have free multipliers.
 //!
 //! # Structure and warm starts
 //!
@@ -28,7 +28,9 @@
 //!   cost, and `M = A L⁻ᵀ` is formed block by block.
 //! * With [`ActiveSetSettings::warm_start`], a solve starts from the working set of the previous solve
 //!   (constraints re-added with zero multipliers, which is dual feasible), so that a tick whose active set
-//!   did not change needs one factorisation and no add/remove iterations.
+//!   did not change needs one factorisation and no add/remove iterations. The working set of a solve found
+//!   infeasible (the rows of its certificate) is kept too: a next tick that is still infeasible finds its
+//!   certificate again in a few changes instead of rebuilding it.
 //!
 //! # Positive semi-definite `H`
 //!
@@ -41,6 +43,31 @@
 //! original, unregularised problem; when the steps `x_{k+1} − x_k` settle on a direction `d` with `Hd ≈ 0`,
 //! `gᵀd < 0` that keeps every constraint satisfied, the problem is reported dual infeasible (unbounded).
 //! For a positive definite `H` there is a single pass and the result is exact.
+//!
+//! `E` changes the objective only: every pass has the original constraints, so a primal-infeasible problem
+//! is already found infeasible by the first pass (below), never by passes that fail to converge.
+//!
+//! # Infeasibility
+//!
+//! Take multipliers `y` with `y_i ≥ 0` on upper sides (`a_iᵀx ≤ u_i`), `y_i ≤ 0` on lower sides
+//! (`a_iᵀx ≥ l_i`), free on equalities, and `b_i` the matching side: every feasible `x` has
+//! `(Aᵀy)ᵀx ≤ bᵀy`, so `Aᵀy = 0`, `bᵀy < 0` proves there is none (Farkas). The unblocked dependent step
+//! supplies `y`: the violated row `j` (side sign `σ`) with `m_j = M_Wᵀ c` gives `y_j = σ`, `y_W = −σ c`
+//! (`m = L⁻¹a`, so `a_j = A_Wᵀ c` too), with the signs right because no multiplier blocks, and, as `W` holds
+//! with equality, `bᵀy = −σ (a_jᵀx − b_j) < 0` at the current point. Since `c` comes out of a factorisation
+//! and a dependency tolerance, the certificate is checked on the original data before `PrimalInfeasible` is
+//! reported: with any residual, `(Aᵀy)ᵀx ≤ bᵀy` still excludes every `x` with `‖x‖₁ < R = −bᵀy / ‖Aᵀy‖∞`,
+//! and it is accepted when
+//!
+//! $$ R \ge \frac{1}{\varepsilon}\,\frac{\sum_i |y_i|(1 + |b_i|)}{\max_k \sum_i |y_i a_{ik}|} ,
+//! \qquad \varepsilon = \texttt{infeasibility\_tolerance} , $$
+//!
+//! the right-hand side being `1/ε` times the size of `x` at which the rows of the certificate reach their
+//! bounds. A certificate that fails the check is reported as [`SolveStatus::NumericalError`]. The check
+//! costs one pass over the rows of `W`, once. Reaching the certificate takes the working-set changes that
+//! build it (about 160 from a cold start for the 228-variable whole-body QP of the cascade squat test in `mrqp`,
+//! whose contact forces would have to pull, against one for a feasible tick), so an infeasible solve costs
+//! several feasible ones; [`ActiveSetSettings::time_limit`] bounds it.
 //!
 //! # Allocation
 //!
@@ -57,7 +84,7 @@ use faer::{Accum, Mat, MatMut, Par};
 
 use crate::backend::{Multipliers, QpBackend, SolveReport, SolveStatus, check_problem};
 use crate::error::QpError;
-use crate::problem::{QpDims, QpProblem, dot};
+use crate::problem::{QpDims, QpProblem};
 
 /// Settings of [`ActiveSetBackend`].
 #[derive(Clone, Debug, PartialEq)]
@@ -86,7 +113,14 @@ pub struct ActiveSetSettings {
     /// re-evaluated with the original data (`A_W x − b_W`) and the multipliers corrected with the factor of
     /// `S`. Improves the working-set residuals of ill-conditioned problems (tiny force regularisation).
     pub refinement_steps: u32,
-    /// Wall-time limit of one solve; `None` for no limit.
+    /// Acceptance of a Farkas certificate of primal infeasibility (see the module docs, *Infeasibility*): a
+    /// combination `y` of the rows with `Aᵀy ≈ 0` and `bᵀy < 0` proves that no feasible point has
+    /// `‖x‖₁ < −bᵀy / ‖Aᵀy‖∞`; the problem is reported infeasible when that radius is at least
+    /// `1 / infeasibility_tolerance` times the certificate's own scale
+    /// `Σ |y_i| (1 + |b_i|) / max_k Σ_i |y_i a_ik|`. Must be in `(0, 1)`.
+    pub infeasibility_tolerance: f64,
+    /// Wall-time limit of one solve; `None` for no limit. Checked before the factorisations and at every
+    /// working-set change and proximal pass; a solve that reaches it reports [`SolveStatus::MaxTime`].
     pub time_limit: Option<Duration>,
 }
 
@@ -102,6 +136,7 @@ impl Default for ActiveSetSettings {
             proximal_tolerance: 1e-11,
             max_proximal_iterations: 500,
             refinement_steps: 3,
+            infeasibility_tolerance: 1e-6,
             time_limit: None,
         }
     }
@@ -124,6 +159,9 @@ impl ActiveSetSettings {
         }
         if !pos(self.proximal_tolerance) {
             return Err(QpError::BadSetting("proximal_tolerance"));
+        }
+        if !pos(self.infeasibility_tolerance) || self.infeasibility_tolerance >= 1.0 {
+            return Err(QpError::BadSetting("infeasibility_tolerance"));
         }
         if self.max_iterations == 0 {
             return Err(QpError::BadSetting("max_iterations"));
@@ -172,6 +210,8 @@ pub struct ActiveConstraint {
 enum Inner {
     Optimal,
     Infeasible,
+    /// A dependent step that no multiplier blocks, whose Farkas certificate did not pass the check.
+    Uncertified,
     MaxIterations,
     MaxTime,
 }
@@ -691,7 +731,11 @@ impl Workspace {
                     }
                 }
                 let Some((k, t)) = best else {
-                    return Inner::Infeasible;
+                    return if self.farkas_certified(problem, j, sigma, settings) {
+                        Inner::Infeasible
+                    } else {
+                        Inner::Uncertified
+                    };
                 };
                 for p in 0..q {
                     self.lam[p] -= sigma * t * self.r[p];
@@ -788,6 +832,70 @@ impl Workspace {
         }
     }
 
+    /// Checks the Farkas certificate of a dependent step that no multiplier blocks (see the module docs,
+    /// *Infeasibility*): `y_j = σ`, `y_W = −σ c` with `c` in `self.r` (from the dependent step), evaluated on
+    /// the original rows and bounds. Uses `self.lam_star` (for `y`) and `self.dir` (for `Aᵀy`) as scratch.
+    fn farkas_certified(
+        &mut self,
+        problem: &QpProblem,
+        j: usize,
+        sigma: f64,
+        settings: &ActiveSetSettings,
+    ) -> bool {
+        let q = self.q();
+        let (n, n_eq, n_gen) = (self.n, self.n_eq, self.n_gen);
+        // bᵀy and its scale Σ |y_i| (1 + |b_i|), with b_i the side each multiplier belongs to.
+        let bj = if sigma > 0.0 { self.hi[j] } else { self.lo[j] };
+        let mut margin = sigma * bj;
+        let mut margin_scale = 1.0 + bj.abs();
+        for p in 0..q {
+            let y = -sigma * self.r[p];
+            self.lam_star[p] = y;
+            let i = self.w_idx[p];
+            let b = if self.w_side[p] == ActiveSide::Upper {
+                self.hi[i]
+            } else {
+                self.lo[i]
+            };
+            margin += y * b;
+            margin_scale += y.abs() * (1.0 + b.abs());
+        }
+        if margin.is_nan() || margin >= 0.0 {
+            return false;
+        }
+        // ‖Aᵀy‖∞ and its scale max_k Σ_i |y_i a_ik|.
+        let a_eq = problem.eq_matrix();
+        let c = problem.ineq_matrix();
+        let entry = |i: usize, k: usize| -> f64 {
+            if i < n_eq {
+                a_eq[(i, k)]
+            } else if i < n_gen {
+                c[(i - n_eq, k)]
+            } else if i - n_gen == k {
+                1.0
+            } else {
+                0.0
+            }
+        };
+        let mut res_norm: f64 = 0.0;
+        let mut res_scale: f64 = 0.0;
+        for k in 0..n {
+            let mut res = sigma * entry(j, k);
+            let mut abs = res.abs();
+            for p in 0..q {
+                let t = self.lam_star[p] * entry(self.w_idx[p], k);
+                res += t;
+                abs += t.abs();
+            }
+            self.dir[k] = res;
+            res_norm = res_norm.max(res.abs());
+            res_scale = res_scale.max(abs);
+        }
+        // Every feasible x has ‖x‖₁ ≥ −bᵀy / ‖Aᵀy‖∞; accept when that exceeds the certificate's own scale
+        // (Σ |y_i|(1 + |b_i|)) / (max_k Σ_i |y_i a_ik|) by the factor 1 / infeasibility_tolerance.
+        res_norm * margin_scale <= settings.infeasibility_tolerance * (-margin) * res_scale
+    }
+
     /// Tests whether `d` (in `self.dir`, normalised to `‖d‖∞ = 1`) certifies an unbounded problem.
     fn is_unbounded_direction(&self, problem: &QpProblem) -> bool {
         let QpDims { n, n_eq, n_in, .. } = problem.dims();
@@ -838,15 +946,36 @@ impl Workspace {
     }
 }
 
+/// `aᵀb` with eight independent partial sums: the sequential sum is bound by the latency of one addition per
+/// element, which dominated the solve time (the working-set solves, the violation scan and the projections
+/// are all dot products of length up to `n`).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f64; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..8 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let mut tail = 0.0;
+    for (x, y) in ra.iter().zip(rb) {
+        tail += x * y;
+    }
+    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
+}
+
 /// Solves `L y = b` in place (`l` column-major with leading dimension `ld`, leading q × q used).
 fn forward(l: &[f64], ld: usize, b: &mut [f64]) {
     let q = b.len();
     for k in 0..q {
         let lk = &l[k * ld..k * ld + q];
-        b[k] /= lk[k];
-        let bk = b[k];
-        for r in (k + 1)..q {
-            b[r] -= lk[r] * bk;
+        let bk = b[k] / lk[k];
+        b[k] = bk;
+        for (br, &lr) in b[k + 1..].iter_mut().zip(&lk[k + 1..]) {
+            *br -= lr * bk;
         }
     }
 }
@@ -856,7 +985,7 @@ fn backward(l: &[f64], ld: usize, y: &mut [f64]) {
     let q = y.len();
     for k in (0..q).rev() {
         let lk = &l[k * ld..k * ld + q];
-        let s = dot(&lk[k + 1..q], &y[k + 1..q]);
+        let s = dot(&lk[k + 1..], &y[k + 1..]);
         y[k] = (y[k] - s) / lk[k];
     }
 }
@@ -925,7 +1054,8 @@ impl ActiveSetBackend {
     }
 
     /// The inequality and bound members of the working set kept for the next warm start (empty after a cold
-    /// reset or a failed solve). Equalities are always active and not listed.
+    /// reset or a failed solve other than [`SolveStatus::PrimalInfeasible`]). Equalities are always active
+    /// and not listed.
     pub fn working_set(&self) -> &[ActiveConstraint] {
         match &self.ws {
             Some(ws) if self.has_saved => &ws.saved,
@@ -951,6 +1081,11 @@ impl ActiveSetBackend {
             return (SolveStatus::InvalidInput, 0);
         };
         let deadline = settings.time_limit.map(|t| start + t);
+        if deadline.is_some_and(|d| Instant::now() >= d) {
+            self.has_saved = false;
+            self.multipliers.clear();
+            return (SolveStatus::MaxTime, 0);
+        }
         ws.load_sides(problem);
         if !ws.factor_hessian(problem, settings) {
             self.has_saved = false;
@@ -994,6 +1129,7 @@ impl ActiveSetBackend {
             status = match ws.inner(problem, settings, &mut iterations, deadline) {
                 Inner::Optimal => SolveStatus::Solved,
                 Inner::Infeasible => SolveStatus::PrimalInfeasible,
+                Inner::Uncertified => SolveStatus::NumericalError,
                 Inner::MaxIterations => SolveStatus::MaxIterations,
                 Inner::MaxTime => SolveStatus::MaxTime,
             };
@@ -1055,7 +1191,7 @@ impl ActiveSetBackend {
             }
         }
         ws.saved.clear();
-        if status == SolveStatus::Solved {
+        if matches!(status, SolveStatus::Solved | SolveStatus::PrimalInfeasible) {
             for p in 0..ws.q() {
                 if ws.w_side[p] != ActiveSide::Equal {
                     ws.saved.push(ActiveConstraint {
