@@ -1227,7 +1227,12 @@ impl Controller {
                 } else {
                     self.fail(report.status);
                     self.output.iterations = report.iterations;
-                    self.backend.reset_warm_start();
+                    // A certified infeasible solve leaves a working set that is still dual feasible and
+                    // makes a repeat of the infeasibility cheap (measured on the squat QP: 154 working-set
+                    // changes cold, 1 warm); other failures may leave a bad one.
+                    if report.status != SolveStatus::PrimalInfeasible {
+                        self.backend.reset_warm_start();
+                    }
                 }
             }
         }
