@@ -264,7 +264,7 @@ fn set(names: &[&str]) -> BTreeSet<String> {
 }
 
 #[test]
-fn summary_json_has_exactly_the_required_keys() {
+fn summary_json_has_exactly_the_required_keys_and_the_collision_clearance() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("summary.json");
     for summary in [
@@ -293,6 +293,7 @@ fn summary_json_has_exactly_the_required_keys() {
                 "robot_com_backward_shift_m",
                 "pole_lateral_travel_m",
                 "robot_mirror_error_m",
+                "robot_human_min_distance_m",
                 "plots",
                 "comparison",
                 "notes",
