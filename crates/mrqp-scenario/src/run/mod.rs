@@ -102,6 +102,7 @@ setup_from!(
     mrqp_dynamics::DynamicsError,
     mrqp_dynamics::ModelError,
     mrqp_contact::ContactError,
+    mrqp_collision::CollisionError,
     mrqp_tasks::TaskError
 );
 

@@ -5,8 +5,8 @@ use std::path::Path;
 use std::sync::Arc;
 
 use mrqp::{
-    ContactGains, ControllerBuilder, ControllerError, DamperParams, EntityContactSpec, EntitySpec,
-    EnvironmentContactSpec, Gains, Geometry, TaskSpec,
+    ContactGains, ControllerBuilder, DamperParams, EntityContactSpec, EntitySpec, EnvironmentContactSpec,
+    Gains, Geometry, TaskSpec,
 };
 use mrqp_contact::{ContactKind, ContactSurface};
 use mrqp_dynamics::spatial::{Se3, Vec3};
@@ -366,22 +366,18 @@ pub const COLLISION_DAMPER: DamperParams = DamperParams {
 };
 
 fn collision_part(b: ControllerBuilder) -> Result<ControllerBuilder, ScenarioError> {
-    let g = |r: Result<Geometry, mrqp_collision::CollisionError>| r.map_err(ControllerError::from);
-    let palm = g(Geometry::sphere(0.06, Se3::IDENTITY))?;
-    let chest = g(Geometry::cuboid(
+    let palm = Geometry::sphere(0.06, Se3::IDENTITY)?;
+    let chest = Geometry::cuboid(
         Vec3::new(0.1, 0.14, 0.12),
         Se3::from_translation(Vec3::new(0.0, 0.0, 0.2)),
-    ))?;
-    let torso = g(Geometry::capsule(
+    )?;
+    let torso = Geometry::capsule(
         Vec3::new(0.0, 0.0, -0.1),
         Vec3::new(0.0, 0.0, 0.15),
         0.12,
         Se3::IDENTITY,
-    ))?;
-    let head = g(Geometry::sphere(
-        0.1,
-        Se3::from_translation(Vec3::new(0.0, 0.0, 0.1)),
-    ))?;
+    )?;
+    let head = Geometry::sphere(0.1, Se3::from_translation(Vec3::new(0.0, 0.0, 0.1)))?;
     let mut b = b
         .collision_geometry(ROBOT, ROBOT_PALMS[0], "right_palm", palm.clone())
         .collision_geometry(ROBOT, ROBOT_PALMS[1], "left_palm", palm)
