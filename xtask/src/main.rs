@@ -8,6 +8,7 @@ mod golden;
 mod human;
 mod mocap;
 mod models;
+mod mujoco;
 mod synth;
 
 use std::path::{Path, PathBuf};
@@ -24,11 +25,13 @@ fn workspace_root() -> PathBuf {
 /// `cargo xtask test`: fetch the models, then run the workspace tests; returns cargo's exit code.
 fn test(root: &Path, cargo_args: &[String]) -> Result<ExitCode> {
     models::run(root, None)?;
+    let mujoco_dir = mujoco::link_dir(root, &mujoco::library(root)?);
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
     println!("test: cargo test --workspace {}", cargo_args.join(" "));
     let status = Command::new(&cargo)
         .args(["test", "--workspace"])
         .args(cargo_args)
+        .envs(mujoco::env(&mujoco_dir))
         .current_dir(root)
         .status()
         .with_context(|| format!("running `{cargo} test`"))?;

@@ -366,6 +366,7 @@ pub fn run(root: &Path, cache: Option<&Path>) -> Result<PathBuf> {
     let wheels = cache.join("wheels");
     fetch_wheels(&reg, &wheels)?;
     unpack(&reg, &cache, &wheels)?;
+    crate::mujoco::run(root, &cache)?;
 
     let index = build_index(&reg, &cache);
     let mut text = serde_json::to_string_pretty(&index).context("serialising index.json")?;

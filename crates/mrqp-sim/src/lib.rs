@@ -12,9 +12,18 @@
 //! which is exact for constant accelerations on vector spaces. Velocities stay in each joint's convention
 //! (the free-flyer's in its local frame), so `v̇` is the QP's acceleration block as is.
 //!
-//! [`Simulator`] is the interface the scenarios use, so that an independent physics engine (MuJoCo, say) can
-//! replace [`KinematicIntegrator`] later: it takes the commanded accelerations (and, for an engine, torques and
-//! contact wrenches) and returns the next states.
+//! [`Simulator`] is the interface the scenarios use, so that an independent physics engine (`mrqp-mujoco`)
+//! can replace [`KinematicIntegrator`]: it takes the controller's commands ([`EntityCommand`]: accelerations,
+//! torques, a reference) and returns the next states. An engine is built from a [`World`], the
+//! simulator-neutral description of what to simulate (entities and how each is driven, box soles, welds), and
+//! reports what it measured ([`Measurements`]: grasp wrenches, centres of pressure, stray floor contacts).
+
+mod world;
+
+pub use world::{
+    Drive, EntityCommand, Feedforward, Measurements, PdGains, ReferenceSource, SoleReading, SoleSpec, Weld,
+    WeldReading, World, WorldEntity,
+};
 
 use std::sync::Arc;
 
@@ -44,6 +53,23 @@ pub enum SimError {
     /// The time step is not positive and finite.
     #[error("time step {0} s must be positive and finite")]
     BadTimeStep(f64),
+    /// No weld of that name in the world.
+    #[error("no weld named '{0}' in the simulated world")]
+    UnknownWeld(String),
+    /// A world description the engine cannot simulate (with what to change).
+    #[error("world description: {0}")]
+    BadWorld(String),
+    /// The engine could not be loaded or rejected the generated model (which step failed, and why).
+    #[error("physics engine: {0}")]
+    Engine(String),
+    /// The simulation diverged (non-finite or exploding state); the state before the step is kept.
+    #[error("the simulation diverged at t = {time_s:.3} s: {what}")]
+    Diverged {
+        /// Simulated time (s).
+        time_s: f64,
+        /// What was found.
+        what: String,
+    },
 }
 
 /// The state of one entity: configuration `q` (nq) and velocity `v` (nv).
@@ -65,6 +91,19 @@ pub trait Simulator {
     fn time(&self) -> f64;
     /// Advances by `dt` (s) with the commanded accelerations `accelerations[e]` (nv of entity `e`).
     fn step(&mut self, accelerations: &[&[f64]], dt: f64) -> Result<(), SimError>;
+    /// Advances by `dt` (s) with the controller's full commands, one per entity (an integrator of the QP's
+    /// own accelerations uses the accelerations only).
+    fn step_with(&mut self, commands: &[EntityCommand<'_>], dt: f64) -> Result<(), SimError>;
+    /// Makes or breaks the weld `name` of the [`World`] (a grasp). Simulators without physical attachments
+    /// (the kinematic integrator, where the QP's contacts are the attachments) accept and ignore it.
+    fn set_weld_active(&mut self, name: &str, active: bool) -> Result<(), SimError> {
+        let _ = (name, active);
+        Ok(())
+    }
+    /// What the last step measured (`None` for simulators that measure nothing beyond the states).
+    fn measurements(&self) -> Option<&Measurements> {
+        None
+    }
 }
 
 /// The reference integrator: integrates each entity's commanded acceleration on its configuration manifold
@@ -143,17 +182,28 @@ impl Simulator for KinematicIntegrator {
         self.time
     }
     fn step(&mut self, accelerations: &[&[f64]], dt: f64) -> Result<(), SimError> {
+        self.advance(accelerations.len(), |e| accelerations[e], dt)
+    }
+    fn step_with(&mut self, commands: &[EntityCommand<'_>], dt: f64) -> Result<(), SimError> {
+        self.advance(commands.len(), |e| commands[e].acceleration, dt)
+    }
+}
+
+impl KinematicIntegrator {
+    /// One integration step with the acceleration of entity `e` given by `acc(e)` (`n` commands).
+    fn advance<'a>(&mut self, n: usize, acc: impl Fn(usize) -> &'a [f64], dt: f64) -> Result<(), SimError> {
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(SimError::BadTimeStep(dt));
         }
-        if accelerations.len() != self.states.len() {
+        if n != self.states.len() {
             return Err(SimError::EntityCount {
                 expected: self.states.len(),
-                got: accelerations.len(),
+                got: n,
             });
         }
         // Validate every command before changing any state, so a failed step leaves the simulator unchanged.
-        for (e, a) in accelerations.iter().enumerate() {
+        for e in 0..n {
+            let a = acc(e);
             let nv = self.models[e].nv;
             let err = |source| SimError::Dynamics {
                 entity: self.names[e].clone(),
@@ -174,7 +224,8 @@ impl Simulator for KinematicIntegrator {
                 }));
             }
         }
-        for (e, a) in accelerations.iter().enumerate() {
+        for e in 0..n {
+            let a = acc(e);
             let model = &self.models[e];
             let state = &mut self.states[e];
             let dq = &mut self.scratch_dq[e];
