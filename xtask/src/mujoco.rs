@@ -129,7 +129,7 @@ pub fn run(root: &Path, cache: &Path) -> Result<PathBuf> {
     let target = dir.join(soname);
     let link = dir.join("libmujoco.so");
     if target.is_file() && sha256_file(&target)? == lib.file_sha256 && link.exists() {
-        println!("  mujoco {}: {} ready", lib.version, dir.display());
+        println!("  mujoco {} ({}): {} ready", lib.version, lib.licence, dir.display());
         return Ok(dir);
     }
     let f = fs::File::open(&wheel).with_context(|| format!("MuJoCo unpack: opening {}", wheel.display()))?;
@@ -161,7 +161,7 @@ pub fn run(root: &Path, cache: &Path) -> Result<PathBuf> {
     }
     std::os::unix::fs::symlink(soname, &link)
         .with_context(|| format!("MuJoCo install: linking {} to {soname}", link.display()))?;
-    println!("  mujoco {}: installed in {}", lib.version, dir.display());
+    println!("  mujoco {} ({}): installed in {}", lib.version, lib.licence, dir.display());
     Ok(dir)
 }
 

@@ -506,12 +506,14 @@ impl MujocoSim {
                 Quat::new(q2[1], q2[2], q2[3], q2[0]).to_rotation(),
                 Vec3::new(p2[0], p2[1], p2[2]),
             );
+            // The relative pose of body 2 in body 1 at this instant; the error is measured at body 2's
+            // origin (anchor 0: MuJoCo's anchor, with a relative pose given, is not a point of either body).
             let rel = w1.inverse() * w2;
-            let anchor = w2.act_inv_point(w1.act_point(a_in_b1));
+            let _ = a_in_b1;
             let qr = Quat::from_rotation(&rel.rotation);
             let mm = raw::model_mut(&mut self.data);
             let data = raw::eq_data_mut(mm, eq);
-            data[0..3].copy_from_slice(&[anchor.x, anchor.y, anchor.z]);
+            data[0..3].copy_from_slice(&[0.0, 0.0, 0.0]);
             data[3..6].copy_from_slice(&[rel.translation.x, rel.translation.y, rel.translation.z]);
             data[6..10].copy_from_slice(&[qr.w, qr.x, qr.y, qr.z]);
         }

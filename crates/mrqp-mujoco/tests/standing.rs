@@ -140,3 +140,47 @@ fn jvrc1_falls_with_its_motors_off() {
         "and something other than the soles must touch the floor"
     );
 }
+
+#[test]
+fn the_states_read_back_are_consistent_with_finite_differences() {
+    // v read back from MuJoCo (local free-flyer velocity) equals the manifold difference of two
+    // consecutive configurations over the step, to first order.
+    let m = robot();
+    let mut w = world(&m, 1.0);
+    w.entities[0].initial.q[2] += 1.0; // falling and turning in the air, tilted 60° about (1, 1, 0)/√2
+    let (h, a) = (30f64.to_radians(), std::f64::consts::FRAC_1_SQRT_2);
+    w.entities[0].initial.q[3..7].copy_from_slice(&[a * h.sin(), a * h.sin(), 0.0, h.cos()]);
+    w.entities[0].initial.v = (0..m.nv).map(|i| 0.3 * ((i as f64) * 0.7).sin()).collect();
+    let mut sim = MujocoSim::new(&w).unwrap();
+    let acc = vec![0.0; m.nv];
+    let dt = 0.001;
+    sim.step(&[&acc], dt).unwrap();
+    let (q0, v0) = (sim.states()[0].q.clone(), sim.states()[0].v.clone());
+    sim.step(&[&acc], dt).unwrap();
+    let (q1, v1) = (sim.states()[0].q.clone(), sim.states()[0].v.clone());
+    let mut dq = vec![0.0; m.nv];
+    mrqp_dynamics::difference(&m, &q0, &q1, &mut dq).unwrap();
+    // Semi-implicit Euler: q1 = q0 ⊕ v1 dt, up to MuJoCo integrating the free joint's position with its
+    // world velocity where the manifold difference uses the SE(3) exponential: O(|v| |ω| dt) ≈ 1e-4 here.
+    let worst = dq
+        .iter()
+        .zip(&v1)
+        .map(|(d, v)| (d / dt - v).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-3, "velocity read back vs finite difference: {worst:e}");
+    // The check can fail: the free flyer's linear velocity taken in world axes (MuJoCo's convention) instead
+    // of local ones is far off.
+    let r = mrqp_dynamics::spatial::Quat::new(q1[3], q1[4], q1[5], q1[6]).to_rotation();
+    let world = r * Vec3::new(v1[0], v1[1], v1[2]);
+    let wrong = (0..3)
+        .map(|i| (dq[i] / dt - [world.x, world.y, world.z][i]).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        wrong > 10.0 * worst,
+        "a frame error would show: {wrong:e} vs {worst:e}"
+    );
+    assert!(
+        v0.iter().zip(&v1).any(|(a, b)| (a - b).abs() > 1e-6),
+        "the state moves"
+    );
+}
