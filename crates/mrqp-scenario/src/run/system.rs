@@ -33,8 +33,37 @@ pub const HUMAN_PALMS: [&str; 2] = ["RightPalm", "LeftPalm"];
 pub const HUMAN_SOLES: [&str; 2] = ["RightSole", "LeftSole"];
 /// Friction coefficient of the feet.
 pub const MU: f64 = 0.7;
-/// JVRC-1 sole rectangle half sizes (m; mc_rtc's 0.2 × 0.08 m) and its depth under the ankle frame.
-pub const SOLE_HALF: (f64, f64, f64) = (0.1, 0.04, 0.1);
+/// Centre of JVRC-1's sole rectangle in its ankle frame (`L_ANKLE_P_S`, `R_ANKLE_P_S`; m): the sole plane is
+/// the ankle frame's x-y plane moved to this point (no rotation). See [`jvrc1_sole`].
+pub const JVRC1_SOLE_CENTRE: [f64; 3] = [0.030310330912470818, -0.001216750591993332, -0.10773589462041855];
+/// Half sizes of JVRC-1's sole rectangle along the ankle frame's x and y axes (m): 0.2 m × 0.08 m.
+/// See [`jvrc1_sole`].
+pub const JVRC1_SOLE_HALF: [f64; 2] = [0.1, 0.04];
+
+/// JVRC-1's sole for the ankle frame `ankle_frame` (one of [`ROBOT_FEET`]): the centre of its rectangle in
+/// that frame (m) and its half sizes along the frame's x and y axes (m); `None` for another frame.
+///
+/// The one foot geometry of the scenarios: the controller's foot contact surfaces (the rectangle's four
+/// corners), the support polygons of the CoM bound damper and of the metrics, and the standing
+/// configuration (sole planes on z = 0) all come from it, and so should any simulator model of the feet.
+///
+/// **Source.** mc_rtc's JVRC-1 surfaces, mc_rtc_data `jvrc_description/rsdf/jvrc1/R_ANKLE_P_S.rsdf` and
+/// `L_ANKLE_P_S.rsdf` (planar surfaces `RightFoot`, `LeftFoot`): origin
+/// `(0.030310330912470818, −0.001216750591993332, −0.10773589462041855)` in the ankle link frame, no
+/// rotation, corners `(±0.1, ±0.04)`.
+///
+/// **Left foot: not mirrored.** Both files give the same origin, y = −0.0012 included, and the meshes
+/// agree with that: `L_ANKLE_P_S.dae` and `R_ANKLE_P_S.dae` of `jvrc_description` 1.1.1 have the same
+/// footprint in the link frame, x ∈ [−0.0614, 0.1374], |y| ≤ 0.0420 (symmetric about y = 0 to 1e-7),
+/// bottom face at z = −0.10774. Nothing singles out either sign of the 1.2 mm offset, so the source's value
+/// is kept for both feet (the rectangle, y ∈ [−0.0412, 0.0388], is inside the footprint either way). Along
+/// x the rectangle, [−0.0697, 0.1303], overhangs the mesh's heel by 8 mm and stops 7 mm short of its toe.
+pub fn jvrc1_sole(ankle_frame: &str) -> Option<(Vec3, [f64; 2])> {
+    ROBOT_FEET.contains(&ankle_frame).then(|| {
+        let [x, y, z] = JVRC1_SOLE_CENTRE;
+        (Vec3::new(x, y, z), JVRC1_SOLE_HALF)
+    })
+}
 /// Pole mass (kg), radius and length (m).
 pub const POLE_MASS: f64 = 5.0;
 
@@ -123,8 +152,16 @@ fn set_joint(model: &Model, q: &mut [f64], name: &str, value: f64) -> Result<(),
     Ok(())
 }
 
-/// JVRC-1 standing: 1-DoF joints at 0 moved 5 % of their range inside their limits, knees bent (hip −0.3,
-/// knee 0.6, ankle −0.3 rad), elbows bent 0.5 rad, soles on z = 0 centred on the origin.
+/// JVRC-1 standing: 1-DoF joints at 0 moved 5 % of their range inside their limits, knees bent (knee 0.6
+/// rad, hip pitch −0.3 − δ, ankle pitch −0.3 + δ), elbows bent 0.5 rad; the base is then moved so that the
+/// midpoint of the two sole centres ([`jvrc1_sole`]) is the origin. The leg pitch angles sum to zero, so the
+/// soles are parallel to the upright pelvis and both sole planes are z = 0.
+///
+/// `δ` (rad) puts the CoM's ground projection above that midpoint along x, the support polygon's centre
+/// (the sole rectangles are 3 cm ahead of the ankles; `δ = 0` would leave the CoM about 3 cm behind it): the
+/// robot's CoM target starts at this CoM and moves with the hands' moment about the support centre (see
+/// the run's module docs), which assumes the standing CoM above that centre. Along y the CoM stays on the
+/// robot's sagittal plane, 1.2 mm from the soles' midpoint (the sole centres' common y offset).
 fn robot_standing(model: &Model) -> Result<Vec<f64>, ScenarioError> {
     let mut q = vec![0.0; model.nq];
     neutral(model, &mut q)?;
@@ -137,16 +174,42 @@ fn robot_standing(model: &Model) -> Result<Vec<f64>, ScenarioError> {
         }
     }
     for side in ["L", "R"] {
-        set_joint(model, &mut q, &format!("{side}_HIP_P"), -0.3)?;
         set_joint(model, &mut q, &format!("{side}_KNEE"), 0.6)?;
-        set_joint(model, &mut q, &format!("{side}_ANKLE_P"), -0.3)?;
         set_joint(model, &mut q, &format!("{side}_ELBOW_P"), -0.5)?;
     }
     let mut data = Data::new(model);
-    let mut mid = Vec3::ZERO;
-    for f in ROBOT_FEET {
-        mid += placement(model, &mut data, &q, f)?.act_point(Vec3::new(0.0, 0.0, -SOLE_HALF.2)) * 0.5;
+    // The soles' midpoint (world) with the legs at δ, and the CoM's x offset from it.
+    let mut legs = |q: &mut [f64], delta: f64| -> Result<(Vec3, f64), ScenarioError> {
+        for side in ["L", "R"] {
+            set_joint(model, q, &format!("{side}_HIP_P"), -0.3 - delta)?;
+            set_joint(model, q, &format!("{side}_ANKLE_P"), -0.3 + delta)?;
+        }
+        let mut mid = Vec3::ZERO;
+        for f in ROBOT_FEET {
+            let (centre, _) = sole_of(f)?;
+            mid += placement(model, &mut data, q, f)?.act_point(centre) * 0.5;
+        }
+        let com = center_of_mass(model, &mut data, q, None, None)?;
+        Ok((mid, com.x - mid.x))
+    };
+    // Secant iterations on δ (the offset is smooth and nearly linear in δ: 3 to 4 iterations).
+    let (mut d0, mut d1) = (0.0, 0.02);
+    let (mut e0, mut e1) = (legs(&mut q, d0)?.1, legs(&mut q, d1)?.1);
+    for _ in 0..30 {
+        if e1.abs() < 1e-12 || e1 == e0 {
+            break;
+        }
+        let d2 = d1 - e1 * (d1 - d0) / (e1 - e0);
+        (d0, e0) = (d1, e1);
+        d1 = d2;
+        e1 = legs(&mut q, d1)?.1;
     }
+    if !(e1.abs() < 1e-9 && d1.abs() < 0.3) {
+        return Err(ScenarioError::Setup(format!(
+            "JVRC-1 standing: no leg pitch puts the CoM above the soles (offset {e1} m at δ = {d1} rad)"
+        )));
+    }
+    let (mid, _) = legs(&mut q, d1)?;
     q[0] -= mid.x;
     q[1] -= mid.y;
     q[2] -= mid.z;
@@ -173,10 +236,13 @@ fn ground_corners(
     Ok(out)
 }
 
-/// The corners of the robot's two soles on the ground at `q` (m).
+/// The corners of the robot's two soles ([`jvrc1_sole`]) on the ground at `q` (m).
 pub fn robot_sole_corners(model: &Model, q: &[f64]) -> Result<Vec<[f64; 2]>, ScenarioError> {
-    let sole = robot_sole()?;
-    ground_corners(model, q, &ROBOT_FEET.map(|f| (f, sole.clone())))
+    let mut soles = Vec::with_capacity(2);
+    for f in ROBOT_FEET {
+        soles.push((f, robot_sole(f)?));
+    }
+    ground_corners(model, q, &soles)
 }
 
 /// The corners of the human's two soles on the ground at `q` (m).
@@ -188,12 +254,15 @@ pub fn human_sole_corners(m: &Models, q: &[f64]) -> Result<Vec<[f64; 2]>, Scenar
     ground_corners(&m.human, q, &soles)
 }
 
-fn robot_sole() -> Result<ContactSurface, ScenarioError> {
-    Ok(ContactSurface::rectangle(
-        SOLE_HALF.0,
-        SOLE_HALF.1,
-        Se3::from_translation(Vec3::new(0.0, 0.0, -SOLE_HALF.2)),
-    )?)
+fn sole_of(ankle_frame: &str) -> Result<(Vec3, [f64; 2]), ScenarioError> {
+    jvrc1_sole(ankle_frame)
+        .ok_or_else(|| ScenarioError::Setup(format!("JVRC-1 has no sole on {ankle_frame}")))
+}
+
+/// The contact surface of the sole of `ankle_frame`: the four corners of [`jvrc1_sole`]'s rectangle.
+fn robot_sole(ankle_frame: &str) -> Result<ContactSurface, ScenarioError> {
+    let (centre, [hx, hy]) = sole_of(ankle_frame)?;
+    Ok(ContactSurface::rectangle(hx, hy, Se3::from_translation(centre))?)
 }
 
 fn human_sole(m: &Models, name: &str) -> Result<ContactSurface, ScenarioError> {
@@ -259,7 +328,7 @@ fn robot_part(b: ControllerBuilder, m: &Models, t: &Tuning) -> Result<Controller
             ["robot_left_foot", "robot_right_foot"][i],
             ROBOT,
             *f,
-            robot_sole()?,
+            robot_sole(f)?,
             ContactKind::unilateral(MU, 4)?,
         ));
     }
@@ -450,4 +519,51 @@ pub fn controller_builder(
         }
     };
     Ok(common(b))
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)]
+
+    use super::*;
+
+    #[test]
+    fn jvrc1_sole_is_mc_rtc_s_and_only_on_the_ankles() {
+        for f in ROBOT_FEET {
+            let (c, half) = jvrc1_sole(f).unwrap();
+            assert_eq!([c.x, c.y, c.z], JVRC1_SOLE_CENTRE);
+            assert_eq!(half, [0.1, 0.04]);
+        }
+        assert!(jvrc1_sole("r_palm").is_none());
+    }
+
+    /// The standing configuration puts every sole corner on z = 0, centres the soles on the origin and the
+    /// CoM above them.
+    #[test]
+    fn standing_soles_are_on_the_ground_around_the_origin() {
+        let urdf = mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}"));
+        let human = mrqp_human::build_human(&mrqp_human::HumanParams::new(1.75, 70.0, mrqp_human::Sex::Male))
+            .unwrap();
+        let m = load_models(&urdf, human).unwrap();
+        let mut data = Data::new(&m.robot);
+        let mut mid = Vec3::ZERO;
+        for f in ROBOT_FEET {
+            let p = placement(&m.robot, &mut data, &m.q_robot, f).unwrap();
+            for c in robot_sole(f).unwrap().points() {
+                let w = p.act_point(*c);
+                assert!(w.z.abs() < 1e-12, "{f}: corner at z = {:e}", w.z);
+            }
+            mid += p.act_point(jvrc1_sole(f).unwrap().0) * 0.5;
+        }
+        assert!(mid.norm() < 1e-12, "sole centres' midpoint {mid:?}");
+        let com = center_of_mass(&m.robot, &mut data, &m.q_robot, None, None).unwrap();
+        assert!(com.x.abs() < 1e-9 && com.y.abs() < 2e-3, "standing CoM {com:?}");
+        let corners = robot_sole_corners(&m.robot, &m.q_robot).unwrap();
+        let xs = corners.iter().map(|c| c[0]);
+        let (lo, hi) = xs.fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(x), b.max(x)));
+        assert!(
+            (lo + 0.1).abs() < 1e-9 && (hi - 0.1).abs() < 1e-9,
+            "support x [{lo}, {hi}]"
+        );
+    }
 }
