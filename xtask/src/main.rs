@@ -89,7 +89,7 @@ fn run(cmd: cli::Command) -> Result<ExitCode> {
 /// `cargo xtask scenario NAME [--method single|cascaded] [--rate HZ] [--mocap FILE] [--out DIR]
 /// [--height M] [--mass KG] [--sex male|female] [--duration S]`: the paper's experiments in closed loop.
 fn scenario(name: &str, args: &[String]) -> Result<ExitCode> {
-    use mrqp_scenario::run::{Method, RunOptions, Tuning, run_scenario};
+    use mrqp_scenario::run::{ComTarget, Method, RunOptions, Tuning, run_scenario};
     if !["pole-placement", "balance-assist"].contains(&name) {
         anyhow::bail!("unknown scenario `{name}` (expected `pole-placement` or `balance-assist`)");
     }
@@ -169,6 +169,9 @@ fn scenario(name: &str, args: &[String]) -> Result<ExitCode> {
         max_motion_s: duration,
         progress: true,
         tuning: Tuning::default(),
+        physics: None,
+        lean_scale: 1.0,
+        com_target: ComTarget::MomentRule,
     };
     let outcome = run_scenario(&opts, &out)?;
     let s = &outcome.summary;

@@ -296,6 +296,7 @@ fn summary_json_has_exactly_the_required_keys_and_the_collision_clearance() {
                 "robot_human_min_distance_m",
                 "plots",
                 "comparison",
+                "physics",
                 "notes",
             ])
         );

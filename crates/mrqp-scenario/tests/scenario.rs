@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use mrqp_scenario::run::{Method, RunOptions, ScenarioError, Tuning, run, run_scenario};
+use mrqp_scenario::run::{ComTarget, Method, RunOptions, ScenarioError, Tuning, run, run_scenario};
 
 fn fixture(name: &str) -> PathBuf {
     mrqp_test_support::workspace_root()
@@ -26,6 +26,9 @@ fn options(scenario: &str, method: Method, rate: f64, seconds: f64) -> RunOption
         max_motion_s: Some(seconds),
         progress: false,
         tuning: Tuning::default(),
+        physics: None,
+        lean_scale: 1.0,
+        com_target: ComTarget::MomentRule,
     }
 }
 

@@ -12,6 +12,7 @@
 
 mod csv;
 mod error;
+mod physics;
 mod plot;
 mod progress;
 mod stats;
@@ -19,6 +20,7 @@ mod summary;
 
 pub use csv::CsvLog;
 pub use error::ReportError;
+pub use physics::{PhysicsRun, PhysicsSummary};
 pub use plot::{
     FIGURE_WIDTH, Figure, GroundPath, GroundPolygon, LinePlot, PANEL_HEIGHT, Series, TITLE_HEIGHT,
     TOP_PANEL_SIZE, TopPanel, TopView, write_figure, write_top_view,

@@ -223,6 +223,9 @@ pub struct Summary {
     pub plots: Vec<String>,
     /// A comparison run, if any; `null` otherwise.
     pub comparison: Option<Comparison>,
+    /// What a physics engine measured, when the loop was closed through one; `null` otherwise.
+    #[serde(default)]
+    pub physics: Option<super::PhysicsSummary>,
     /// Free-form remarks (what was skipped, warnings).
     pub notes: Vec<String>,
 }
@@ -268,6 +271,7 @@ impl Summary {
             robot_human_min_distance_m: nan,
             plots: Vec::new(),
             comparison: None,
+            physics: None,
             notes: Vec::new(),
         }
     }

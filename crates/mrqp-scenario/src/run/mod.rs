@@ -23,9 +23,15 @@
 //! the robot leans back (the paper's Fig. 5).
 
 mod outputs;
+mod physics;
 mod system;
 
 pub use outputs::{Outcome, run_scenario};
+pub use physics::{
+    ControlMode, EngineFactory, HUMAN_ARMATURE, HUMAN_FALL_DROP_M, HUMAN_FALL_TILT_DEG, HUMAN_GRIPS,
+    HUMAN_PD, HumanDrive, Physics, PhysicsTick, ROBOT_FALL_DROP_M, ROBOT_FALL_TILT_DEG, ROBOT_GRIPS,
+    RobotActuation, RobotPolicy, TORQUE_MODE_PD_SCALE,
+};
 
 use std::path::{Path, PathBuf};
 
@@ -35,11 +41,11 @@ use mrqp::{Controller, EntityInput, SolveStatus};
 use mrqp_contact::SupportPolygon;
 use mrqp_dynamics::spatial::{Mat3, Quat, Se3, Vec3};
 use mrqp_dynamics::{
-    Data, ReferenceFrame, center_of_mass, forward_kinematics_acceleration, frame_classical_acceleration,
-    frame_placement, frame_velocity, update_frame_placements,
+    Data, ReferenceFrame, center_of_mass, difference, forward_kinematics_acceleration,
+    frame_classical_acceleration, frame_placement, frame_velocity, integrate, update_frame_placements,
 };
 use mrqp_mocap::retarget::{RetargetOptions, Retargeter, Sample};
-use mrqp_sim::{EntityState, KinematicIntegrator, Simulator};
+use mrqp_sim::{EntityCommand, EntityState, KinematicIntegrator, Simulator};
 use mrqp_tasks::FrameTarget;
 
 use crate::report::{self, CsvLog, Progress};
@@ -50,6 +56,8 @@ pub use system::{
     ROBOT_PALMS, Tuning, controller_builder, load_models,
 };
 
+/// Under physics, the contacts' velocity damping `K_d` (1/s), their stiffness being 0 (see [`run`]).
+pub const PHYSICS_CONTACT_DAMPING: f64 = 20.0;
 /// Duration of the reach phase (s).
 pub const REACH_S: f64 = 1.5;
 /// Consecutive failed ticks after which a run stops (s of simulated time).
@@ -131,6 +139,34 @@ pub struct RunOptions {
     pub progress: bool,
     /// Weights and gains.
     pub tuning: Tuning,
+    /// A physics engine to close the loop with; `None`: the kinematic integrator of the QP's accelerations.
+    pub physics: Option<Physics>,
+    /// Scale of the take's motion about its first frame (1: as recorded): every joint's and the pelvis'
+    /// displacement from the first frame, `q = q₀ ⊕ s (q_t ⊖ q₀)`, velocities and accelerations times `s`;
+    /// joint angles clamped to the model's limits. Scales the human's lean (its CoM excursion) for sweeps.
+    pub lean_scale: f64,
+    /// How the robot's CoM target is set.
+    pub com_target: ComTarget,
+}
+
+/// The robot's CoM target during a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ComTarget {
+    /// Moved with the measured hands' moment so that the feet's centre of pressure stays at the support
+    /// centre (see the module docs).
+    MomentRule,
+    /// Held at the standing CoM (an ablation: does the lean still emerge from the QP?).
+    Fixed,
+}
+
+impl ComTarget {
+    /// `"moment-rule"` or `"fixed"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ComTarget::MomentRule => "moment-rule",
+            ComTarget::Fixed => "fixed",
+        }
+    }
 }
 
 /// Per-tick record of a run (what the plots and metrics need; the CSV has everything).
@@ -167,6 +203,8 @@ pub struct Tick {
     /// Smallest distance between the robot's and the human's collision geometries (m; `+∞` without a
     /// human entity).
     pub robot_human_distance: f64,
+    /// What the physics engine measured (runs under physics only).
+    pub physics: Option<PhysicsTick>,
 }
 
 /// The result of a run (complete or stopped early).
@@ -186,11 +224,21 @@ pub struct RunResult {
     pub human_polygon: Vec<[f64; 2]>,
     /// Unit direction from the human to the robot in the ground plane.
     pub human_to_robot: [f64; 2],
+    /// The physics settings of the run (`None`: kinematic).
+    pub physics: Option<Physics>,
 }
 
 struct RefKin {
     data: Data,
+    /// The reference (placed in the world, motion scaled): q (nq), v, a (nv).
     q: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    /// The motion's scale about the first frame ([`RunOptions::lean_scale`]) and that frame (placed).
+    scale: f64,
+    q_first: Option<Vec<f64>>,
+    dq: Vec<f64>,
+    q_placed: Vec<f64>,
     palms: [FrameTarget; 2],
     com: Vec3,
 }
@@ -237,9 +285,21 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
         let yaw = rot.m[1][0].atan2(rot.m[0][0]);
         world_from_href * Se3::new(Mat3::rot_z(yaw), Vec3::new(mid.x, mid.y, 0.0)).inverse()
     };
+    if !(opts.lean_scale.is_finite() && opts.lean_scale >= 0.0 && opts.lean_scale <= 10.0) {
+        return Err(ScenarioError::Setup(format!(
+            "lean scale {} is outside [0, 10]; 1 plays the take as recorded",
+            opts.lean_scale
+        )));
+    }
     let mut rk = RefKin {
         data: Data::new(&m.human),
         q: sample.q.clone(),
+        v: sample.v.clone(),
+        a: sample.a.clone(),
+        scale: opts.lean_scale,
+        q_first: None,
+        dq: vec![0.0; m.human.nv],
+        q_placed: sample.q.clone(),
         palms: [FrameTarget::fixed(Se3::IDENTITY); 2],
         com: Vec3::ZERO,
     };
@@ -255,25 +315,76 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
         vec![p.x, p.y, p.z, 0.0, 0.0, 0.0, 1.0]
     };
 
-    let mut c = controller_builder(&m, opts.method, dt, &q_human0, grips_in_pole, &opts.tuning)?.build()?;
-    let with_human = opts.method != Method::HandTarget;
-    let mut entities = vec![(ROBOT.to_string(), m.robot.clone(), m.q_robot.clone())];
-    if with_human {
-        entities.push((HUMAN.to_string(), m.human.clone(), q_human0.clone()));
+    let mut builder = controller_builder(&m, opts.method, dt, &q_human0, grips_in_pole, &opts.tuning)?;
+    if opts.physics.is_some() {
+        // Under physics the contacts' position error is not corrected (damping only): soft floor contact and
+        // soft welds settle a millimetre or so away from the anchors, and a correction the physics never lets
+        // happen would wind up in the integrated references.
+        builder = builder.contact_gains(mrqp::ContactGains {
+            stiffness: 0.0,
+            damping: PHYSICS_CONTACT_DAMPING,
+        });
     }
-    entities.push((POLE.to_string(), m.pole.clone(), q_pole0));
-    let mut sim = KinematicIntegrator::new(
-        entities
-            .into_iter()
-            .map(|(n, model, q)| {
-                let nv = model.nv;
-                (n, model, EntityState { q, v: vec![0.0; nv] })
-            })
-            .collect(),
-    )?;
-    let pole_index = sim.entity_names().len() - 1;
+    let mut c = builder.build()?;
+    let with_human = opts.method != Method::HandTarget;
+    let mut sim: Box<dyn Simulator> = match &opts.physics {
+        None => {
+            let mut entities = vec![(ROBOT.to_string(), m.robot.clone(), m.q_robot.clone())];
+            if with_human {
+                entities.push((HUMAN.to_string(), m.human.clone(), q_human0.clone()));
+            }
+            entities.push((POLE.to_string(), m.pole.clone(), q_pole0.clone()));
+            Box::new(KinematicIntegrator::new(
+                entities
+                    .into_iter()
+                    .map(|(n, model, q)| {
+                        let nv = model.nv;
+                        (n, model, EntityState { q, v: vec![0.0; nv] })
+                    })
+                    .collect(),
+            )?)
+        }
+        Some(p) => {
+            // The human is always simulated; the hand-target comparison's controller knows nothing of it, so
+            // there it follows the recording.
+            let kinematic = !with_human || p.human == HumanDrive::Kinematic;
+            let w = physics::world(p, &m, &q_human0, &q_pole0, kinematic)?;
+            (p.engine)(&w)?
+        }
+    };
+    // Controller entity e is simulator entity sim_of[e].
+    let mut sim_of = Vec::new();
+    for name in [ROBOT, HUMAN, POLE] {
+        if let Some(e) = c.entity_index(name) {
+            if sim_of.len() != e {
+                return Err(ScenarioError::Setup(format!(
+                    "controller entity order: {name} at {e}"
+                )));
+            }
+            let i = sim
+                .entity_names()
+                .iter()
+                .position(|x| x == name)
+                .ok_or_else(|| ScenarioError::Setup(format!("the simulation has no entity {name}")))?;
+            sim_of.push(i);
+        }
+    }
+    let sim_human = sim.entity_names().iter().position(|x| x == HUMAN);
+    let mut reader = match &opts.physics {
+        Some(_) => Some(physics::PhysicsReader::new(sim.as_ref())?),
+        None => None,
+    };
+    let pole_index = sim_of[sim_of.len() - 1];
+    let ctrl_names: Vec<String> = [ROBOT, HUMAN, POLE]
+        .iter()
+        .filter(|n| c.entity_index(n).is_some())
+        .map(|n| n.to_string())
+        .collect();
     let mut log = match log_path {
-        Some(p) => Some(CsvLog::create(p, &log_header(&c, sim.entity_names()))?),
+        Some(p) => Some(CsvLog::create(
+            p,
+            &log_header(&c, &ctrl_names, opts.physics.is_some()),
+        )?),
         None => None,
     };
 
@@ -308,7 +419,10 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
     let mut failures = 0usize;
     let mut failed_in_a_row = 0usize;
     let mut stopped = None;
+    let n_sim = sim.entity_names().len();
     let mut acc: Vec<Vec<f64>> = sim.states().iter().map(|s| vec![0.0; s.v.len()]).collect();
+    let mut tau: Vec<Vec<f64>> = acc.clone();
+    let mut ctrl_states: Vec<EntityState> = sim_of.iter().map(|&i| sim.states()[i].clone()).collect();
 
     for k in 0..total {
         let t = k as f64 * dt;
@@ -322,10 +436,13 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
                     task.begin_contact()?;
                 }
             }
+            for g in ROBOT_GRIPS {
+                sim.set_weld_active(g, true)?;
+            }
         }
         spline.sample_into(tm.min(t1), &mut sample)?;
         reference_kinematics(&m, &align, &sample, &mut rk)?;
-        set_references(&mut c, &m, &rk, &sample, &world_from_href)?;
+        set_references(&mut c, &m, &rk, &world_from_href)?;
         if let Some(h) = hand_target {
             c.set_contact_anchor(h, rk.palms[0].placement * palm_from_pole)?;
         }
@@ -334,8 +451,12 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
             task.set_target(target, Vec3::ZERO, Vec3::ZERO)?;
         }
 
-        let states = sim.states();
-        let inputs: Vec<EntityInput> = states.iter().map(|s| EntityInput::new(&s.q, &s.v)).collect();
+        for (cs, &i) in ctrl_states.iter_mut().zip(&sim_of) {
+            let st = &sim.states()[i];
+            cs.q.copy_from_slice(&st.q);
+            cs.v.copy_from_slice(&st.v);
+        }
+        let inputs: Vec<EntityInput> = ctrl_states.iter().map(|s| EntityInput::new(&s.q, &s.v)).collect();
         let t_step = Instant::now();
         if let Err(e) = c.step(&inputs) {
             stopped = Some(ScenarioError::Controller(e));
@@ -421,7 +542,7 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
         rec.pole = [ps[0], ps[1], ps[2]];
 
         // Robot CoM target from the hands' moment (see the module docs).
-        if !failed {
+        if !failed && opts.com_target == ComTarget::MomentRule {
             let mg = robot_mass * 9.81;
             let want = [-n_feet.y / mg, n_feet.x / mg];
             let alpha = dt / (0.2 + dt);
@@ -429,16 +550,74 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
                 shift[i] += alpha * (want[i].clamp(-0.06, 0.06) - shift[i]);
             }
         }
+        for (e, &i) in sim_of.iter().enumerate() {
+            acc[i].copy_from_slice(&out.entities[e].acceleration);
+            tau[i].copy_from_slice(&out.entities[e].torques);
+        }
+        let qp_grips = {
+            let mut g = [[0.0; 3]; 2];
+            for (k, &gi) in grips.iter().enumerate().take(2) {
+                let f = c.output().contacts[gi].reaction_world.linear;
+                g[k] = [f.x, f.y, f.z];
+            }
+            g
+        };
+        {
+            let mut cmds: Vec<EntityCommand> = (0..n_sim)
+                .map(|i| EntityCommand {
+                    acceleration: &acc[i],
+                    torque: &tau[i],
+                    reference: None,
+                })
+                .collect();
+            if let Some(h) = sim_human {
+                cmds[h].reference = Some((&rk.q, &rk.v));
+            }
+            if let Err(e) = sim.step_with(&cmds, dt) {
+                // A diverged or rejected step ends the run; what was logged is kept.
+                if let Some(log) = log.as_mut() {
+                    write_row(log, &rec, out.status, out.iterations, &ctrl_states, out, false)?;
+                }
+                ticks.push(rec);
+                stopped = Some(ScenarioError::Sim(e));
+                break;
+            }
+        }
+        if let Some(r) = reader.as_mut() {
+            rec.physics = Some(r.read(sim.as_ref(), qp_grips));
+        }
         if let Some(log) = log.as_mut() {
-            write_row(log, &rec, out.status, out.iterations, sim.states(), out)?;
+            write_row(
+                log,
+                &rec,
+                out.status,
+                out.iterations,
+                &ctrl_states,
+                out,
+                opts.physics.is_some(),
+            )?;
         }
-        for (a, e) in acc.iter_mut().zip(&out.entities) {
-            a.copy_from_slice(&e.acceleration);
-        }
+        let fell = rec.physics.as_ref().and_then(|p| {
+            if p.robot_tilt_deg > ROBOT_FALL_TILT_DEG || p.robot_drop_m > ROBOT_FALL_DROP_M {
+                Some(format!(
+                    "the robot fell in the physics simulation (base tilt {:.1} deg, drop {:.3} m)",
+                    p.robot_tilt_deg, p.robot_drop_m
+                ))
+            } else if p.human_tilt_deg > HUMAN_FALL_TILT_DEG || p.human_drop_m > HUMAN_FALL_DROP_M {
+                Some(format!(
+                    "the human fell in the physics simulation (pelvis tilt {:.1} deg, drop {:.3} m)",
+                    p.human_tilt_deg, p.human_drop_m
+                ))
+            } else {
+                None
+            }
+        });
         ticks.push(rec);
-        let refs: Vec<&[f64]> = acc.iter().map(|a| a.as_slice()).collect();
-        sim.step(&refs, dt)?;
         progress.inc(1);
+        if let Some(reason) = fell {
+            stopped = Some(ScenarioError::NotFollowed { time_s: t, reason });
+            break;
+        }
 
         if failed_in_a_row as f64 * dt > MAX_FAILED_S {
             stopped = Some(ScenarioError::NotFollowed {
@@ -464,7 +643,7 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
             break;
         }
         let margin = ticks.last().map_or(0.0, |r| r.robot_margin);
-        if margin < -0.05 {
+        if opts.physics.is_none() && margin < -0.05 {
             stopped = Some(ScenarioError::NotFollowed {
                 time_s: t,
                 reason: format!(
@@ -484,6 +663,7 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
         ticks,
         qp_failures: failures,
         stopped,
+        physics: opts.physics.clone(),
         robot_polygon: robot_polygon.vertices().to_vec(),
         human_polygon: human_polygon.vertices().to_vec(),
         human_to_robot: dir,
@@ -497,16 +677,43 @@ fn reference_kinematics(
     sample: &Sample,
     rk: &mut RefKin,
 ) -> Result<(), ScenarioError> {
-    rk.q.copy_from_slice(&sample.q);
+    rk.q_placed.copy_from_slice(&sample.q);
     let base = Se3::new(
         Quat::new(sample.q[3], sample.q[4], sample.q[5], sample.q[6]).to_rotation(),
         Vec3::new(sample.q[0], sample.q[1], sample.q[2]),
     );
     let placed = *align * base;
     let quat = Quat::from_rotation(&placed.rotation);
-    rk.q[0..3].copy_from_slice(&[placed.translation.x, placed.translation.y, placed.translation.z]);
-    rk.q[3..7].copy_from_slice(&[quat.x, quat.y, quat.z, quat.w]);
-    forward_kinematics_acceleration(&m.human, &mut rk.data, &rk.q, &sample.v, &sample.a)?;
+    rk.q_placed[0..3].copy_from_slice(&[placed.translation.x, placed.translation.y, placed.translation.z]);
+    rk.q_placed[3..7].copy_from_slice(&[quat.x, quat.y, quat.z, quat.w]);
+    if rk.q_first.is_none() {
+        rk.q_first = Some(rk.q_placed.clone());
+    }
+    if rk.scale == 1.0 {
+        rk.q.copy_from_slice(&rk.q_placed);
+        rk.v.copy_from_slice(&sample.v);
+        rk.a.copy_from_slice(&sample.a);
+    } else {
+        // q = q₀ ⊕ s (q_t ⊖ q₀), joint angles kept inside their limits.
+        let q0 = rk.q_first.as_deref().unwrap_or(&rk.q_placed);
+        difference(&m.human, q0, &rk.q_placed, &mut rk.dq)?;
+        rk.dq.iter_mut().for_each(|x| *x *= rk.scale);
+        integrate(&m.human, q0, &rk.dq, &mut rk.q)?;
+        for j in 1..m.human.njoints {
+            if let mrqp_dynamics::JointType::Revolute(_) = m.human.joints[j] {
+                let iq = m.human.idx_q[j];
+                let (lo, up) = (m.human.lower_position_limit[iq], m.human.upper_position_limit[iq]);
+                if lo < up {
+                    rk.q[iq] = rk.q[iq].clamp(lo, up);
+                }
+            }
+        }
+        for k in 0..m.human.nv {
+            rk.v[k] = sample.v[k] * rk.scale;
+            rk.a[k] = sample.a[k] * rk.scale;
+        }
+    }
+    forward_kinematics_acceleration(&m.human, &mut rk.data, &rk.q, &rk.v, &rk.a)?;
     update_frame_placements(&m.human, &mut rk.data);
     let lwa = ReferenceFrame::LocalWorldAligned;
     for (i, palm) in HUMAN_PALMS.iter().enumerate() {
@@ -525,12 +732,7 @@ fn reference_kinematics(
 }
 
 /// The human tracking references (posture `q, v, a` and palm targets) of one controller.
-fn set_human_references(
-    c: &mut Controller,
-    m: &Models,
-    rk: &RefKin,
-    sample: &Sample,
-) -> Result<(), ScenarioError> {
+fn set_human_references(c: &mut Controller, m: &Models, rk: &RefKin) -> Result<(), ScenarioError> {
     for (i, name) in ["human_right_hand", "human_left_hand"].iter().enumerate() {
         if let Some(task) = c.frame_pose_task_mut(name) {
             task.set_target(rk.palms[i])?;
@@ -538,7 +740,7 @@ fn set_human_references(
     }
     if let Some(task) = c.posture_task_mut("human_posture") {
         task.set_target(&m.human, &rk.q)?;
-        task.set_reference(&sample.v, &sample.a)?;
+        task.set_reference(&rk.v, &rk.a)?;
     }
     Ok(())
 }
@@ -549,12 +751,11 @@ fn set_references(
     c: &mut Controller,
     m: &Models,
     rk: &RefKin,
-    sample: &Sample,
     world_from_href: &Se3,
 ) -> Result<(), ScenarioError> {
-    set_human_references(c, m, rk, sample)?;
+    set_human_references(c, m, rk)?;
     if let Some(stage) = c.first_stage_mut() {
-        set_human_references(stage, m, rk, sample)?;
+        set_human_references(stage, m, rk)?;
     }
     let href_from = world_from_href.inverse();
     for (i, name) in ["robot_right_hand", "robot_left_hand"].iter().enumerate() {
@@ -567,7 +768,32 @@ fn set_references(
 
 /// The CSV header of a run's log: the metrics, every entity's `q` and `v`, every contact's wrench on its
 /// side A (world axes, moment about the world origin).
-fn log_header(c: &Controller, names: &[String]) -> Vec<String> {
+/// The physics columns of the log (runs under physics only): see [`PhysicsTick`].
+const PHYSICS_COLUMNS: [&str; 21] = [
+    "robot_tilt_deg",
+    "robot_base_drop_m",
+    "human_tilt_deg",
+    "human_pelvis_drop_m",
+    "pole_drop_m",
+    "robot_foot_slip_m",
+    "robot_cop_margin_m",
+    "robot_other_floor_contacts",
+    "measured_robot_right_grip_fx_n",
+    "measured_robot_right_grip_fy_n",
+    "measured_robot_right_grip_fz_n",
+    "measured_robot_left_grip_fx_n",
+    "measured_robot_left_grip_fy_n",
+    "measured_robot_left_grip_fz_n",
+    "qp_robot_right_grip_fx_n",
+    "qp_robot_right_grip_fy_n",
+    "qp_robot_right_grip_fz_n",
+    "qp_robot_left_grip_fx_n",
+    "qp_robot_left_grip_fy_n",
+    "qp_robot_left_grip_fz_n",
+    "physics_step_us",
+];
+
+fn log_header(c: &Controller, names: &[String], physics: bool) -> Vec<String> {
     let mut h: Vec<String> = [
         "time_s",
         "grasp",
@@ -606,6 +832,9 @@ fn log_header(c: &Controller, names: &[String]) -> Vec<String> {
             h.push(format!("{}_{a}", co.name));
         }
     }
+    if physics {
+        h.extend(PHYSICS_COLUMNS.iter().map(|s| s.to_string()));
+    }
     h
 }
 
@@ -616,6 +845,7 @@ fn write_row(
     iterations: u32,
     states: &[EntityState],
     out: &mrqp::StepOutput,
+    physics: bool,
 ) -> Result<(), ScenarioError> {
     log.push_f64(r.t)
         .push_u64(u64::from(r.grasp))
@@ -646,6 +876,24 @@ fn write_row(
             w.angular.y,
             w.angular.z,
         ]);
+    }
+    if physics {
+        let p = r.physics.clone().unwrap_or_default();
+        log.push_f64s(&[
+            p.robot_tilt_deg,
+            p.robot_drop_m,
+            p.human_tilt_deg,
+            p.human_drop_m,
+            p.pole_drop_m,
+            p.foot_slip_m,
+            p.robot_cop_margin_m,
+        ])
+        .push_u64(p.robot_other_floor_contacts as u64)
+        .push_f64s(&p.robot_grip_force[0])
+        .push_f64s(&p.robot_grip_force[1])
+        .push_f64s(&p.qp_grip_force[0])
+        .push_f64s(&p.qp_grip_force[1])
+        .push_f64(p.physics_step_us);
     }
     log.end_row()?;
     Ok(())

@@ -3,12 +3,15 @@
 
 use std::path::Path;
 
+use std::collections::BTreeMap;
+use std::time::Instant;
+
 use crate::report::{
-    self, Comparison, Figure, GroundPath, GroundPolygon, LinePlot, MaxRms, MinMean, PullForce, StepTime,
-    Summary, TopPanel, TopView, Tracking,
+    self, Comparison, Figure, GroundPath, GroundPolygon, LinePlot, MaxRms, MinMean, PhysicsRun,
+    PhysicsSummary, PullForce, StepTime, Summary, TopPanel, TopView, Tracking,
 };
 
-use super::{Method, RunOptions, RunResult, ScenarioError, run};
+use super::{Method, RobotPolicy, RunOptions, RunResult, ScenarioError, run};
 
 /// What a scenario run produced.
 #[derive(Debug)]
@@ -69,10 +72,89 @@ fn backward_shift(r: &RunResult) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// Runs the scenario of `opts` (its method, the other reconstruction method, the hand-target comparison)
-/// and writes `log.csv` (the method asked for), `log_<method>.csv` (the others), the plots and
-/// `summary.json` into `out_dir`. A run that stops early still writes everything it has; the error is
-/// returned after the outputs are written.
+/// The physics figures of one run (`wall_s`: its wall time).
+fn physics_run(r: &RunResult, description: &str, wall_s: f64) -> PhysicsRun {
+    let p: Vec<&super::PhysicsTick> = r.ticks.iter().filter_map(|t| t.physics.as_ref()).collect();
+    let max = |f: &dyn Fn(&super::PhysicsTick) -> f64| p.iter().map(|x| f(x)).fold(f64::NAN, f64::max);
+    let fell_at = r
+        .ticks
+        .iter()
+        .find(|t| {
+            t.physics.as_ref().is_some_and(|x| {
+                x.robot_tilt_deg > super::ROBOT_FALL_TILT_DEG || x.robot_drop_m > super::ROBOT_FALL_DROP_M
+            })
+        })
+        .map_or(f64::NAN, |t| t.t);
+    let human_fell = p
+        .iter()
+        .any(|x| x.human_tilt_deg > super::HUMAN_FALL_TILT_DEG || x.human_drop_m > super::HUMAN_FALL_DROP_M);
+    let margins: Vec<f64> = p
+        .iter()
+        .map(|x| x.robot_cop_margin_m)
+        .filter(|x| x.is_finite())
+        .collect();
+    let grasp: Vec<&super::Tick> = r
+        .ticks
+        .iter()
+        .filter(|t| t.grasp && t.physics.is_some())
+        .collect();
+    let mut err = Vec::new();
+    let (mut step_qp, mut step_meas) = (f64::NAN, f64::NAN);
+    let mut pull_meas = f64::NAN;
+    let d = r.human_to_robot;
+    for (k, t) in grasp.iter().enumerate() {
+        let Some(x) = &t.physics else { continue };
+        for g in 0..2 {
+            let e: f64 = (0..3)
+                .map(|i| (x.robot_grip_force[g][i] - x.qp_grip_force[g][i]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            err.push(e);
+        }
+        let fx: f64 = (0..2).map(|g| x.robot_grip_force[g][0]).sum();
+        let fy: f64 = (0..2).map(|g| x.robot_grip_force[g][1]).sum();
+        pull_meas = pull_meas.max(fx * d[0] + fy * d[1]);
+        if k > 0
+            && let Some(prev) = &grasp[k - 1].physics
+        {
+            for g in 0..2 {
+                let dist = |a: &[f64; 3], b: &[f64; 3]| {
+                    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+                };
+                step_qp = step_qp.max(dist(&x.qp_grip_force[g], &prev.qp_grip_force[g]));
+                step_meas = step_meas.max(dist(&x.robot_grip_force[g], &prev.robot_grip_force[g]));
+            }
+        }
+    }
+    let hands: Vec<f64> = r.ticks.iter().filter(|t| t.grasp).map(|t| t.hand_error).collect();
+    let sim_s = r.ticks.last().map_or(0.0, |t| t.t);
+    PhysicsRun {
+        description: description.to_string(),
+        robot_fell: fell_at.is_finite(),
+        robot_fell_at_s: fell_at,
+        robot_max_tilt_deg: max(&|x| x.robot_tilt_deg),
+        robot_max_base_drop_m: max(&|x| x.robot_drop_m),
+        foot_slip_m: max(&|x| x.foot_slip_m),
+        robot_cop_margin_m: MinMean::of(&margins),
+        robot_other_floor_contact_ticks: p.iter().filter(|x| x.robot_other_floor_contacts > 0).count() as u64,
+        human_fell,
+        human_max_tilt_deg: max(&|x| x.human_tilt_deg),
+        pole_drop_m: max(&|x| x.pole_drop_m),
+        human_hand_error_m: MaxRms::of(&hands),
+        grasp_force_error_n: MaxRms::of(&err),
+        grasp_force_max_step_qp_n: step_qp,
+        grasp_force_max_step_measured_n: step_meas,
+        robot_pull_force_measured_max_n: pull_meas,
+        physics_step_us: StepTime::from_us(&p.iter().map(|x| x.physics_step_us).collect::<Vec<_>>()),
+        real_time_factor: if wall_s > 0.0 { sim_s / wall_s } else { f64::NAN },
+        stopped: r.stopped.as_ref().map(|e| e.to_string()),
+    }
+}
+
+/// Runs the scenario of `opts` (its method, the other reconstruction method, the hand-target comparison;
+/// under physics also the negative control of a robot holding its first posture) and writes `log.csv` (the
+/// method asked for), `log_<method>.csv` (the others), the plots and `summary.json` into `out_dir`. A run
+/// that stops early still writes everything it has; the error is returned after the outputs are written.
 pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, ScenarioError> {
     std::fs::create_dir_all(out_dir).map_err(|e| {
         ScenarioError::Setup(format!(
@@ -86,6 +168,7 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
         Method::Cascaded
     };
     let mut runs = Vec::new();
+    let mut walls = Vec::new();
     for (i, method) in [opts.method, other, Method::HandTarget].into_iter().enumerate() {
         let o = RunOptions {
             method,
@@ -96,7 +179,24 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
         } else {
             format!("log_{}.csv", method.name())
         };
+        let start = Instant::now();
         runs.push(run(&o, Some(&out_dir.join(name)))?);
+        walls.push(start.elapsed().as_secs_f64());
+    }
+    // Under physics, the negative control: the same human motion with the robot holding its first posture.
+    if let Some(p) = &opts.physics
+        && p.policy == RobotPolicy::Controlled
+    {
+        let mut hold = p.clone();
+        hold.policy = RobotPolicy::HoldPosture;
+        let o = RunOptions {
+            physics: Some(hold),
+            progress: false,
+            ..opts.clone()
+        };
+        let start = Instant::now();
+        runs.push(run(&o, Some(&out_dir.join("log_hold_posture.csv")))?);
+        walls.push(start.elapsed().as_secs_f64());
     }
     let (main, second, hand) = (&runs[0], &runs[1], &runs[2]);
     let (single, cascaded) = if opts.method == Method::Cascaded {
@@ -152,6 +252,18 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
         "human as a hand target only",
         |t| t.right_hand_fx,
     );
+    if opts.physics.is_some() {
+        // The force the robot's right hand feels, as measured in the physics (minus the weld's force on the
+        // pole); before the grasp there is none.
+        force = series(force, main, "whole-body human model, measured in physics", |t| {
+            t.physics.as_ref().map_or(
+                f64::NAN,
+                |p| {
+                    if t.grasp { -p.robot_grip_force[0][0] } else { 0.0 }
+                },
+            )
+        });
+    }
     for s in outside(main) {
         force = force.with_shade(s.0, s.1, s.2);
     }
@@ -264,10 +376,48 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
             .to_string(),
         metrics,
     });
+    if let Some(p) = &opts.physics {
+        let what = |r: &RunResult| {
+            let policy = match r.physics.as_ref().map(|x| x.policy) {
+                Some(RobotPolicy::HoldPosture) => {
+                    "robot holding its first posture (PD with gravity compensation)"
+                }
+                _ => "robot driven by the controller",
+            };
+            format!(
+                "{} method, {policy}, {} control",
+                r.method.name(),
+                p.control.name()
+            )
+        };
+        let mut controls = BTreeMap::new();
+        controls.insert(
+            "other_method".to_string(),
+            physics_run(&runs[1], &what(&runs[1]), walls[1]),
+        );
+        controls.insert(
+            "hand_target".to_string(),
+            physics_run(&runs[2], &what(&runs[2]), walls[2]),
+        );
+        if let Some(r) = runs.get(3) {
+            controls.insert("hold_posture".to_string(), physics_run(r, &what(r), walls[3]));
+        }
+        s.physics = Some(PhysicsSummary {
+            engine: p.name.clone(),
+            physics_step_s: p.timestep_s,
+            control: p.control.name().to_string(),
+            human: p.human.name().to_string(),
+            main: physics_run(main, &what(main), walls[0]),
+            controls,
+        });
+    }
     for r in &runs {
         if let Some(e) = &r.stopped {
-            s.notes
-                .push(format!("{} run stopped early: {e}", r.method.name()));
+            let who = match r.physics.as_ref().map(|x| x.policy) {
+                Some(RobotPolicy::HoldPosture) => "hold-posture control".to_string(),
+                _ => format!("{} run", r.method.name()),
+            };
+            s.notes.push(format!("{who} stopped early: {e}"));
         }
     }
     report::write_summary(out_dir.join("summary.json"), &s)?;
