@@ -51,10 +51,16 @@ commands:
       Generate the synthetic human motions (whole-body IK of the generated 1.75 m, 70 kg male holding the
       pole; mrqp_scenario::synth) and write them as MVNX v4, by default to fixtures/mocap/NAME.mvnx.
   scenario pole-placement|balance-assist [OPTIONS]
-      The paper's experiments (the main job), closed loop with JVRC-1, the generated human and a 5 kg pole.
+      The paper's experiments (the main job), closed loop with JVRC-1, the generated human and a 5 kg pole:
+      `models` (JVRC-1 and MuJoCo), then the `mrqp scenario` command (crates/mrqp-cli; `--help` lists all).
       --method single|cascaded (default single; the other method and the hand-target comparison also run),
       --rate HZ (200), --mocap FILE (default fixtures/mocap/NAME.mvnx), --out DIR (target/scenarios/...),
-      --height M --mass KG --sex male|female (the human for a user MVNX), --duration S (cut the take).
+      --height M --mass KG --sex male|female (the human for a user MVNX), --duration S (cut the take),
+      --sim kinematic|mujoco (default kinematic), --control position|torque, --human torque|kinematic,
+      --physics-step S (0.001), --lean-scale X (1), --com-target moment-rule|fixed.
+  sweep pole-placement|balance-assist --sim mujoco [--scales 1,1.5,2,...] [OPTIONS]
+      The lean sweep under physics: for each scale of the take's motion, the MRQP, the hand-target
+      comparison and a robot holding its first posture; sweep.json and sweep.md in the output folder.
   human --height H --mass M --sex male|female [--from-mvnx FILE] --out FILE.urdf
       Generate the MVN-compatible human model (H in m, M in kg; de Leva 1996) and write it as URDF.
       --from-mvnx takes the subject's segment lengths from an MVNX file's segment points.
@@ -145,6 +151,13 @@ pub enum Command {
     },
     /// Run one of the paper's scenarios.
     Scenario {
+        /// Scenario name.
+        name: String,
+        /// Remaining options.
+        args: Vec<String>,
+    },
+    /// The lean sweep of a scenario.
+    Sweep {
         /// Scenario name.
         name: String,
         /// Remaining options.
@@ -241,6 +254,15 @@ where
                 .next()
                 .ok_or_else(|| "scenario: expected `pole-placement` or `balance-assist`".to_string())?;
             Ok(Command::Scenario {
+                name,
+                args: args.collect(),
+            })
+        }
+        "sweep" => {
+            let name = args
+                .next()
+                .ok_or_else(|| "sweep: expected `pole-placement` or `balance-assist`".to_string())?;
+            Ok(Command::Sweep {
                 name,
                 args: args.collect(),
             })
@@ -497,6 +519,13 @@ mod tests {
         assert_eq!(
             parse(["scenario", "balance-assist", "--rate", "1000"]),
             Ok(Command::Scenario {
+                name: "balance-assist".into(),
+                args: vec!["--rate".into(), "1000".into()]
+            })
+        );
+        assert_eq!(
+            parse(["sweep", "balance-assist", "--rate", "1000"]),
+            Ok(Command::Sweep {
                 name: "balance-assist".into(),
                 args: vec!["--rate".into(), "1000".into()]
             })

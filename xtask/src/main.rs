@@ -72,7 +72,8 @@ fn run(cmd: cli::Command) -> Result<ExitCode> {
         cli::Command::MocapSynth { name, out } => {
             synth::run(&root, &name, out.as_deref())?;
         }
-        cli::Command::Scenario { name, args } => return scenario(&name, &args),
+        cli::Command::Scenario { name, args } => return mrqp("scenario", &name, &args),
+        cli::Command::Sweep { name, args } => return mrqp("sweep", &name, &args),
         cli::Command::Human {
             height,
             mass,
@@ -86,132 +87,51 @@ fn run(cmd: cli::Command) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// `cargo xtask scenario NAME [--method single|cascaded] [--rate HZ] [--mocap FILE] [--out DIR]
-/// [--height M] [--mass KG] [--sex male|female] [--duration S]`: the paper's experiments in closed loop.
-fn scenario(name: &str, args: &[String]) -> Result<ExitCode> {
-    use mrqp_scenario::run::{ComTarget, Method, RunOptions, Tuning, run_scenario};
-    if !["pole-placement", "balance-assist"].contains(&name) {
-        anyhow::bail!("unknown scenario `{name}` (expected `pole-placement` or `balance-assist`)");
-    }
+/// `cargo xtask scenario|sweep NAME [OPTIONS]`: fetch JVRC-1 and MuJoCo, then run the `mrqp` command
+/// (crates/mrqp-cli) with `--robot-urdf` from the model cache and MuJoCo's library folder in its
+/// environment. Returns the command's exit code.
+fn mrqp(command: &str, name: &str, args: &[String]) -> Result<ExitCode> {
     let root = workspace_root();
-    let mut method = Method::Single;
-    let mut rate = 200.0;
-    let mut mocap = root.join("fixtures").join("mocap").join(format!("{name}.mvnx"));
-    let mut out = None;
-    let mut height = None;
-    let mut mass = 70.0;
-    let mut sex = mrqp_human::Sex::Male;
-    let mut duration = None;
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        let mut value = |what: &str| {
-            it.next()
-                .cloned()
-                .ok_or_else(|| anyhow::anyhow!("scenario: {a} needs a value ({what})"))
-        };
-        match a.as_str() {
-            "--method" => {
-                method = match value("single or cascaded")?.as_str() {
-                    "single" => Method::Single,
-                    "cascaded" => Method::Cascaded,
-                    m => anyhow::bail!("scenario: unknown method `{m}` (expected single or cascaded)"),
-                }
-            }
-            "--rate" => {
-                rate = value("Hz")?
-                    .parse()
-                    .context("scenario: --rate takes a number of Hz")?
-            }
-            "--mocap" => mocap = PathBuf::from(value("an MVNX file")?),
-            "--out" => out = Some(PathBuf::from(value("a folder")?)),
-            "--height" => height = Some(value("m")?.parse().context("scenario: --height takes metres")?),
-            "--mass" => mass = value("kg")?.parse().context("scenario: --mass takes kilograms")?,
-            "--sex" => {
-                let v = value("male or female")?;
-                sex = mrqp_human::Sex::parse(&v)
-                    .ok_or_else(|| anyhow::anyhow!("scenario: --sex takes male or female, not `{v}`"))?
-            }
-            "--duration" => {
-                duration = Some(
-                    value("s")?
-                        .parse()
-                        .context("scenario: --duration takes seconds")?,
-                )
-            }
-            other => anyhow::bail!("scenario: unknown option `{other}` (see `cargo xtask help`)"),
+    let mut forwarded = vec![command.to_string(), name.to_string()];
+    forwarded.extend(args.iter().cloned());
+    let wants_help = forwarded.iter().any(|a| a == "--help" || a == "-h");
+    let mut env = Vec::new();
+    if !wants_help {
+        let cache = models::run(&root, None)?;
+        let robot_urdf = cache.join("jvrc1").join("jvrc1.urdf");
+        if !robot_urdf.is_file() {
+            anyhow::bail!(
+                "JVRC-1 not found at {}; run `cargo xtask models`",
+                robot_urdf.display()
+            );
         }
+        forwarded.push("--robot-urdf".to_string());
+        forwarded.push(robot_urdf.display().to_string());
+        env = mujoco::env(&mujoco::link_dir(&root, &mujoco::library(&root)?));
     }
-    let cache = models::run(&root, None)?;
-    let robot_urdf = cache.join("jvrc1").join("jvrc1.urdf");
-    if !robot_urdf.is_file() {
-        anyhow::bail!(
-            "JVRC-1 not found at {}; run `cargo xtask models`",
-            robot_urdf.display()
-        );
-    }
-    if height.is_none() && mocap.starts_with(root.join("fixtures")) {
-        height = Some(1.75);
-    }
-    let out = out.unwrap_or_else(|| {
-        root.join("target")
-            .join("scenarios")
-            .join(format!("{name}-{}-{}hz", method.name(), rate))
-    });
-    let opts = RunOptions {
-        scenario: name.to_string(),
-        method,
-        rate_hz: rate,
-        robot_urdf,
-        mocap,
-        height_m: height,
-        mass_kg: mass,
-        sex,
-        max_motion_s: duration,
-        progress: true,
-        tuning: Tuning::default(),
-        physics: None,
-        lean_scale: 1.0,
-        com_target: ComTarget::MomentRule,
-    };
-    let outcome = run_scenario(&opts, &out)?;
-    let s = &outcome.summary;
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
     println!(
-        "scenario {name} ({}, {rate} Hz): {} ticks, {} QP failures",
-        method.name(),
-        s.ticks,
-        s.qp_failures
+        "{command}: cargo run --release -p mrqp-cli --bin mrqp -- {}",
+        forwarded.join(" ")
     );
-    println!(
-        "  step time median {:.0} us, p99 {:.0} us, max {:.0} us",
-        s.step_time_us.median, s.step_time_us.p99, s.step_time_us.max
-    );
-    println!(
-        "  human CoM margin min {:.3} m; robot CoM margin min {:.3} m; robot pull max {:.1} N; robot CoM back {:.3} m",
-        s.human_com_margin_m.min,
-        s.robot_com_margin_m.min,
-        s.robot_pull_force_n.max,
-        s.robot_com_backward_shift_m
-    );
-    println!(
-        "  human hand tracking max: single/asked {:.4} m, cascaded {:.4} m; pole travel {:.3} m; mirror max {:.3} m",
-        s.human_tracking_error_m.hands_max,
-        s.cascaded.as_ref().map_or(f64::NAN, |c| c.hands_max),
-        s.pole_lateral_travel_m,
-        s.robot_mirror_error_m.max
-    );
-    for n in &s.notes {
-        println!("  note: {n}");
-    }
-    println!(
-        "  wrote {}/summary.json, log.csv, {}",
-        out.display(),
-        s.plots.join(", ")
-    );
-    let stopped = outcome.runs.iter().any(|r| r.stopped.is_some());
-    Ok(if stopped {
-        ExitCode::FAILURE
-    } else {
-        ExitCode::SUCCESS
+    let status = Command::new(&cargo)
+        .args(["run", "--release", "-p", "mrqp-cli", "--bin", "mrqp", "--"])
+        .args(&forwarded)
+        .envs(env)
+        .current_dir(&root)
+        .status()
+        .with_context(|| format!("running `{cargo} run -p mrqp-cli`"))?;
+    Ok(match status.code() {
+        Some(0) => ExitCode::SUCCESS,
+        Some(127) => {
+            eprintln!(
+                "error: the mrqp command could not start: the MuJoCo library (libmujoco.so.3.17.0) was not \
+                 found; run `cargo xtask models` (it installs it in target/mujoco-3.17.0/lib)"
+            );
+            ExitCode::FAILURE
+        }
+        Some(c) => ExitCode::from(u8::try_from(c).unwrap_or(1)),
+        None => ExitCode::FAILURE,
     })
 }
 
