@@ -71,6 +71,13 @@ pub fn link_dir(root: &Path, lib: &Library) -> PathBuf {
 /// wheel, the copy.
 pub fn run(root: &Path, cache: &Path) -> Result<PathBuf> {
     let lib = library(root)?;
+    let dir = link_dir(root, &lib);
+    install(&lib, cache, &dir)?;
+    Ok(dir)
+}
+
+/// Fetches (if needed) the wheel of `lib` into `<cache>/wheels`, checks it and installs the library in `dir`.
+pub fn install(lib: &Library, cache: &Path, dir: &Path) -> Result<()> {
     let wheels = cache.join("wheels");
     fs::create_dir_all(&wheels).with_context(|| format!("creating {}", wheels.display()))?;
     let wheel = wheels.join(&lib.wheel);
@@ -124,13 +131,17 @@ pub fn run(root: &Path, cache: &Path) -> Result<PathBuf> {
         println!("  wheel {} {}: downloaded, sha256 ok", lib.package, lib.version);
     }
 
-    let dir = link_dir(root, &lib);
     let soname = lib.file.rsplit('/').next().unwrap_or("libmujoco.so");
     let target = dir.join(soname);
     let link = dir.join("libmujoco.so");
     if target.is_file() && sha256_file(&target)? == lib.file_sha256 && link.exists() {
-        println!("  mujoco {} ({}): {} ready", lib.version, lib.licence, dir.display());
-        return Ok(dir);
+        println!(
+            "  mujoco {} ({}): {} ready",
+            lib.version,
+            lib.licence,
+            dir.display()
+        );
+        return Ok(());
     }
     let f = fs::File::open(&wheel).with_context(|| format!("MuJoCo unpack: opening {}", wheel.display()))?;
     let mut za = zip::ZipArchive::new(f)
@@ -151,7 +162,7 @@ pub fn run(root: &Path, cache: &Path) -> Result<PathBuf> {
             lib.file_sha256
         );
     }
-    fs::create_dir_all(&dir).with_context(|| format!("MuJoCo install: creating {}", dir.display()))?;
+    fs::create_dir_all(dir).with_context(|| format!("MuJoCo install: creating {}", dir.display()))?;
     let tmp = dir.join(format!("{soname}.part"));
     fs::write(&tmp, &bytes).with_context(|| format!("MuJoCo install: writing {}", tmp.display()))?;
     fs::rename(&tmp, &target).with_context(|| format!("MuJoCo install: renaming to {}", target.display()))?;
@@ -161,8 +172,13 @@ pub fn run(root: &Path, cache: &Path) -> Result<PathBuf> {
     }
     std::os::unix::fs::symlink(soname, &link)
         .with_context(|| format!("MuJoCo install: linking {} to {soname}", link.display()))?;
-    println!("  mujoco {} ({}): installed in {}", lib.version, lib.licence, dir.display());
-    Ok(dir)
+    println!(
+        "  mujoco {} ({}): installed in {}",
+        lib.version,
+        lib.licence,
+        dir.display()
+    );
+    Ok(())
 }
 
 /// The environment a cargo command started by xtask needs to build and run against MuJoCo.
@@ -196,5 +212,63 @@ mod tests {
         assert!(lib.wheel.contains("3.17.0") && lib.wheel.ends_with(".whl"));
         assert!(lib.pip_args.iter().any(|a| a == "--platform"));
         assert!(link_dir(&root, &lib).ends_with("target/mujoco-3.17.0/lib"));
+    }
+
+    /// A cached wheel (sha256 right) made of `files`; returns the library entry for it.
+    fn fake_wheel(cache: &Path, files: &[(&str, &[u8])], file_sha: &str) -> Library {
+        let wheels = cache.join("wheels");
+        fs::create_dir_all(&wheels).unwrap();
+        let path = wheels.join("mujoco-0-fake.whl");
+        let mut z = zip::ZipWriter::new(fs::File::create(&path).unwrap());
+        for (name, bytes) in files {
+            z.start_file(*name, zip::write::SimpleFileOptions::default())
+                .unwrap();
+            std::io::Write::write_all(&mut z, bytes).unwrap();
+        }
+        z.finish().unwrap();
+        Library {
+            package: "mujoco".into(),
+            version: "0".into(),
+            wheel: "mujoco-0-fake.whl".into(),
+            sha256: sha256_file(&path).unwrap(),
+            pip_args: Vec::new(),
+            licence: "test".into(),
+            file: "mujoco/libmujoco.so.0".into(),
+            file_sha256: file_sha.into(),
+        }
+    }
+
+    #[test]
+    fn install_errors_say_which_step_failed() {
+        let tmp = std::env::temp_dir().join(format!("mrqp-mujoco-install-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&tmp);
+        // The wheel lacks the library.
+        let lib = fake_wheel(&tmp.join("a"), &[("mujoco/other.txt", b"x")], &sha256_hex(b"lib"));
+        let e = install(&lib, &tmp.join("a"), &tmp.join("a/lib"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("MuJoCo unpack:") && e.contains("has no file mujoco/libmujoco.so.0"),
+            "{e}"
+        );
+        // The library inside has the wrong checksum.
+        let lib = fake_wheel(
+            &tmp.join("b"),
+            &[("mujoco/libmujoco.so.0", b"tampered")],
+            &sha256_hex(b"lib"),
+        );
+        let e = install(&lib, &tmp.join("b"), &tmp.join("b/lib"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("MuJoCo unpack:") && e.contains("expected"), "{e}");
+        // The right one installs, with the `libmujoco.so` link mujoco-rs's build script looks for.
+        let lib = fake_wheel(
+            &tmp.join("c"),
+            &[("mujoco/libmujoco.so.0", b"lib")],
+            &sha256_hex(b"lib"),
+        );
+        install(&lib, &tmp.join("c"), &tmp.join("c/lib")).unwrap();
+        assert_eq!(fs::read(tmp.join("c/lib/libmujoco.so")).unwrap(), b"lib");
+        let _ = fs::remove_dir_all(&tmp);
     }
 }

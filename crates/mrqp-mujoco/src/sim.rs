@@ -23,8 +23,9 @@ const OBJ_GEOM: i32 = 5;
 const OBJ_EQUALITY: i32 = 17;
 const OBJ_ACTUATOR: i32 = 19;
 const OBJ_JOINT: i32 = 3;
-/// mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC.
-const DIVERGENCE_WARNINGS: [usize; 3] = [3, 4, 5];
+/// mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC, mjWARN_BADCTRL: MuJoCo resets the state (or zeroes the
+/// control) and goes on; here they end the run.
+const DIVERGENCE_WARNINGS: [usize; 4] = [3, 4, 5, 6];
 
 struct Ent {
     name: String,
@@ -802,10 +803,15 @@ impl Simulator for MujocoSim {
             self.time += self.timestep;
             for (k, &w) in DIVERGENCE_WARNINGS.iter().enumerate() {
                 if raw::warning_count(self.data.ffi(), w) > warnings_before[k] {
-                    return Err(self.diverged(format!(
-                        "MuJoCo reported a bad {} (NaN, infinite or huge value) and reset its state",
-                        ["qpos", "qvel", "qacc"][k]
-                    )));
+                    return Err(self.diverged(
+                        [
+                            "MuJoCo found a bad qpos (NaN, infinite or huge) and reset its state",
+                            "MuJoCo found a bad qvel (NaN, infinite or huge) and reset its state",
+                            "MuJoCo found a bad qacc (NaN, infinite or huge) and reset its state",
+                            "MuJoCo found a motor command beyond 1e10 and zeroed it",
+                        ][k]
+                            .to_string(),
+                    ));
                 }
             }
             let (m, d) = raw::split(&mut self.data);
