@@ -357,6 +357,17 @@ pub enum TaskSpec {
         /// Weight (1/N²).
         weight: f64,
     },
+    /// `w ‖λ_c − λ_c⁻‖²` over the coefficients of the contacts `contacts`, `λ_c⁻` those of the last
+    /// successful step: the change of these contact forces from one tick to the next (see
+    /// [`ControllerBuilder::force_rate_regularisation`]).
+    ForceRate {
+        /// Task name.
+        name: String,
+        /// The contacts (names) whose force changes are penalised.
+        contacts: Vec<String>,
+        /// Weight (1/N²).
+        weight: f64,
+    },
 }
 
 impl TaskSpec {
@@ -371,7 +382,8 @@ impl TaskSpec {
             | TaskSpec::Momentum { name, .. }
             | TaskSpec::MirroredHand { name, .. }
             | TaskSpec::JointTorque { name, .. }
-            | TaskSpec::ForceRegularisation { name, .. } => name,
+            | TaskSpec::ForceRegularisation { name, .. }
+            | TaskSpec::ForceRate { name, .. } => name,
         }
     }
 }
@@ -613,6 +625,42 @@ impl ControllerBuilder {
     pub fn force_regularisation(self, name: impl Into<String>, weight: f64) -> Self {
         self.task(TaskSpec::ForceRegularisation {
             name: name.into(),
+            weight,
+        })
+    }
+
+    /// Adds the force-rate regularisation `w ‖λ_c − λ_c⁻‖²` over the coefficients of the contacts named in
+    /// `contacts` (`λ_c⁻`: their coefficients at the last successful step; weight `w` in 1/N² like
+    /// [`force_regularisation`](Self::force_regularisation)'s). The tick-to-tick change of these forces then
+    /// costs like their size does under the force regularisation, in the contact frame (for a grasp, the
+    /// point forces in the hand's own frame, what a wrist force sensor measures).
+    ///
+    /// **What it does.** The dynamics fix only part of the contact forces (each entity's total wrench is its
+    /// momentum rate); the rest (how a load is shared between the feet and the hands, between two hands,
+    /// between the robot and the human holding one object) is chosen by the force regularisation `w_f ‖λ‖²`
+    /// alone, which is nearly flat. So any fast change of an entity's momentum (a joint reaching its damper,
+    /// a kink in a reference) is spread over all its contacts in one tick, hands included, even where the
+    /// feet could take it. With this term, on the forces the dynamics leave free, each tick solves
+    /// `min ½ w_f ‖λ‖² + ½ w ‖λ_c − λ_c⁻‖²`: with `P` the projection on the free forces and `λ*` the
+    /// regularised optimum, `λ − λ* = ρ P (λ⁻ − λ*)`, `ρ = w / (w + w_f)` per tick for a load only the
+    /// chosen contacts can carry (faster where other contacts, which have no memory, share it), a
+    /// first-order relaxation towards the regularised split with a time constant of at most
+    ///
+    /// ```text
+    /// τ = Δt · w / w_f      (s; from −Δt / ln ρ for w ≫ w_f),   i.e.   w = w_f · τ / Δt   for a chosen τ,
+    /// ```
+    ///
+    /// whatever the control rate; and a fast change of load goes to the contacts outside `contacts`.
+    /// The forces the dynamics impose (an object's weight and acceleration, a pull the feet cannot give)
+    /// are not delayed: they are equality rows, not costs.
+    ///
+    /// The term is left out of the first step (there is no `λ⁻` yet); a contact made at run time starts
+    /// from its inactive zero force, so it takes its load within `τ` too. A failed step keeps the last
+    /// successful `λ⁻`. Allocation-free.
+    pub fn force_rate_regularisation(self, name: impl Into<String>, contacts: &[&str], weight: f64) -> Self {
+        self.task(TaskSpec::ForceRate {
+            name: name.into(),
+            contacts: contacts.iter().map(|c| c.to_string()).collect(),
             weight,
         })
     }

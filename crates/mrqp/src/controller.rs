@@ -110,6 +110,19 @@ enum TaskKind {
     Mirror(Box<MirroredHandTask>),
     Torque(HumanTorqueTask),
     Force(ForceRegularisationTask),
+    ForceRate(Box<ForceRate>),
+}
+
+/// The force-rate regularisation ([`ControllerBuilder::force_rate_regularisation`]): identity rows over the
+/// chosen contacts' coefficients, whose target is their value at the last successful step.
+struct ForceRate {
+    task: ForceRegularisationTask,
+    /// The chosen contacts, in row order.
+    contacts: Vec<usize>,
+    /// Their coefficients at the last successful step (the rows' target).
+    previous: Vec<f64>,
+    /// Whether a step has succeeded yet (before that the term is left out of the QP).
+    primed: bool,
 }
 
 impl TaskKind {
@@ -125,6 +138,7 @@ impl TaskKind {
             TaskKind::Mirror(t) => t.rows(),
             TaskKind::Torque(t) => t.rows(),
             TaskKind::Force(t) => t.rows(),
+            TaskKind::ForceRate(t) => t.task.rows(),
         }
     }
 }
@@ -661,6 +675,39 @@ impl Controller {
                         TaskKind::Force(ForceRegularisationTask::new(&layout, &all, *weight)?),
                     )
                 }
+                TaskSpec::ForceRate {
+                    contacts: names,
+                    weight,
+                    ..
+                } => {
+                    let mut ids = Vec::with_capacity(names.len());
+                    for n in names {
+                        let c = b.contacts.iter().position(|c| c.name() == n).ok_or(
+                            ControllerError::InvalidSetting {
+                                what: "force-rate regularisation",
+                                reason: "names a contact that was not added",
+                            },
+                        )?;
+                        if ids.contains(&c) {
+                            return Err(ControllerError::InvalidSetting {
+                                what: "force-rate regularisation",
+                                reason: "names a contact twice",
+                            });
+                        }
+                        ids.push(c);
+                    }
+                    let task = ForceRegularisationTask::new(&layout, &ids, *weight)?;
+                    let previous = vec![0.0; task.rows().nrows()];
+                    (
+                        0,
+                        TaskKind::ForceRate(Box::new(ForceRate {
+                            task,
+                            contacts: ids,
+                            previous,
+                            primed: false,
+                        })),
+                    )
+                }
             };
             max_rows = max_rows.max(kind.rows().nrows());
             tasks.push(TaskRt {
@@ -979,6 +1026,15 @@ impl Controller {
         }
     }
 
+    /// The force-rate regularisation named `name` (its weight and per-row weights; its target is rewritten
+    /// every step with the last successful coefficients).
+    pub fn force_rate_regularisation_mut(&mut self, name: &str) -> Option<&mut ForceRegularisationTask> {
+        match self.task_mut(name) {
+            Some(TaskKind::ForceRate(t)) => Some(&mut t.task),
+            _ => None,
+        }
+    }
+
     /// Forgets the backend's warm start (and the first stage's).
     pub fn reset_warm_start(&mut self) {
         self.backend.reset_warm_start();
@@ -1165,6 +1221,11 @@ impl Controller {
                     task.update(e.m.as_ref(), &e.b, &terms[..k])?
                 }
                 TaskKind::Force(_) => {}
+                TaskKind::ForceRate(r) => {
+                    if r.primed {
+                        r.task.set_target(&r.previous)?;
+                    }
+                }
             }
         }
         let t2 = Instant::now();
@@ -1173,6 +1234,11 @@ impl Controller {
         let asm = &mut self.assembler;
         asm.clear();
         for t in &self.tasks {
+            if let TaskKind::ForceRate(r) = &t.kind
+                && !r.primed
+            {
+                continue;
+            }
             asm.add_task(t.kind.rows())?;
         }
         for e in &self.entities {
@@ -1238,8 +1304,22 @@ impl Controller {
         }
         let t4 = Instant::now();
 
-        // 6. Output.
+        // 6. Output; the force-rate regularisations remember this step's forces.
         self.write_outputs()?;
+        if !self.output.fallback {
+            for t in &mut self.tasks {
+                if let TaskKind::ForceRate(r) = &mut t.kind {
+                    let mut k = 0;
+                    for &c in &r.contacts {
+                        let cols = self.layout.block(VariableBlock::Force(c))?;
+                        let n = cols.len();
+                        r.previous[k..k + n].copy_from_slice(&self.output.x[cols]);
+                        k += n;
+                    }
+                    r.primed = true;
+                }
+            }
+        }
         let t5 = Instant::now();
         self.output.timings = StepTimings {
             first_stage: t_stage - t0,
@@ -1282,10 +1362,11 @@ impl Controller {
         }
         self.collisions.write_outputs(&mut out.collisions);
         for (t, o) in self.tasks.iter().zip(&mut out.task_costs) {
-            o.value = if out.fallback {
-                f64::NAN
-            } else {
-                0.5 * t.kind.rows().cost_with(&out.x, &mut self.cost_scratch)?
+            o.value = match &t.kind {
+                _ if out.fallback => f64::NAN,
+                // Not in the QP before a first successful step.
+                TaskKind::ForceRate(r) if !r.primed => 0.0,
+                k => 0.5 * k.rows().cost_with(&out.x, &mut self.cost_scratch)?,
             };
         }
         Ok(())

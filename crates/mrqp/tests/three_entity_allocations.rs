@@ -1,6 +1,7 @@
 //! The three-entity step (JVRC-1, human, pole; feet and hand contacts) allocates nothing after the first
-//! step, including contact changes at run time and collision-avoidance rows (robot hand and chest vs the
-//! human's torso, always active; counting global allocator; a single test in this binary).
+//! step, including contact changes at run time, collision-avoidance rows (robot hand and chest vs the
+//! human's torso, always active) and the grasps' force-rate regularisation (counting global allocator; a
+//! single test in this binary).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
@@ -33,6 +34,11 @@ fn three_entity_step_allocates_nothing_after_the_first() {
         .collision_geometry(HUMAN, "T8", "torso", capsule)
         .collision_avoidance("hand_torso", (ROBOT, "hand"), (HUMAN, "torso"), far)
         .collision_avoidance("chest_torso", (ROBOT, "chest"), (HUMAN, "torso"), far)
+        .force_rate_regularisation(
+            "grasp_rate",
+            &["robot_hand_0", "robot_hand_1", "human_hand_0", "human_hand_1"],
+            1e-3,
+        )
         .build()
         .unwrap();
     let mut sim = common::at_rest(&[
