@@ -7,8 +7,8 @@ use std::path::Path;
 
 use mrqp_scenario::report::{
     Comparison, CsvLog, Figure, GroundPath, GroundPolygon, LinePlot, MaxRms, Method, MinMean, Progress,
-    PullForce, ReportError, Stats, StepTime, Summary, TopPanel, TopView, Tracking, quantile, read_summary,
-    write_figure, write_summary, write_top_view,
+    PullForce, ReportError, Stats, StepTime, Summary, TopPanel, TopView, Tracking, grasp_force_max_steps,
+    max_step, quantile, read_columns, read_summary, write_figure, write_summary, write_top_view,
 };
 
 /// Splits one CSV line into cells (RFC 4180 quoting; no embedded newlines in these tests).
@@ -241,6 +241,12 @@ fn sample_summary() -> Summary {
     s.robot_com_backward_shift_m = 0.04;
     s.pole_lateral_travel_m = f64::NAN;
     s.robot_mirror_error_m = MaxRms::of(&[0.01, 0.02]);
+    s.grasp_force_max_step_n = [
+        ("robot_right_grip".to_string(), 0.4),
+        ("robot_left_grip".to_string(), f64::NAN),
+    ]
+    .into_iter()
+    .collect();
     s.plots = vec!["fig4.png".into(), "fig4.svg".into()];
     s.comparison = Some(Comparison {
         description: "robot unaware of the human's whole-body dynamics".into(),
@@ -294,6 +300,7 @@ fn summary_json_has_exactly_the_required_keys_and_the_collision_clearance() {
                 "pole_lateral_travel_m",
                 "robot_mirror_error_m",
                 "robot_human_min_distance_m",
+                "grasp_force_max_step_n",
                 "plots",
                 "comparison",
                 "physics",
@@ -342,6 +349,10 @@ fn summary_values_nan_as_null_and_round_trip() {
     assert_eq!(back.plots, s.plots);
     assert_eq!(back.ticks, s.ticks);
     assert_eq!(back.robot_pull_force_n, s.robot_pull_force_n);
+    assert_eq!(v["grasp_force_max_step_n"]["robot_right_grip"], 0.4);
+    assert!(v["grasp_force_max_step_n"]["robot_left_grip"].is_null());
+    assert_eq!(back.grasp_force_max_step_n["robot_right_grip"], 0.4);
+    assert!(back.grasp_force_max_step_n["robot_left_grip"].is_nan());
 
     // A summary with nothing measured: every number is null, and the file is still valid JSON.
     let mut empty = Summary::new("x", Method::Cascaded);
@@ -634,4 +645,67 @@ fn progress_counts_ticks_and_is_hidden_off_terminal() {
     let q = Progress::new(10, "scenario");
     q.inc(10);
     q.finish();
+}
+
+#[test]
+fn max_step_is_the_largest_change_between_consecutive_samples_inside() {
+    let x = [
+        [0.0, 0.0, 0.0],
+        [3.0, 4.0, 0.0],
+        [3.0, 4.0, 1.0],
+        [100.0, 0.0, 0.0],
+        [100.0, 0.0, 2.0],
+    ];
+    assert_eq!(max_step(&x, &[true; 5]), (97.0f64 * 97.0 + 16.0 + 1.0).sqrt());
+    // Pairs with an end outside are skipped: only (1, 2) remains, then (0, 1) and (1, 2).
+    assert_eq!(max_step(&x, &[false, true, true, false, true]), 1.0);
+    assert_eq!(max_step(&x, &[true, true, true, false, true]), 5.0);
+    assert!(max_step(&x, &[true, false, true, false, true]).is_nan());
+    assert!(max_step(&[], &[]).is_nan());
+    let nan = [[0.0; 3], [f64::NAN, 0.0, 0.0], [0.0, 0.0, 0.5]];
+    assert!(max_step(&nan, &[true; 3]).is_nan());
+}
+
+/// The summary's grasp-force steps from a run log: only consecutive grasp ticks, every grasp the log has.
+#[test]
+fn grasp_force_steps_are_read_from_the_log_during_the_grasp() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("log.csv");
+    let header = [
+        "time_s",
+        "grasp",
+        "status",
+        "a_grip_fx_n",
+        "a_grip_fy_n",
+        "a_grip_fz_n",
+        "b_grip_fx_n",
+        "b_grip_fy_n",
+        "b_grip_fz_n",
+    ];
+    let mut log = CsvLog::create(&path, &header).unwrap();
+    // Tick 0 -> 1 makes the grasp (a 10 N jump, not counted); then steps of (0.1, 0.2, 0.2) and 3 N.
+    let rows: [(u64, [f64; 3], [f64; 3]); 4] = [
+        (0, [0.0; 3], [0.0; 3]),
+        (1, [10.0, 0.0, 0.0], [1.0, 2.0, 3.0]),
+        (1, [10.1, 0.2, 0.2], [1.0, 2.0, 3.0]),
+        (1, [10.1, 0.2, 3.2], [1.0, 2.0, 3.5]),
+    ];
+    for (k, (g, a, b)) in rows.iter().enumerate() {
+        log.push_f64(k as f64 * 0.005)
+            .push_u64(*g)
+            .push_str("Solved, \"ok\"")
+            .push_f64s(a)
+            .push_f64s(b);
+        log.end_row().unwrap();
+    }
+    log.finish().unwrap();
+    let steps = grasp_force_max_steps(&path, &["a_grip", "b_grip", "c_grip"]).unwrap();
+    assert_eq!(steps.len(), 2, "{steps:?}");
+    assert!((steps["a_grip"] - 3.0).abs() < 1e-12, "{steps:?}");
+    assert!((steps["b_grip"] - 0.5).abs() < 1e-12, "{steps:?}");
+    // The columns are read back bit for bit.
+    let cols = read_columns(&path, &["a_grip_fz_n", "nothing"]).unwrap();
+    assert_eq!(cols[0].as_deref(), Some(&[0.0, 0.0, 0.2, 3.2][..]));
+    assert!(cols[1].is_none());
+    assert!(grasp_force_max_steps(dir.path().join("missing.csv"), &["a_grip"]).is_err());
 }

@@ -179,3 +179,62 @@ impl CsvLog {
         res.map_err(|e| ReportError::io("cannot write", &self.path, e))
     }
 }
+
+/// Splits one line of a file written by [`CsvLog`] into its cells (quotes removed, doubled quotes undone;
+/// text cells with line breaks are not supported).
+fn split_cells(line: &str) -> Vec<String> {
+    let mut cells = Vec::new();
+    let mut cell = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (quoted, c) {
+            (false, ',') => cells.push(std::mem::take(&mut cell)),
+            (false, '"') => quoted = true,
+            (true, '"') if chars.peek() == Some(&'"') => {
+                chars.next();
+                cell.push('"');
+            }
+            (true, '"') => quoted = false,
+            (_, c) => cell.push(c),
+        }
+    }
+    cells.push(cell);
+    cells
+}
+
+/// Reads the columns `names` of a CSV file written by [`CsvLog`] as numbers: for each name, `None` when
+/// the header has no such column, else its values row by row (a cell that is not a number reads as NaN).
+///
+/// Errors: the file cannot be read, has no header, or a row has a different number of cells than the
+/// header.
+pub fn read_columns(path: impl AsRef<Path>, names: &[&str]) -> Result<Vec<Option<Vec<f64>>>, ReportError> {
+    let path = path.as_ref();
+    let text = std::fs::read_to_string(path).map_err(|e| ReportError::io("cannot read", path, e))?;
+    let mut lines = text.lines();
+    let header = split_cells(lines.next().ok_or_else(|| {
+        ReportError::invalid(
+            format!("{} is empty", path.display()),
+            "read a log written by CsvLog (a header line, then one line per row)",
+        )
+    })?);
+    let index: Vec<Option<usize>> = names.iter().map(|n| header.iter().position(|h| h == n)).collect();
+    let mut out: Vec<Option<Vec<f64>>> = index.iter().map(|i| i.map(|_| Vec::new())).collect();
+    for (row, line) in lines.enumerate() {
+        let cells = split_cells(line);
+        if cells.len() != header.len() {
+            return Err(ReportError::RowLength {
+                path: path.to_path_buf(),
+                row: row as u64,
+                expected: header.len(),
+                got: cells.len(),
+            });
+        }
+        for (col, i) in out.iter_mut().zip(&index) {
+            if let (Some(col), Some(i)) = (col, i) {
+                col.push(cells[*i].parse().unwrap_or(f64::NAN));
+            }
+        }
+    }
+    Ok(out)
+}

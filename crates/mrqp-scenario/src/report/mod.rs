@@ -18,7 +18,7 @@ mod progress;
 mod stats;
 mod summary;
 
-pub use csv::CsvLog;
+pub use csv::{CsvLog, read_columns};
 pub use error::ReportError;
 pub use physics::{PhysicsRun, PhysicsSummary};
 pub use plot::{
@@ -26,7 +26,8 @@ pub use plot::{
     TOP_PANEL_SIZE, TopPanel, TopView, write_figure, write_top_view,
 };
 pub use progress::Progress;
-pub use stats::{Stats, quantile};
+pub use stats::{Stats, max_step, quantile};
 pub use summary::{
-    Comparison, MaxRms, Method, MinMean, PullForce, StepTime, Summary, Tracking, read_summary, write_summary,
+    Comparison, MaxRms, Method, MinMean, PullForce, StepTime, Summary, Tracking, grasp_force_max_steps,
+    read_summary, write_summary,
 };

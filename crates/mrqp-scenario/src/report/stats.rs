@@ -90,6 +90,25 @@ impl Stats {
     }
 }
 
+/// The largest change of a vector series between consecutive samples, `max_k ‖x_k − x_{k−1}‖` (Euclidean
+/// norm, in the unit of the series) over the `k` with `within[k − 1]` and `within[k]` (e.g. the ticks of a
+/// grasp; samples beyond `within`'s length are outside). Pairs with a NaN component are skipped; NaN when no
+/// pair is left.
+pub fn max_step(series: &[[f64; 3]], within: &[bool]) -> f64 {
+    let mut worst = f64::NAN;
+    for k in 1..series.len().min(within.len()) {
+        if !(within[k - 1] && within[k]) {
+            continue;
+        }
+        let (a, b) = (series[k - 1], series[k]);
+        let d = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
+        if !d.is_nan() {
+            worst = worst.max(d);
+        }
+    }
+    worst
+}
+
 /// The `p`-quantile (`0 ≤ p ≤ 1`, clamped) of `values`, NaN skipped, with the interpolation of [`Stats`].
 /// NaN if no value is left or `p` is NaN.
 pub fn quantile(values: &[f64], p: f64) -> f64 {

@@ -219,6 +219,12 @@ pub struct Summary {
     /// when not measured).
     #[serde(with = "nan_as_null", default = "not_measured")]
     pub robot_human_min_distance_m: f64,
+    /// For each grasp (contact name: the robot's and the human's grips on the pole, or the hand-target
+    /// comparison's hand target), the largest change of its force between two consecutive ticks while the
+    /// robot holds the pole (N): `max_k ‖f_k − f_{k−1}‖`, `f` the force the contact's first side receives
+    /// (world axes), from the run's `log.csv` ([`grasp_force_max_steps`]). Empty when not measured.
+    #[serde(with = "nan_as_null::map", default)]
+    pub grasp_force_max_step_n: BTreeMap<String, f64>,
     /// Plot files, relative to the directory of `summary.json`.
     pub plots: Vec<String>,
     /// A comparison run, if any; `null` otherwise.
@@ -269,6 +275,7 @@ impl Summary {
             pole_lateral_travel_m: nan,
             robot_mirror_error_m: MaxRms { max: nan, rms: nan },
             robot_human_min_distance_m: nan,
+            grasp_force_max_step_n: BTreeMap::new(),
             plots: Vec::new(),
             comparison: None,
             physics: None,
@@ -280,6 +287,50 @@ impl Summary {
     pub fn to_json(&self) -> Result<String, serde_json::Error> {
         serde_json::to_string_pretty(self)
     }
+}
+
+/// For each of the contacts `grasps` logged in the run log `log` (a file written by the scenario runner:
+/// columns `grasp`, 1 while the robot holds the pole, and `<contact>_fx_n`, `_fy_n`, `_fz_n`), the largest
+/// change of its force between two consecutive grasp ticks, `max_k ‖f_k − f_{k−1}‖` (N; see
+/// [`max_step`](super::stats::max_step)); contacts the log does not have are left out, NaN for a run with
+/// fewer than two grasp ticks.
+///
+/// The first grasp tick is not compared with the last free one (the grasp is made between them).
+pub fn grasp_force_max_steps(
+    log: impl AsRef<Path>,
+    grasps: &[&str],
+) -> Result<BTreeMap<String, f64>, ReportError> {
+    let mut names = vec!["grasp".to_string()];
+    for g in grasps {
+        names.extend(["fx_n", "fy_n", "fz_n"].map(|a| format!("{g}_{a}")));
+    }
+    let refs: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
+    let mut cols = super::csv::read_columns(log.as_ref(), &refs)?.into_iter();
+    let Some(Some(grasp)) = cols.next() else {
+        return Err(ReportError::invalid(
+            format!("{} has no `grasp` column", log.as_ref().display()),
+            "give the log.csv of a scenario run",
+        ));
+    };
+    let within: Vec<bool> = grasp.iter().map(|&g| g == 1.0).collect();
+    let mut out = BTreeMap::new();
+    for g in grasps {
+        let (fx, fy, fz) = (
+            cols.next().flatten(),
+            cols.next().flatten(),
+            cols.next().flatten(),
+        );
+        if let (Some(fx), Some(fy), Some(fz)) = (fx, fy, fz) {
+            let f: Vec<[f64; 3]> = fx
+                .iter()
+                .zip(&fy)
+                .zip(&fz)
+                .map(|((&x, &y), &z)| [x, y, z])
+                .collect();
+            out.insert(g.to_string(), super::stats::max_step(&f, &within));
+        }
+    }
+    Ok(out)
 }
 
 /// Writes `summary` to `path` as pretty-printed JSON ending with a newline (the file is replaced).
