@@ -197,3 +197,33 @@ fn a_motion_the_cascade_cannot_follow_stops_with_a_message_and_a_partial_log() {
     assert_eq!(rows, r.ticks.len() + 1, "the partial log has every tick run");
     assert!(r.ticks.len() < 300 + 1 + 600);
 }
+
+/// The grasp forces of pole-placement at 200 Hz are forces a robot could apply: no tick-to-tick jump.
+///
+/// Bound: what the motion itself needs from the grasps changes by at most 0.18 N per tick (the pole's
+/// 5 kg times the largest change of its acceleration in one tick, measured), and the entities' own fast
+/// momentum changes belong on their feet. Two events of this take change them abruptly: the human's
+/// reference has kinks (its elbows, at 3.68 s and 7.1 s of the run: the human's momentum rate changes by
+/// up to 29 N within a tick) and the robot's shoulders reach their joint-limit dampers (3.3 s, 6.8 s).
+/// With the grasp forces' relaxation time constant of 1 s, at most about 8 % of the kink passes through
+/// the grasps (2.2 N measured); 3 N leaves room for that, and is 7 times below the 21 N jumps (against a
+/// median change of 0.03 N) the load sharing made when each tick chose it afresh.
+#[test]
+fn pole_placement_grasp_forces_have_no_jumps() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("log.csv");
+    let r = run(&options("pole-placement", Method::Single, 200.0, 6.0), Some(&log)).unwrap();
+    assert!(r.stopped.is_none() && r.qp_failures == 0, "{:?}", r.stopped);
+    let grips = [
+        "robot_right_grip",
+        "robot_left_grip",
+        "human_right_grip",
+        "human_left_grip",
+    ];
+    let steps = mrqp_scenario::report::grasp_force_max_steps(&log, &grips).unwrap();
+    println!("largest grasp force steps (N): {steps:?}");
+    assert_eq!(steps.len(), 4);
+    for (grip, step) in &steps {
+        assert!(*step < 3.0, "{grip}: its force changed by {step} N in one tick");
+    }
+}

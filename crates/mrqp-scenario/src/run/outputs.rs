@@ -11,6 +11,7 @@ use crate::report::{
     PhysicsSummary, PullForce, StepTime, Summary, TopPanel, TopView, Tracking,
 };
 
+use super::system::GRASP_CONTACTS;
 use super::{Method, RobotPolicy, RunOptions, RunResult, ScenarioError, run};
 
 /// What a scenario run produced.
@@ -346,6 +347,7 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
         .iter()
         .map(|t| t.robot_human_distance)
         .fold(f64::INFINITY, f64::min);
+    s.grasp_force_max_step_n = report::grasp_force_max_steps(out_dir.join("log.csv"), &GRASP_CONTACTS)?;
     s.plots = plots;
     let hp = pull(hand);
     let mut metrics = std::collections::BTreeMap::new();

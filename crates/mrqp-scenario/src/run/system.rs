@@ -298,6 +298,10 @@ pub struct Tuning {
     pub robot_com_weight: f64,
     /// Robot mirrored-hand weight.
     pub robot_hand_weight: f64,
+    /// Time constant `τ` (s) with which the grasp forces (the robot's and the human's grips on the pole, or
+    /// the hand target's) move to a new load sharing; 0 for none (each tick's forces chosen afresh). See
+    /// [`GRASP_CONTACTS`] and [`mrqp::ControllerBuilder::force_rate_regularisation`].
+    pub grasp_force_time_constant_s: f64,
 }
 
 impl Default for Tuning {
@@ -306,6 +310,7 @@ impl Default for Tuning {
             human_weight: 1e4,
             robot_com_weight: 1e3,
             robot_hand_weight: 1e2,
+            grasp_force_time_constant_s: GRASP_FORCE_TIME_CONSTANT_S,
         }
     }
 }
@@ -461,12 +466,64 @@ fn collision_part(b: ControllerBuilder) -> Result<ControllerBuilder, ScenarioErr
     Ok(b)
 }
 
-fn common(b: ControllerBuilder) -> ControllerBuilder {
-    b.force_regularisation("forces", 1e-5)
+/// Weight `w_f` of the force regularisation `w_f ‖λ‖²` over every contact's coefficients (1/N²).
+pub const FORCE_REGULARISATION: f64 = 1e-5;
+
+/// The grasps: every contact through which an entity holds the pole (the hand-target comparison's
+/// `human_hand_target` stands for the human's two hands). Their force changes are regularised
+/// ([`Tuning::grasp_force_time_constant_s`]).
+pub const GRASP_CONTACTS: [&str; 5] = [
+    "robot_right_grip",
+    "robot_left_grip",
+    "human_right_grip",
+    "human_left_grip",
+    "human_hand_target",
+];
+
+/// Default of [`Tuning::grasp_force_time_constant_s`] (s).
+///
+/// Without it, how the pole's load and each entity's own momentum changes are shared between feet and
+/// hands is decided afresh every tick by the nearly flat force regularisation, and the hands, on long
+/// lever arms, are a cheap way to pass a moment: in pole-placement at 200 Hz the robot's grip forces jump by
+/// up to 21 N in one tick where the human's reference has a kink (the take's elbows at 2.18 s and 5.60 s,
+/// tens of rad/s² within a frame) and by 5 N where a shoulder reaches its joint-limit damper, against a
+/// median change of 0.03 N. With the force-rate term `w ‖λ − λ⁻‖²`, `w = w_f τ/Δt`, such a change goes to
+/// the feet, and the grasp forces move to a new sharing within this time constant, at any control rate. One
+/// second is the time scale of the scenarios' motion phases (the take's minimum-jerk blends last 1 to 2.5
+/// s): the sharing follows each phase, and what the dynamics impose (the pole's weight and acceleration,
+/// the pull that keeps the human up) is never delayed.
+pub const GRASP_FORCE_TIME_CONSTANT_S: f64 = 1.0;
+
+fn common(
+    b: ControllerBuilder,
+    method: Method,
+    dt: f64,
+    t: &Tuning,
+) -> Result<ControllerBuilder, ScenarioError> {
+    let tau = t.grasp_force_time_constant_s;
+    if !(tau.is_finite() && tau >= 0.0) {
+        return Err(ScenarioError::Setup(format!(
+            "grasp force time constant {tau} s: give a finite value >= 0 (0 for none)"
+        )));
+    }
+    let b = b
+        .force_regularisation("forces", FORCE_REGULARISATION)
         .contact_gains(ContactGains {
             stiffness: 100.0,
             damping: 20.0,
+        });
+    if tau == 0.0 {
+        return Ok(b);
+    }
+    // The grasps this controller has: the hand-target method has no human grips but the hand target.
+    let grasps: Vec<&str> = GRASP_CONTACTS
+        .into_iter()
+        .filter(|g| match method {
+            Method::HandTarget => !g.starts_with("human_") || *g == "human_hand_target",
+            Method::Single | Method::Cascaded => *g != "human_hand_target",
         })
+        .collect();
+    Ok(b.force_rate_regularisation("grasp_force_rate", &grasps, FORCE_REGULARISATION * tau / dt))
 }
 
 /// The controller of `method` at time step `dt` (s), with the human starting at `q_human0`.
@@ -518,7 +575,7 @@ pub fn controller_builder(
             }
         }
     };
-    Ok(common(b))
+    common(b, method, dt, t)
 }
 
 #[cfg(test)]
