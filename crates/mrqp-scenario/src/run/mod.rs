@@ -576,7 +576,15 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
             if let Err(e) = sim.step_with(&cmds, dt) {
                 // A diverged or rejected step ends the run; what was logged is kept.
                 if let Some(log) = log.as_mut() {
-                    write_row(log, &rec, out.status, out.iterations, &ctrl_states, out, false)?;
+                    write_row(
+                        log,
+                        &rec,
+                        out.status,
+                        out.iterations,
+                        &ctrl_states,
+                        out,
+                        opts.physics.is_some(),
+                    )?;
                 }
                 ticks.push(rec);
                 stopped = Some(ScenarioError::Sim(e));
@@ -878,7 +886,21 @@ fn write_row(
         ]);
     }
     if physics {
-        let p = r.physics.clone().unwrap_or_default();
+        // A tick whose physics step failed has no readings: NaN.
+        let nan = f64::NAN;
+        let p = r.physics.clone().unwrap_or(PhysicsTick {
+            robot_tilt_deg: nan,
+            robot_drop_m: nan,
+            human_tilt_deg: nan,
+            human_drop_m: nan,
+            pole_drop_m: nan,
+            foot_slip_m: nan,
+            robot_cop_margin_m: nan,
+            robot_other_floor_contacts: 0,
+            robot_grip_force: [[nan; 3]; 2],
+            qp_grip_force: [[nan; 3]; 2],
+            physics_step_us: nan,
+        });
         log.push_f64s(&[
             p.robot_tilt_deg,
             p.robot_drop_m,
