@@ -18,10 +18,21 @@ const OWNED: &[(&str, &str)] = &[
     ("indicatif", "mrqp-scenario"),
     ("zmij", "mrqp-scenario"),
     ("itoa", "mrqp-scenario"),
+    ("mujoco-rs", "mrqp-mujoco"),
+    ("clap", "mrqp-cli"),
 ];
 
+/// The command-line crates (binaries): they may use anyhow and write files (xtask is outside `crates/`).
+const COMMANDS: &[&str] = &["mrqp-cli"];
+
 /// Crates allowed to touch the file system in library code.
-const IO_ALLOWED: &[&str] = &["mrqp-urdf", "mrqp-mocap", "mrqp-scenario", "mrqp-test-support"];
+const IO_ALLOWED: &[&str] = &[
+    "mrqp-urdf",
+    "mrqp-mocap",
+    "mrqp-scenario",
+    "mrqp-test-support",
+    "mrqp-cli",
+];
 
 fn crates() -> Vec<PathBuf> {
     let mut out: Vec<PathBuf> = fs::read_dir(workspace_root().join("crates"))
@@ -87,7 +98,7 @@ fn third_party_crates_enter_through_their_owner() {
                 ));
             }
         }
-        if deps.iter().any(|d| d == "anyhow") {
+        if deps.iter().any(|d| d == "anyhow") && !COMMANDS.contains(&name(&dir).as_str()) {
             bad.push(format!("{} is a library crate and depends on anyhow", name(&dir)));
         }
     }
