@@ -2,6 +2,7 @@
 //! human standing, where a robot holding its first posture lets the human fall and a robot unaware of the
 //! human's dynamics falls itself (the negative controls fail, as they must). And a diverging engine stops a
 //! run with its log kept.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test helpers outside #[test] functions
 
 use std::sync::Arc;
 

@@ -122,7 +122,7 @@ pub fn joint_addresses(m: &mjModel, j: usize) -> (usize, usize) {
     (q[j] as usize, v[j] as usize)
 }
 /// The detected contacts.
-pub fn contacts<'a>(d: &'a mjData) -> &'a [mjContact] {
+pub fn contacts(d: &mjData) -> &[mjContact] {
     slice(d.contact, d.ncon)
 }
 /// The normal force (N, ≥ 0 when pushing) of contact `i` (`mj_contactForce`'s first component).

@@ -446,9 +446,8 @@ impl MujocoSim {
             for j in 1..mm.njoints {
                 let (_, b) = e.addr[j];
                 let iv = mm.idx_v[j];
-                for k in 0..mm.joints[j].nv() {
-                    applied[b + k] = t[iv + k];
-                }
+                let n = mm.joints[j].nv();
+                applied[b..b + n].copy_from_slice(&t[iv..iv + n]);
                 if let JointType::FreeFlyer = mm.joints[j] {
                     // Pinocchio's free-flyer force is in the local frame, MuJoCo's in the world.
                     let iq = mm.idx_q[j];
@@ -478,9 +477,8 @@ impl MujocoSim {
                     a[iv..iv + 3].copy_from_slice(&[lin.x, lin.y, lin.z]);
                     a[iv + 3..iv + 6].copy_from_slice(&qacc[b + 3..b + 6]);
                 } else {
-                    for k in 0..mm.joints[j].nv() {
-                        a[iv + k] = qacc[b + k];
-                    }
+                    let n = mm.joints[j].nv();
+                    a[iv..iv + n].copy_from_slice(&qacc[b..b + n]);
                 }
             }
             out.push(a);

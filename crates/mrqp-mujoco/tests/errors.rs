@@ -1,5 +1,6 @@
 //! Bad inputs end with a clear, typed error: models MuJoCo cannot take, commands it must not get, and a
 //! simulation that diverges (stopped, with the state before the step kept).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test helpers outside #[test] functions
 
 use std::sync::Arc;
 

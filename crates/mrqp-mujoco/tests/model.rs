@@ -1,6 +1,7 @@
 //! The generated MuJoCo model against the project's dynamics (the oracle): MuJoCo's forward dynamics equal
 //! ABA on the same states and torques, for JVRC-1, the generated human (merged 3-DoF joint centres) and random
 //! trees; and the model's mass and sizes match.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test helpers outside #[test] functions
 
 use std::sync::Arc;
 

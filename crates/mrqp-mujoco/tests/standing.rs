@@ -1,6 +1,7 @@
 //! JVRC-1 standing in MuJoCo on its real soles under joint PD with gravity compensation (the positive
 //! control), and falling with its motors off (the negative control): the checks the scenarios rely on can
 //! say both.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test helpers outside #[test] functions
 
 use std::sync::Arc;
 

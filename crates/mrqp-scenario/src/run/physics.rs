@@ -39,14 +39,19 @@ use super::system::{
 /// Builds a physics engine for a world.
 pub type EngineFactory = Arc<dyn Fn(&World) -> Result<Box<dyn Simulator>, SimError> + Send + Sync>;
 
+/// Per-joint gains `(k_p, k_d)` by joint name (`None`: unknown joint).
+pub type GainsByJoint = Arc<dyn Fn(&str) -> Option<(f64, f64)> + Send + Sync>;
+/// A per-joint number by joint name (`None`: unknown joint).
+pub type ValueByJoint = Arc<dyn Fn(&str) -> Option<f64> + Send + Sync>;
+
 /// Per-joint data of the robot the engine needs beyond its model: `(k_p, k_d)` of position control and the
 /// armature, by joint name; and the joint damping.
 #[derive(Clone)]
 pub struct RobotActuation {
     /// `(k_p, k_d)` (N·m/rad, N·m·s/rad) of a joint, by name.
-    pub gains: Arc<dyn Fn(&str) -> Option<(f64, f64)> + Send + Sync>,
+    pub gains: GainsByJoint,
     /// Armature (kg·m²) of a joint, by name.
-    pub armature: Arc<dyn Fn(&str) -> Option<f64> + Send + Sync>,
+    pub armature: ValueByJoint,
     /// Viscous damping of every joint (N·m·s/rad).
     pub damping: f64,
 }
