@@ -61,14 +61,14 @@ pub fn print_summary(s: &Summary, name: &str, method: Method, rate: f64, out: &P
     if let Some(p) = &s.physics {
         let m = &p.main;
         println!(
-            "  physics ({}, {} control, human {}): robot fell {}, max tilt {:.2} deg, foot slip {:.4} m, CoP margin min {:.3} m, human fell {}, pole drop {:.3} m",
+            "  physics ({}, {} control, human {}): robot fell {}, max tilt {:.2} deg, foot slip {:.4} m, CoP at a sole edge in {} ticks, human fell {}, pole drop {:.3} m",
             p.engine,
             p.control,
             p.human,
             m.robot_fell,
             m.robot_max_tilt_deg,
             m.foot_slip_m,
-            m.robot_cop_margin_m.min,
+            m.robot_cop_at_edge_ticks,
             m.human_fell,
             m.pole_drop_m
         );

@@ -71,13 +71,16 @@ fn balance_assist_in_mujoco_only_the_whole_body_mrqp_keeps_both_standing() {
         physics(&mrqp).all(|p| p.robot_other_floor_contacts == 0),
         "only the soles touch the floor"
     );
-    let cop = physics(&mrqp)
-        .map(|p| p.robot_cop_margin_m)
-        .filter(|m| m.is_finite())
-        .fold(f64::INFINITY, f64::min);
+    // The soles stay flat: a centre of pressure within 1 mm of a sole's edge means the foot rolls on it.
+    // Measured: 1.9 % of the ticks (the first contact at t = 0 and the end of the take); the same run under
+    // position control, where the reach rolls the feet, 11.5 %.
+    let ticks = physics(&mrqp).count();
+    let edge = physics(&mrqp)
+        .filter(|p| p.robot_cop_margin_m.is_finite() && p.robot_cop_margin_m < 0.001)
+        .count();
     assert!(
-        cop >= 0.0,
-        "the centre of pressure stays inside the soles: {cop} m"
+        edge * 20 < ticks,
+        "the feet roll on an edge in {edge} of {ticks} ticks"
     );
     // The robot pulls the leaning human back (a positive force along human → robot), as measured.
     let pull = grasp

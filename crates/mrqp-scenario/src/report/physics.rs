@@ -30,6 +30,9 @@ pub struct PhysicsRun {
     /// Centre-of-pressure margin inside the robot's loaded soles, from MuJoCo's contact forces (m, positive
     /// inside; min over the run and its mean over ticks).
     pub robot_cop_margin_m: MinMean,
+    /// Ticks in which a robot sole's centre of pressure came within 1 mm of its edge (the foot rolling on an
+    /// edge or a corner). The margin itself cannot go negative in physics, so this count is the check.
+    pub robot_cop_at_edge_ticks: u64,
     /// Ticks in which a robot geometry other than its soles touched the floor.
     pub robot_other_floor_contact_ticks: u64,
     /// The human fell: pelvis tilt above 30° or pelvis drop above 0.3 m.

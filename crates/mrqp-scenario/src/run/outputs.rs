@@ -73,6 +73,9 @@ fn backward_shift(r: &RunResult) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
+/// A centre of pressure closer than this to its sole's edge (m) counts as at the edge.
+pub const COP_EDGE_M: f64 = 0.001;
+
 /// The physics figures of one run (`wall_s`: its wall time).
 fn physics_run(r: &RunResult, description: &str, wall_s: f64) -> PhysicsRun {
     let p: Vec<&super::PhysicsTick> = r.ticks.iter().filter_map(|t| t.physics.as_ref()).collect();
@@ -137,6 +140,7 @@ fn physics_run(r: &RunResult, description: &str, wall_s: f64) -> PhysicsRun {
         robot_max_base_drop_m: max(&|x| x.robot_drop_m),
         foot_slip_m: max(&|x| x.foot_slip_m),
         robot_cop_margin_m: MinMean::of(&margins),
+        robot_cop_at_edge_ticks: margins.iter().filter(|m| **m < COP_EDGE_M).count() as u64,
         robot_other_floor_contact_ticks: p.iter().filter(|x| x.robot_other_floor_contacts > 0).count() as u64,
         human_fell,
         human_max_tilt_deg: max(&|x| x.human_tilt_deg),
