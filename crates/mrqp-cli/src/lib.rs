@@ -132,14 +132,16 @@ pub struct SweepRow {
 
 fn cell(r: &RunResult) -> SweepCell {
     let last = r.ticks.iter().rev().find_map(|t| t.physics.clone());
-    let robot_fell = r.ticks.iter().filter_map(|t| t.physics.as_ref()).any(|p| {
-        p.robot_tilt_deg > mrqp_scenario::run::ROBOT_FALL_TILT_DEG
-            || p.robot_drop_m > mrqp_scenario::run::ROBOT_FALL_DROP_M
-    });
-    let human_fell = r.ticks.iter().filter_map(|t| t.physics.as_ref()).any(|p| {
-        p.human_tilt_deg > mrqp_scenario::run::HUMAN_FALL_TILT_DEG
-            || p.human_drop_m > mrqp_scenario::run::HUMAN_FALL_DROP_M
-    });
+    let robot_fell = r
+        .ticks
+        .iter()
+        .filter_map(|t| t.physics.as_ref())
+        .any(|p| p.robot_fell());
+    let human_fell = r
+        .ticks
+        .iter()
+        .filter_map(|t| t.physics.as_ref())
+        .any(|p| p.human_fell());
     SweepCell {
         robot_standing: !robot_fell,
         human_standing: !human_fell && r.stopped.is_none(),

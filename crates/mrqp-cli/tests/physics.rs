@@ -39,17 +39,11 @@ fn physics(r: &RunResult) -> impl Iterator<Item = &mrqp_scenario::run::PhysicsTi
 }
 
 fn robot_fell(r: &RunResult) -> bool {
-    physics(r).any(|p| {
-        p.robot_tilt_deg > mrqp_scenario::run::ROBOT_FALL_TILT_DEG
-            || p.robot_drop_m > mrqp_scenario::run::ROBOT_FALL_DROP_M
-    })
+    physics(r).any(|p| p.robot_fell())
 }
 
 fn human_fell(r: &RunResult) -> bool {
-    physics(r).any(|p| {
-        p.human_tilt_deg > mrqp_scenario::run::HUMAN_FALL_TILT_DEG
-            || p.human_drop_m > mrqp_scenario::run::HUMAN_FALL_DROP_M
-    })
+    physics(r).any(|p| p.human_fell())
 }
 
 #[test]

@@ -573,45 +573,37 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
             if let Some(h) = sim_human {
                 cmds[h].reference = Some((&rk.q, &rk.v));
             }
-            if let Err(e) = sim.step_with(&cmds, dt) {
+            let stepped = sim.step_with(&cmds, dt);
+            if stepped.is_ok()
+                && let Some(r) = reader.as_mut()
+            {
+                rec.physics = Some(r.read(sim.as_ref(), qp_grips));
+            }
+            if let Some(log) = log.as_mut() {
+                write_row(
+                    log,
+                    &rec,
+                    out.status,
+                    out.iterations,
+                    &ctrl_states,
+                    out,
+                    opts.physics.is_some(),
+                )?;
+            }
+            if let Err(e) = stepped {
                 // A diverged or rejected step ends the run; what was logged is kept.
-                if let Some(log) = log.as_mut() {
-                    write_row(
-                        log,
-                        &rec,
-                        out.status,
-                        out.iterations,
-                        &ctrl_states,
-                        out,
-                        opts.physics.is_some(),
-                    )?;
-                }
                 ticks.push(rec);
                 stopped = Some(ScenarioError::Sim(e));
                 break;
             }
         }
-        if let Some(r) = reader.as_mut() {
-            rec.physics = Some(r.read(sim.as_ref(), qp_grips));
-        }
-        if let Some(log) = log.as_mut() {
-            write_row(
-                log,
-                &rec,
-                out.status,
-                out.iterations,
-                &ctrl_states,
-                out,
-                opts.physics.is_some(),
-            )?;
-        }
         let fell = rec.physics.as_ref().and_then(|p| {
-            if p.robot_tilt_deg > ROBOT_FALL_TILT_DEG || p.robot_drop_m > ROBOT_FALL_DROP_M {
+            if p.robot_fell() {
                 Some(format!(
                     "the robot fell in the physics simulation (base tilt {:.1} deg, drop {:.3} m)",
                     p.robot_tilt_deg, p.robot_drop_m
                 ))
-            } else if p.human_tilt_deg > HUMAN_FALL_TILT_DEG || p.human_drop_m > HUMAN_FALL_DROP_M {
+            } else if p.human_fell() {
                 Some(format!(
                     "the human fell in the physics simulation (pelvis tilt {:.1} deg, drop {:.3} m)",
                     p.human_tilt_deg, p.human_drop_m

@@ -83,15 +83,9 @@ fn physics_run(r: &RunResult, description: &str, wall_s: f64) -> PhysicsRun {
     let fell_at = r
         .ticks
         .iter()
-        .find(|t| {
-            t.physics.as_ref().is_some_and(|x| {
-                x.robot_tilt_deg > super::ROBOT_FALL_TILT_DEG || x.robot_drop_m > super::ROBOT_FALL_DROP_M
-            })
-        })
+        .find(|t| t.physics.as_ref().is_some_and(|x| x.robot_fell()))
         .map_or(f64::NAN, |t| t.t);
-    let human_fell = p
-        .iter()
-        .any(|x| x.human_tilt_deg > super::HUMAN_FALL_TILT_DEG || x.human_drop_m > super::HUMAN_FALL_DROP_M);
+    let human_fell = p.iter().any(|x| x.human_fell());
     let margins: Vec<f64> = p
         .iter()
         .map(|x| x.robot_cop_margin_m)

@@ -370,6 +370,17 @@ pub struct PhysicsTick {
     pub physics_step_us: f64,
 }
 
+impl PhysicsTick {
+    /// The robot has fallen: base tilt above [`ROBOT_FALL_TILT_DEG`] or drop above [`ROBOT_FALL_DROP_M`].
+    pub fn robot_fell(&self) -> bool {
+        self.robot_tilt_deg > ROBOT_FALL_TILT_DEG || self.robot_drop_m > ROBOT_FALL_DROP_M
+    }
+    /// The human has fallen: pelvis tilt above [`HUMAN_FALL_TILT_DEG`] or drop above [`HUMAN_FALL_DROP_M`].
+    pub fn human_fell(&self) -> bool {
+        self.human_tilt_deg > HUMAN_FALL_TILT_DEG || self.human_drop_m > HUMAN_FALL_DROP_M
+    }
+}
+
 /// Reads one tick's [`PhysicsTick`] from the engine's states and measurements.
 pub struct PhysicsReader {
     robot: usize,
