@@ -2,7 +2,7 @@
 //!
 //! A [`ControllerBuilder`] describes the entities (name, model, actuation, torque limits), their contacts
 //! with the environment (frame, surface points, friction cone), the tasks (CoM, posture, frame pose, force
-//! regularisation), the constraints (dynamics rows with torque limits and contact kinematic rows, always;
+//! regularisation and force rate), the constraints (dynamics rows with torque limits and contact kinematic rows, always;
 //! joint-limit dampers on request) and the QP backend. [`ControllerBuilder::build`] checks every name
 //! (an unknown entity or frame is a [`ControllerError`] naming it) and allocates every buffer.
 //!

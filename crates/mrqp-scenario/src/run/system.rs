@@ -298,9 +298,9 @@ pub struct Tuning {
     pub robot_com_weight: f64,
     /// Robot mirrored-hand weight.
     pub robot_hand_weight: f64,
-    /// Time constant `τ` (s) with which the grasp forces (the robot's and the human's grips on the pole, or
+    /// Time constant `τ` (s) within which the grasp forces (the robot's and the human's grips on the pole, or
     /// the hand target's) move to a new load sharing; 0 for none (each tick's forces chosen afresh). See
-    /// [`GRASP_CONTACTS`] and [`mrqp::ControllerBuilder::force_rate_regularisation`].
+    /// `GRASP_CONTACTS` and [`mrqp::ControllerBuilder::force_rate_regularisation`].
     pub grasp_force_time_constant_s: f64,
 }
 
