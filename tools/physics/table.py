@@ -26,7 +26,14 @@ def fell(run, who):
         return "–"
     if who == "robot":
         return f"falls at {run['robot_fell_at_s']:.2f} s" if run["robot_fell"] else "stands"
-    return "falls" if run["human_fell"] else "stands"
+    if run["human_fell"]:
+        return "falls"
+    stopped = run.get("stopped") or ""
+    if "CoM is" in stopped:
+        return "cannot follow the take"
+    if "failed solves" in stopped:
+        return "stands (QP infeasible, run stopped)"
+    return "stands"
 
 
 def main():
@@ -68,7 +75,10 @@ def main():
                     if r is None:
                         cells.append("–")
                     elif key == "hand_target":
-                        cells.append(fell(r, "robot"))
+                        cell = fell(r, "robot")
+                        if not r["robot_fell"] and "failed solves" in (r.get("stopped") or ""):
+                            cell += " (QP infeasible, run stopped)"
+                        cells.append(cell)
                     else:
                         cells.append(f"{fell(r, 'robot')} / {fell(r, 'human')}")
                 print(f"| {rate} Hz, {c} | " + " | ".join(cells) + " |")
