@@ -52,8 +52,9 @@ use crate::report::{self, CsvLog, Progress};
 use crate::synth::SynthLayout;
 
 pub use system::{
-    COLLISION_DAMPER, HUMAN, HUMAN_PALMS, HUMAN_SOLES, Method, Models, POLE, POLE_MASS, ROBOT, ROBOT_FEET,
-    ROBOT_PALMS, Tuning, controller_builder, load_models,
+    COLLISION_DAMPER, FORCE_REGULARISATION, GRASP_CONTACTS, GRASP_FORCE_TIME_CONSTANT_S, HUMAN, HUMAN_PALMS,
+    HUMAN_SOLES, JVRC1_SOLE_CENTRE, JVRC1_SOLE_HALF, MU, Method, Models, POLE, POLE_MASS, ROBOT, ROBOT_FEET,
+    ROBOT_PALMS, Tuning, controller_builder, jvrc1_sole, load_models,
 };
 
 /// Under physics, the contacts' velocity damping `K_d` (1/s), their stiffness being 0 (see [`run`]).
