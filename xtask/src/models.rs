@@ -184,7 +184,7 @@ fn hex(bytes: &[u8]) -> String {
 
 /// Writes `bytes` to `path` through a temporary file in the same folder, so that a crash never leaves a
 /// truncated file behind.
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = path.parent().context("path without parent")?;
     fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let tmp = dir.join(format!(
@@ -198,13 +198,13 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 
 /// State of a cached file relative to its expected sha256.
 #[derive(Debug, PartialEq, Eq)]
-enum Cached {
+pub(crate) enum Cached {
     Missing,
     Good,
     Bad(String),
 }
 
-fn cached(path: &Path, sha: &str) -> Result<Cached> {
+pub(crate) fn cached(path: &Path, sha: &str) -> Result<Cached> {
     if !path.is_file() {
         return Ok(Cached::Missing);
     }

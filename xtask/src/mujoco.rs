@@ -16,7 +16,7 @@ use std::process::Command;
 use anyhow::{Context, Result, bail};
 use serde::Deserialize;
 
-use crate::models::{python, sha256_file, sha256_hex};
+use crate::models::{Cached, cached, python, sha256_hex, write_atomic};
 
 /// One native library shipped in a wheel (`libraries` in `models/registry.json`).
 #[derive(Debug, Deserialize)]
@@ -81,11 +81,11 @@ pub fn install(lib: &Library, cache: &Path, dir: &Path) -> Result<()> {
     let wheels = cache.join("wheels");
     fs::create_dir_all(&wheels).with_context(|| format!("creating {}", wheels.display()))?;
     let wheel = wheels.join(&lib.wheel);
-    let good = wheel.is_file() && sha256_file(&wheel)? == lib.sha256;
-    if good {
+    let state = cached(&wheel, &lib.sha256)?;
+    if state == Cached::Good {
         println!("  wheel {} {}: cached, sha256 ok", lib.package, lib.version);
     } else {
-        if wheel.is_file() {
+        if let Cached::Bad(_) = state {
             fs::remove_file(&wheel).with_context(|| format!("removing the damaged {}", wheel.display()))?;
         }
         let py = python();
@@ -112,21 +112,21 @@ pub fn install(lib: &Library, cache: &Path, dir: &Path) -> Result<()> {
                 lib.wheel
             );
         }
-        if !wheel.is_file() {
-            bail!(
+        match cached(&wheel, &lib.sha256)? {
+            Cached::Good => {}
+            Cached::Missing => bail!(
                 "MuJoCo download: pip finished but {} is not in {}; check `wheel` in models/registry.json",
                 lib.wheel,
                 wheels.display()
-            );
-        }
-        let got = sha256_file(&wheel)?;
-        if got != lib.sha256 {
-            let _ = fs::remove_file(&wheel);
-            bail!(
-                "MuJoCo download: the wheel {} has sha256 {got}, expected {}; it was removed",
-                lib.wheel,
-                lib.sha256
-            );
+            ),
+            Cached::Bad(got) => {
+                let _ = fs::remove_file(&wheel);
+                bail!(
+                    "MuJoCo download: the wheel {} has sha256 {got}, expected {}; it was removed",
+                    lib.wheel,
+                    lib.sha256
+                );
+            }
         }
         println!("  wheel {} {}: downloaded, sha256 ok", lib.package, lib.version);
     }
@@ -134,7 +134,7 @@ pub fn install(lib: &Library, cache: &Path, dir: &Path) -> Result<()> {
     let soname = lib.file.rsplit('/').next().unwrap_or("libmujoco.so");
     let target = dir.join(soname);
     let link = dir.join("libmujoco.so");
-    if target.is_file() && sha256_file(&target)? == lib.file_sha256 && link.exists() {
+    if cached(&target, &lib.file_sha256)? == Cached::Good && link.exists() {
         println!(
             "  mujoco {} ({}): {} ready",
             lib.version,
@@ -162,10 +162,7 @@ pub fn install(lib: &Library, cache: &Path, dir: &Path) -> Result<()> {
             lib.file_sha256
         );
     }
-    fs::create_dir_all(dir).with_context(|| format!("MuJoCo install: creating {}", dir.display()))?;
-    let tmp = dir.join(format!("{soname}.part"));
-    fs::write(&tmp, &bytes).with_context(|| format!("MuJoCo install: writing {}", tmp.display()))?;
-    fs::rename(&tmp, &target).with_context(|| format!("MuJoCo install: renaming to {}", target.display()))?;
+    write_atomic(&target, &bytes).with_context(|| format!("MuJoCo install: {}", target.display()))?;
     // mujoco-rs's build script wants the exact name `libmujoco.so`; the library's SONAME carries the version.
     if link.symlink_metadata().is_ok() {
         fs::remove_file(&link).with_context(|| format!("MuJoCo install: replacing {}", link.display()))?;
@@ -198,6 +195,7 @@ pub fn env(dir: &Path) -> Vec<(&'static str, String)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::models::sha256_file;
 
     #[test]
     fn the_registry_pins_mujoco_with_hashes_and_platform_tags() {
