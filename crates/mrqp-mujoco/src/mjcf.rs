@@ -51,6 +51,17 @@ pub struct EntityLayout {
     pub shape_geoms: Vec<String>,
 }
 
+/// One side of a weld, resolved: the entity, the Pinocchio joint carrying the frame, the MuJoCo body.
+#[derive(Clone, Debug)]
+pub struct WeldSide {
+    /// Entity index in the world.
+    pub entity: usize,
+    /// The joint whose link carries the frame.
+    pub joint: usize,
+    /// The MuJoCo body of that link.
+    pub body: String,
+}
+
 /// The generated MJCF and the layout of every entity.
 #[derive(Clone, Debug)]
 pub struct Generated {
@@ -58,6 +69,8 @@ pub struct Generated {
     pub xml: String,
     /// One per entity, in world order.
     pub entities: Vec<EntityLayout>,
+    /// One per weld, in world order: sides A and B.
+    pub welds: Vec<(WeldSide, WeldSide)>,
 }
 
 fn fmt3(v: Vec3) -> String {
@@ -113,8 +126,9 @@ pub fn generate(world: &World) -> Result<Generated, SimError> {
         layouts.push(l);
     }
     let mut eq = String::new();
+    let mut welds = Vec::new();
     for w in &world.welds {
-        let side = |(en, fr): &(String, String)| -> Result<String, SimError> {
+        let side = |(en, fr): &(String, String)| -> Result<WeldSide, SimError> {
             let (i, ent) = world
                 .entities
                 .iter()
@@ -125,14 +139,21 @@ pub fn generate(world: &World) -> Result<Generated, SimError> {
                 SimError::BadWorld(format!("weld '{}': entity '{en}' has no frame '{fr}'", w.name))
             })?;
             let j = ent.model.frames[f].parent_joint;
-            layouts[i].body_of_joint[j].clone().ok_or_else(|| {
+            let body = layouts[i].body_of_joint[j].clone().ok_or_else(|| {
                 SimError::BadWorld(format!(
                     "weld '{}': frame '{fr}' of '{en}' is on the fixed world, not on a moving link",
                     w.name
                 ))
+            })?;
+            Ok(WeldSide {
+                entity: i,
+                joint: j,
+                body,
             })
         };
-        let (b1, b2) = (side(&w.a)?, side(&w.b)?);
+        let (a, b) = (side(&w.a)?, side(&w.b)?);
+        let (b1, b2) = (a.body.clone(), b.body.clone());
+        welds.push((a, b));
         let _ = writeln!(
             eq,
             r#"    <weld name="{}" body1="{}" body2="{}" active="{}" solref="{} {}"/>"#,
@@ -167,6 +188,7 @@ pub fn generate(world: &World) -> Result<Generated, SimError> {
     Ok(Generated {
         xml,
         entities: layouts,
+        welds,
     })
 }
 
@@ -262,9 +284,6 @@ fn entity(e: &WorldEntity, friction: f64) -> Result<(String, String, EntityLayou
     for j in 1..m.njoints {
         layout.body_of_joint[j] = Some(scoped(&e.name, &m.names[last[owner[j]]]));
         layout.joint_name[j] = Some(scoped(&e.name, &m.names[j]));
-    }
-    if m.njoints > 1 && !matches!(m.joints[1], JointType::FreeFlyer) && m.parents[1] == 0 {
-        // A fixed-base entity is fine; nothing to check.
     }
     if m.njoints > 1 && matches!(m.joints[1], JointType::FreeFlyer) && !is_identity(&m.joint_placements[1]) {
         return Err(bad(

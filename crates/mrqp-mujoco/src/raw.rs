@@ -56,17 +56,9 @@ fn slice_mut<'a, T>(p: *mut T, n: impl TryInto<usize>) -> &'a mut [T] {
 pub fn qpos<'a>(m: &mjModel, d: &'a mjData) -> &'a [f64] {
     slice(d.qpos, m.nq)
 }
-/// `qpos` (nq), mutable.
-pub fn qpos_mut<'a>(m: &mjModel, d: &'a mut mjData) -> &'a mut [f64] {
-    slice_mut(d.qpos, m.nq)
-}
 /// `qvel` (nv).
 pub fn qvel<'a>(m: &mjModel, d: &'a mjData) -> &'a [f64] {
     slice(d.qvel, m.nv)
-}
-/// `qvel` (nv), mutable.
-pub fn qvel_mut<'a>(m: &mjModel, d: &'a mut mjData) -> &'a mut [f64] {
-    slice_mut(d.qvel, m.nv)
 }
 /// `ctrl` (nu), mutable.
 pub fn ctrl_mut<'a>(m: &mjModel, d: &'a mut mjData) -> &'a mut [f64] {
@@ -95,13 +87,6 @@ pub fn xpos(m: &mjModel, d: &mjData, b: usize) -> [f64; 3] {
 pub fn xquat(m: &mjModel, d: &mjData, b: usize) -> [f64; 4] {
     let a = slice(d.xquat, 4 * m.nbody);
     [a[4 * b], a[4 * b + 1], a[4 * b + 2], a[4 * b + 3]]
-}
-/// World rotation of body `b`, row-major.
-pub fn xmat(m: &mjModel, d: &mjData, b: usize) -> [f64; 9] {
-    let a = slice(d.xmat, 9 * m.nbody);
-    let mut r = [0.0; 9];
-    r.copy_from_slice(&a[9 * b..9 * b + 9]);
-    r
 }
 /// World position of geom `g`.
 pub fn geom_xpos(m: &mjModel, d: &mjData, g: usize) -> [f64; 3] {

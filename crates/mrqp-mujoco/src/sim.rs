@@ -11,7 +11,7 @@ use mrqp_sim::{
 };
 use mujoco_rs::wrappers::{MjData, MjModel};
 
-use crate::mjcf::{self, Generated, SOLE_THICKNESS_M};
+use crate::mjcf::{self, Generated};
 use crate::raw;
 
 /// The MuJoCo version this crate is built for (mujoco-rs 7.0.0), as `mj_version` reports it
@@ -53,8 +53,6 @@ struct WeldRt {
     eq: usize,
     body1: usize,
     body2: usize,
-    /// Frame a in body 1 (the point held).
-    a_in_body1: Vec3,
     /// qvel address of body 2's free joint (the wrench on it is measured there), if it has one.
     body2_free_dof: Option<usize>,
     active: bool,
@@ -88,7 +86,8 @@ pub struct MujocoSim {
     timestep: f64,
     time: f64,
     meas: Measurements,
-    stray: Vec<Vec<bool>>,
+    /// Per geom: touched the floor in the physics step being accumulated (geoms other than soles).
+    stray: Vec<bool>,
     scratch_efc: Vec<f64>,
     scratch_nv: Vec<f64>,
     scratch_bias: Vec<f64>,
@@ -97,6 +96,20 @@ pub struct MujocoSim {
 
 fn engine(msg: String) -> SimError {
     SimError::Engine(msg)
+}
+
+/// The rotation of a free flyer's configuration `q[iq..iq + 7]` (`[x, y, z, qx, qy, qz, qw]`).
+fn base_rotation(q: &[f64], iq: usize) -> Mat3 {
+    Quat::new(q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]).to_rotation()
+}
+
+/// `world_from_body` of MuJoCo body `b` (from the last kinematics pass).
+fn body_pose(m: &mujoco_rs::mujoco_c::mjModel, d: &mujoco_rs::mujoco_c::mjData, b: usize) -> Se3 {
+    let (p, q) = (raw::xpos(m, d, b), raw::xquat(m, d, b));
+    Se3::new(
+        Quat::new(q[1], q[2], q[3], q[0]).to_rotation(),
+        Vec3::new(p[0], p[1], p[2]),
+    )
 }
 
 /// Writes a Pinocchio state of `ent` into MuJoCo's qpos/qvel.
@@ -110,8 +123,7 @@ fn write_state(e: &Ent, q: &[f64], v: &[f64], qpos: &mut [f64], qvel: &mut [f64]
                 qpos[a..a + 3].copy_from_slice(&q[iq..iq + 3]);
                 qpos[a + 3] = q[iq + 6];
                 qpos[a + 4..a + 7].copy_from_slice(&q[iq + 3..iq + 6]);
-                let r = Quat::new(q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]).to_rotation();
-                let lin = r * Vec3::new(v[iv], v[iv + 1], v[iv + 2]);
+                let lin = base_rotation(q, iq) * Vec3::new(v[iv], v[iv + 1], v[iv + 2]);
                 qvel[b..b + 3].copy_from_slice(&[lin.x, lin.y, lin.z]);
                 qvel[b + 3..b + 6].copy_from_slice(&v[iv + 3..iv + 6]);
             }
@@ -143,8 +155,8 @@ fn read_state(e: &Ent, qpos: &[f64], qvel: &[f64], q: &mut [f64], v: &mut [f64])
                 q[iq..iq + 3].copy_from_slice(&qpos[a..a + 3]);
                 q[iq + 3..iq + 6].copy_from_slice(&qpos[a + 4..a + 7]);
                 q[iq + 6] = qpos[a + 3];
-                let r = Quat::new(q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]).to_rotation();
-                let lin = r.transpose_mul_vec(Vec3::new(qvel[b], qvel[b + 1], qvel[b + 2]));
+                let lin =
+                    base_rotation(q, iq).transpose_mul_vec(Vec3::new(qvel[b], qvel[b + 1], qvel[b + 2]));
                 v[iv..iv + 3].copy_from_slice(&[lin.x, lin.y, lin.z]);
                 v[iv + 3..iv + 6].copy_from_slice(&qvel[b + 3..b + 6]);
             }
@@ -170,16 +182,12 @@ fn rot_from_rows(r: &[f64; 9]) -> Mat3 {
     Mat3::from_rows([[r[0], r[1], r[2]], [r[3], r[4], r[5]], [r[6], r[7], r[8]]])
 }
 
-fn check_finite(what: &str, entity: &str, x: &[f64]) -> Result<(), SimError> {
+fn check_finite(what: &'static str, entity: &str, x: &[f64]) -> Result<(), SimError> {
     if let Some((i, v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(SimError::Dynamics {
             entity: entity.to_string(),
             source: mrqp_dynamics::DynamicsError::NonFinite {
-                what: if what == "torque" {
-                    "torque"
-                } else {
-                    "acceleration"
-                },
+                what,
                 index: i,
                 value: *v,
             },
@@ -209,14 +217,11 @@ impl MujocoSim {
         let model = MjModel::from_xml_string(&generated.xml)
             .map_err(|e| engine(format!("MuJoCo rejected the generated model: {e:?}")))?;
         let mut data = MjData::new(Box::new(model));
-        let (nq, nv) = {
-            let m = data.model().ffi();
-            (m.nq as usize, m.nv as usize)
-        };
+        let nv = data.model().ffi().nv as usize;
         let mut ents = Vec::new();
         let mut states = Vec::new();
         let mut names = Vec::new();
-        for (ei, (we, lay)) in world.entities.iter().zip(&generated.entities).enumerate() {
+        for (we, lay) in world.entities.iter().zip(&generated.entities) {
             let m = &*we.model;
             if we.initial.q.len() != m.nq || we.initial.v.len() != m.nv {
                 return Err(SimError::BadWorld(format!(
@@ -242,7 +247,6 @@ impl MujocoSim {
                     .ok_or_else(|| engine(format!("actuator '{an}' missing from the compiled model")))?;
                 actuators.push((id, *iv));
             }
-            let _ = ei;
             ents.push(Ent {
                 name: we.name.clone(),
                 model: we.model.clone(),
@@ -267,13 +271,10 @@ impl MujocoSim {
         // Initial state.
         {
             let (m, d) = raw::split(&mut data);
-            let mut qpos = raw::qpos(m, d).to_vec();
-            let mut qvel = raw::qvel(m, d).to_vec();
+            let (qpos, qvel) = raw::qpos_qvel_mut(m, d);
             for (e, s) in ents.iter().zip(&states) {
-                write_state(e, &s.q, &s.v, &mut qpos, &mut qvel);
+                write_state(e, &s.q, &s.v, qpos, qvel);
             }
-            raw::qpos_mut(m, d).copy_from_slice(&qpos);
-            raw::qvel_mut(m, d).copy_from_slice(&qvel);
             raw::forward(m, d);
         }
         let m = data.model().ffi();
@@ -305,48 +306,27 @@ impl MujocoSim {
             }
         }
         let mut welds = Vec::new();
-        for w in &world.welds {
-            let eq = raw::name_to_id(m, OBJ_EQUALITY, &w.name)
-                .ok_or_else(|| engine(format!("weld '{}' missing", w.name)))?;
-            let body = |side: &(String, String)| -> Result<(usize, Vec3, Option<usize>), SimError> {
-                let ei = world
-                    .entities
-                    .iter()
-                    .position(|x| x.name == side.0)
-                    .ok_or_else(|| {
-                        SimError::BadWorld(format!("weld '{}': no entity '{}'", w.name, side.0))
-                    })?;
-                let model = &world.entities[ei].model;
-                let f = model
-                    .frame_id(&side.1)
-                    .ok_or_else(|| SimError::BadWorld(format!("weld '{}': no frame '{}'", w.name, side.1)))?;
-                let j = model.frames[f].parent_joint;
-                let bname = generated.entities[ei].body_of_joint[j]
-                    .clone()
-                    .unwrap_or_default();
-                let b = raw::name_to_id(m, OBJ_BODY, &bname)
-                    .ok_or_else(|| engine(format!("body '{bname}' missing")))?;
-                let free = (1..model.njoints)
-                    .find(|&k| matches!(model.joints[k], JointType::FreeFlyer) && k == j)
-                    .map(|k| ents[ei].addr[k].1);
-                Ok((b, model.frames[f].joint_from_frame.translation, free))
+        for (w, (a, b)) in world.welds.iter().zip(&generated.welds) {
+            let id = |kind: i32, name: &str| {
+                raw::name_to_id(m, kind, name)
+                    .ok_or_else(|| engine(format!("'{name}' missing from the compiled model")))
             };
-            let (b1, a_in_b1, _) = body(&w.a)?;
-            let (b2, _, free2) = body(&w.b)?;
+            // The wrench on body 2 is measured on its free joint (the object's).
+            let b_model = &world.entities[b.entity].model;
+            let body2_free_dof = matches!(b_model.joints[b.joint], JointType::FreeFlyer)
+                .then(|| ents[b.entity].addr[b.joint].1);
             welds.push(WeldRt {
                 name: w.name.clone(),
-                eq,
-                body1: b1,
-                body2: b2,
-                a_in_body1: a_in_b1,
-                body2_free_dof: free2,
+                eq: id(OBJ_EQUALITY, &w.name)?,
+                body1: id(OBJ_BODY, &a.body)?,
+                body2: id(OBJ_BODY, &b.body)?,
+                body2_free_dof,
                 active: false,
                 sum: [0.0; 6],
                 rows: Vec::new(),
             });
         }
         let n_ent = ents.len();
-        let _ = nq;
         let mut sim = MujocoSim {
             data,
             generated,
@@ -361,7 +341,7 @@ impl MujocoSim {
             timestep: world.timestep_s,
             time: 0.0,
             meas: Measurements::default(),
-            stray: vec![Vec::new(); n_ent],
+            stray: vec![false; ngeom],
             scratch_efc: Vec::new(),
             scratch_nv: vec![0.0; nv],
             scratch_bias: vec![0.0; nv],
@@ -450,9 +430,7 @@ impl MujocoSim {
                 applied[b..b + n].copy_from_slice(&t[iv..iv + n]);
                 if let JointType::FreeFlyer = mm.joints[j] {
                     // Pinocchio's free-flyer force is in the local frame, MuJoCo's in the world.
-                    let iq = mm.idx_q[j];
-                    let r = Quat::new(s.q[iq + 3], s.q[iq + 4], s.q[iq + 5], s.q[iq + 6]).to_rotation();
-                    let f = r * Vec3::new(t[iv], t[iv + 1], t[iv + 2]);
+                    let f = base_rotation(&s.q, mm.idx_q[j]) * Vec3::new(t[iv], t[iv + 1], t[iv + 2]);
                     applied[b..b + 3].copy_from_slice(&[f.x, f.y, f.z]);
                 }
             }
@@ -468,8 +446,7 @@ impl MujocoSim {
                 let (_, b) = e.addr[j];
                 let iv = mm.idx_v[j];
                 if let JointType::FreeFlyer = mm.joints[j] {
-                    let iq = mm.idx_q[j];
-                    let r = Quat::new(s.q[iq + 3], s.q[iq + 4], s.q[iq + 5], s.q[iq + 6]).to_rotation();
+                    let r = base_rotation(&s.q, mm.idx_q[j]);
                     let w = Vec3::new(qvel[b + 3], qvel[b + 4], qvel[b + 5]);
                     let v_local = Vec3::new(s.v[iv], s.v[iv + 1], s.v[iv + 2]);
                     let lin =
@@ -488,27 +465,16 @@ impl MujocoSim {
     }
 
     fn set_weld(&mut self, i: usize, active: bool) {
-        let (b1, b2, a_in_b1, eq) = {
+        let (b1, b2, eq) = {
             let w = &self.welds[i];
-            (w.body1, w.body2, w.a_in_body1, w.eq)
+            (w.body1, w.body2, w.eq)
         };
         if active {
             let (m, d) = raw::split(&mut self.data);
             raw::forward(m, d);
-            let (p1, q1) = (raw::xpos(m, d, b1), raw::xquat(m, d, b1));
-            let (p2, q2) = (raw::xpos(m, d, b2), raw::xquat(m, d, b2));
-            let w1 = Se3::new(
-                Quat::new(q1[1], q1[2], q1[3], q1[0]).to_rotation(),
-                Vec3::new(p1[0], p1[1], p1[2]),
-            );
-            let w2 = Se3::new(
-                Quat::new(q2[1], q2[2], q2[3], q2[0]).to_rotation(),
-                Vec3::new(p2[0], p2[1], p2[2]),
-            );
             // The relative pose of body 2 in body 1 at this instant; the error is measured at body 2's
             // origin (anchor 0: MuJoCo's anchor, with a relative pose given, is not a point of either body).
-            let rel = w1.inverse() * w2;
-            let _ = a_in_b1;
+            let rel = body_pose(m, d, b1).inverse() * body_pose(m, d, b2);
             let qr = Quat::from_rotation(&rel.rotation);
             let mm = raw::model_mut(&mut self.data);
             let data = raw::eq_data_mut(mm, eq);
@@ -584,11 +550,9 @@ impl MujocoSim {
             raw::equality_rows(d, w.eq, &mut w.rows);
             raw::rows_generalized_force(m, d, &w.rows, &mut self.scratch_efc, &mut self.scratch_nv);
             let g = &self.scratch_nv[dof..dof + 6];
-            let p = raw::xpos(m, d, w.body2);
-            let r = rot_from_rows(&raw::xmat(m, d, w.body2));
+            let pose = body_pose(m, d, w.body2);
             let f = Vec3::new(g[0], g[1], g[2]);
-            let tau = r * Vec3::new(g[3], g[4], g[5]);
-            let n = Vec3::new(p[0], p[1], p[2]).cross(f) + tau;
+            let n = pose.translation.cross(f) + pose.rotation * Vec3::new(g[3], g[4], g[5]);
             for (s, x) in w.sum.iter_mut().zip([f.x, f.y, f.z, n.x, n.y, n.z]) {
                 *s += x;
             }
@@ -598,9 +562,7 @@ impl MujocoSim {
         }
         let step_f = &mut self.scratch_sole;
         step_f.iter_mut().for_each(|x| *x = 0.0);
-        for st in &mut self.stray {
-            st.iter_mut().for_each(|x| *x = false);
-        }
+        self.stray.iter_mut().for_each(|x| *x = false);
         for (i, c) in raw::contacts(d).iter().enumerate() {
             let (g1, g2) = (c.geom[0] as usize, c.geom[1] as usize);
             let other = if g1 == self.floor {
@@ -616,12 +578,8 @@ impl MujocoSim {
                 for k in 0..3 {
                     self.soles[si].sum_fp[k] += fnorm * c.pos[k];
                 }
-            } else if let Some(ei) = self.geom_entity.get(other).copied().flatten() {
-                let st = &mut self.stray[ei];
-                if st.len() != self.geom_entity.len() {
-                    st.resize(self.geom_entity.len(), false);
-                }
-                st[other] = true;
+            } else if self.geom_entity.get(other).copied().flatten().is_some() {
+                self.stray[other] = true;
             }
         }
         for (si, s) in self.soles.iter_mut().enumerate() {
@@ -636,9 +594,11 @@ impl MujocoSim {
                 s.min_margin = s.min_margin.min(margin);
             }
         }
-        for (ei, st) in self.stray.iter().enumerate() {
-            let n = st.iter().filter(|x| **x).count();
-            self.meas.other_floor_contacts[ei] = self.meas.other_floor_contacts[ei].max(n);
+        for (ei, most) in self.meas.other_floor_contacts.iter_mut().enumerate() {
+            let n = (self.stray.iter().zip(&self.geom_entity))
+                .filter(|(touched, e)| **touched && **e == Some(ei))
+                .count();
+            *most = (*most).max(n);
         }
     }
 }
@@ -731,7 +691,7 @@ impl Simulator for MujocoSim {
                     if v.len() != m.nv {
                         return Err(err("reference v", m.nv, v.len()));
                     }
-                    check_finite("acceleration", &e.name, v)?;
+                    check_finite("reference v", &e.name, v)?;
                     e.cmd_q.copy_from_slice(q);
                     normalize(m, &mut e.cmd_q).map_err(|source| SimError::Dynamics {
                         entity: e.name.clone(),
@@ -758,10 +718,7 @@ impl Simulator for MujocoSim {
             s.min_margin = f64::INFINITY;
         }
         self.meas.other_floor_contacts.iter_mut().for_each(|x| *x = 0);
-        let warnings_before: Vec<i32> = DIVERGENCE_WARNINGS
-            .iter()
-            .map(|&w| raw::warning_count(self.data.ffi(), w))
-            .collect();
+        let warnings_before = DIVERGENCE_WARNINGS.map(|w| raw::warning_count(self.data.ffi(), w));
         for sub in 0..n_sub {
             let s = sub as f64 * self.timestep;
             for ei in 0..self.ents.len() {
@@ -778,7 +735,9 @@ impl Simulator for MujocoSim {
                         gains, feedforward, ..
                     } => {
                         let mm = &*e.model;
-                        self.scratch_bias.copy_from_slice(raw::qfrc_bias(m, d));
+                        if *feedforward == Feedforward::Bias {
+                            self.scratch_bias.copy_from_slice(raw::qfrc_bias(m, d));
+                        }
                         let bias = &self.scratch_bias;
                         let ctrl = raw::ctrl_mut(m, d);
                         for &(act, iv) in &e.actuators {
@@ -861,9 +820,7 @@ impl Simulator for MujocoSim {
             } else {
                 f64::NAN
             };
-            let gp = raw::geom_xpos(m, d, s.geom);
-            r.position_world = gp;
-            let _ = SOLE_THICKNESS_M;
+            r.position_world = raw::geom_xpos(m, d, s.geom);
         }
         self.meas.substeps = n_sub;
         self.meas.physics_step_us = start.elapsed().as_secs_f64() * 1e6;
