@@ -9,7 +9,8 @@ use anyhow::{Context, Result};
 use mrqp_mujoco::MujocoSim;
 use mrqp_scenario::report::Summary;
 use mrqp_scenario::run::{
-    ControlMode, HumanDrive, Method, Physics, RobotActuation, RobotPolicy, RunOptions, RunResult, run,
+    ControlMode, HumanDrive, Method, Physics, RobotActuation, RobotPolicy, RunOptions, RunResult,
+    physics_run, run,
 };
 use mrqp_sim::Simulator;
 use serde::Serialize;
@@ -131,36 +132,21 @@ pub struct SweepRow {
 }
 
 fn cell(r: &RunResult) -> SweepCell {
-    let last = r.ticks.iter().rev().find_map(|t| t.physics.clone());
-    let robot_fell = r
-        .ticks
-        .iter()
-        .filter_map(|t| t.physics.as_ref())
-        .any(|p| p.robot_fell());
-    let human_fell = r
-        .ticks
-        .iter()
-        .filter_map(|t| t.physics.as_ref())
-        .any(|p| p.human_fell());
+    let p = physics_run(r, "", f64::NAN);
+    let measured = r.ticks.iter().any(|t| t.physics.is_some());
     SweepCell {
-        robot_standing: !robot_fell,
-        human_standing: !human_fell && r.stopped.is_none(),
+        robot_standing: !p.robot_fell,
+        human_standing: !p.human_fell && r.stopped.is_none(),
         completed: r.stopped.is_none(),
         human_com_margin_min_m: r
             .ticks
             .iter()
             .map(|t| t.human_margin)
             .fold(f64::INFINITY, f64::min),
-        robot_max_tilt_deg: r
-            .ticks
-            .iter()
-            .filter_map(|t| t.physics.as_ref().map(|p| p.robot_tilt_deg))
-            .fold(0.0, f64::max),
-        stopped: r
+        robot_max_tilt_deg: if measured { p.robot_max_tilt_deg } else { 0.0 },
+        stopped: p
             .stopped
-            .as_ref()
-            .map(|e| e.to_string())
-            .or_else(|| last.is_none().then(|| "no physics measurements".to_string())),
+            .or_else(|| (!measured).then(|| "no physics measurements".to_string())),
     }
 }
 

@@ -70,7 +70,7 @@ fn balance_assist_in_mujoco_only_the_whole_body_mrqp_keeps_both_standing() {
     // position control, where the reach rolls the feet, 11.5 %.
     let ticks = physics(&mrqp).count();
     let edge = physics(&mrqp)
-        .filter(|p| p.robot_cop_margin_m.is_finite() && p.robot_cop_margin_m < 0.001)
+        .filter(|p| p.robot_cop_margin_m.is_finite() && p.robot_cop_margin_m < mrqp_scenario::run::COP_EDGE_M)
         .count();
     assert!(
         edge * 20 < ticks,

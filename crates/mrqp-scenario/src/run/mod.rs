@@ -26,7 +26,7 @@ mod outputs;
 mod physics;
 mod system;
 
-pub use outputs::{Outcome, run_scenario};
+pub use outputs::{COP_EDGE_M, Outcome, physics_run, run_scenario};
 pub use physics::{
     ControlMode, EngineFactory, HUMAN_ARMATURE, HUMAN_FALL_DROP_M, HUMAN_FALL_TILT_DEG, HUMAN_GRIPS,
     HUMAN_PD, HumanDrive, Physics, PhysicsTick, ROBOT_FALL_DROP_M, ROBOT_FALL_TILT_DEG, ROBOT_GRIPS,
@@ -353,8 +353,9 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
             (p.engine)(&w)?
         }
     };
-    // Controller entity e is simulator entity sim_of[e].
+    // Controller entity e is simulator entity sim_of[e] and is named ctrl_names[e].
     let mut sim_of = Vec::new();
+    let mut ctrl_names = Vec::new();
     for name in [ROBOT, HUMAN, POLE] {
         if let Some(e) = c.entity_index(name) {
             if sim_of.len() != e {
@@ -368,6 +369,7 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
                 .position(|x| x == name)
                 .ok_or_else(|| ScenarioError::Setup(format!("the simulation has no entity {name}")))?;
             sim_of.push(i);
+            ctrl_names.push(name.to_string());
         }
     }
     let sim_human = sim.entity_names().iter().position(|x| x == HUMAN);
@@ -376,11 +378,6 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
         None => None,
     };
     let pole_index = sim_of[sim_of.len() - 1];
-    let ctrl_names: Vec<String> = [ROBOT, HUMAN, POLE]
-        .iter()
-        .filter(|n| c.entity_index(n).is_some())
-        .map(|n| n.to_string())
-        .collect();
     let mut log = match log_path {
         Some(p) => Some(CsvLog::create(
             p,
@@ -508,10 +505,16 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
         rec.human_margin = human_polygon.signed_distance([human_com.x, human_com.y]);
         let mut f_pole = Vec3::ZERO;
         let mut n_feet = Vec3::ZERO;
+        // The controller's force of each robot grip on the pole (world, N), for the physics readings.
+        let mut qp_grips = [[0.0; 3]; 2];
         let p_ground = Vec3::new(p_robot[0], p_robot[1], 0.0);
         for (i, &g) in grips.iter().enumerate() {
             let co = &c.output().contacts[g];
-            f_pole += co.reaction_world.linear;
+            let f = co.reaction_world.linear;
+            f_pole += f;
+            if let Some(q) = qp_grips.get_mut(i) {
+                *q = [f.x, f.y, f.z];
+            }
             // Moment of the wrench on the robot about the support centre: n_O − p × f.
             n_feet += co.wrench_world.angular - p_ground.cross(co.wrench_world.linear);
             if i == 0 {
@@ -555,14 +558,6 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
             acc[i].copy_from_slice(&out.entities[e].acceleration);
             tau[i].copy_from_slice(&out.entities[e].torques);
         }
-        let qp_grips = {
-            let mut g = [[0.0; 3]; 2];
-            for (k, &gi) in grips.iter().enumerate().take(2) {
-                let f = c.output().contacts[gi].reaction_world.linear;
-                g[k] = [f.x, f.y, f.z];
-            }
-            g
-        };
         {
             let mut cmds: Vec<EntityCommand> = (0..n_sim)
                 .map(|i| EntityCommand {

@@ -76,8 +76,9 @@ fn backward_shift(r: &RunResult) -> f64 {
 /// A centre of pressure closer than this to its sole's edge (m) counts as at the edge.
 pub const COP_EDGE_M: f64 = 0.001;
 
-/// The physics figures of one run (`wall_s`: its wall time).
-fn physics_run(r: &RunResult, description: &str, wall_s: f64) -> PhysicsRun {
+/// The physics figures of one run (`wall_s`: its wall time, for the real-time factor; NaN when not
+/// known).
+pub fn physics_run(r: &RunResult, description: &str, wall_s: f64) -> PhysicsRun {
     let p: Vec<&super::PhysicsTick> = r.ticks.iter().filter_map(|t| t.physics.as_ref()).collect();
     let max = |f: &dyn Fn(&super::PhysicsTick) -> f64| p.iter().map(|x| f(x)).fold(f64::NAN, f64::max);
     let fell_at = r
