@@ -1,9 +1,16 @@
-//! Helpers for tests: where the robot models fetched by `cargo xtask models` are, and how to read the
-//! Pinocchio golden fixtures `fixtures/dynamics/<case>.json` (format in `fixtures/dynamics/README.md`).
+//! Helpers for tests: where the robot models fetched by `cargo xtask models` are, how to read the
+//! Pinocchio golden fixtures `fixtures/dynamics/<case>.json` (format in `fixtures/dynamics/README.md`), the
+//! seeded generator of every test and benchmark ([`SplitMix64`]) and the counting allocator of the
+//! allocation and memory tests ([`alloc::Counting`]).
 //!
-//! This crate is a leaf: it knows the files, not the dynamics, so any crate's tests can use it.
+//! This crate is a leaf: it depends on no crate of the workspace (it knows the files, not the dynamics), so
+//! every crate's tests can use it, and the `testing` features of the library crates build their sample
+//! generators on its [`SplitMix64`].
 
 pub mod alloc;
+pub mod rng;
+
+pub use rng::SplitMix64;
 
 use std::path::{Path, PathBuf};
 
