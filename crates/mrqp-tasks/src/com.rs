@@ -18,10 +18,11 @@
 use mrqp_dynamics::spatial::{Force, Vec3};
 use mrqp_dynamics::{Data, Model};
 
-use crate::common::{Gains, check_weights, put_vec3};
+use crate::common::{Gains, put_vec3};
 use crate::error::{TaskError, non_negative};
 use crate::layout::{EntityId, VariableBlock, VariableLayout};
 use crate::rows::TaskRows;
+use crate::task::impl_task;
 
 fn check_nv(layout: &VariableLayout, entity: EntityId, model: &Model) -> Result<usize, TaskError> {
     let nv = layout.entity(entity)?.nv;
@@ -43,8 +44,6 @@ pub struct ComTask {
     velocity: Vec3,
     acceleration: Vec3,
     gains: Gains,
-    weight: f64,
-    dim_weights: [f64; 3],
     rows: TaskRows,
     nv: usize,
     com: Vec3,
@@ -61,17 +60,14 @@ impl ComTask {
         weight: f64,
     ) -> Result<Self, TaskError> {
         gains.check()?;
-        check_weights(weight, &[1.0; 3], 3)?;
         let nv = check_nv(layout, entity, model)?;
         let mut rows = TaskRows::new(layout, 3, &[VariableBlock::Acceleration(entity)])?;
-        rows.set_weights(weight, &[1.0; 3]);
+        rows.set_weight(weight)?;
         let mut t = ComTask {
             target: Vec3::ZERO,
             velocity: Vec3::ZERO,
             acceleration: Vec3::ZERO,
             gains,
-            weight,
-            dim_weights: [1.0; 3],
             rows,
             nv,
             com: Vec3::ZERO,
@@ -87,30 +83,6 @@ impl ComTask {
         self.target = c;
         self.velocity = dc;
         self.acceleration = ddc;
-        Ok(())
-    }
-    /// Sets the gains.
-    pub fn set_gains(&mut self, gains: Gains) -> Result<(), TaskError> {
-        gains.check()?;
-        self.gains = gains;
-        Ok(())
-    }
-    /// The gains.
-    pub fn gains(&self) -> Gains {
-        self.gains
-    }
-    /// Sets the task weight.
-    pub fn set_weight(&mut self, weight: f64) -> Result<(), TaskError> {
-        check_weights(weight, &self.dim_weights, 3)?;
-        self.weight = weight;
-        self.rows.set_weights(weight, &self.dim_weights);
-        Ok(())
-    }
-    /// Sets the per-axis weights (x, y, z world), e.g. `[1, 1, 0]` for the ground projection only.
-    pub fn set_dim_weights(&mut self, w: &[f64]) -> Result<(), TaskError> {
-        check_weights(self.weight, w, 3)?;
-        self.dim_weights.copy_from_slice(w);
-        self.rows.set_weights(self.weight, &self.dim_weights);
         Ok(())
     }
     /// The CoM at the last update (world, m).
@@ -143,10 +115,6 @@ impl ComTask {
         put_vec3(&mut self.rows.rhs, 0, rhs);
         Ok(())
     }
-    /// The rows written by the last [`Self::update`].
-    pub fn rows(&self) -> &TaskRows {
-        &self.rows
-    }
 }
 
 /// Centroidal momentum task (see the [module docs](self)). Precondition of [`Self::update`]: `Data`
@@ -156,8 +124,6 @@ pub struct MomentumTask {
     target: Force,
     rate: Force,
     gain: f64,
-    weight: f64,
-    dim_weights: [f64; 6],
     rows: TaskRows,
     nv: usize,
 }
@@ -172,16 +138,13 @@ impl MomentumTask {
         weight: f64,
     ) -> Result<Self, TaskError> {
         non_negative("momentum gain", gain)?;
-        check_weights(weight, &[1.0; 6], 6)?;
         let nv = check_nv(layout, entity, model)?;
         let mut rows = TaskRows::new(layout, 6, &[VariableBlock::Acceleration(entity)])?;
-        rows.set_weights(weight, &[1.0; 6]);
+        rows.set_weight(weight)?;
         Ok(MomentumTask {
             target: Force::ZERO,
             rate: Force::ZERO,
             gain,
-            weight,
-            dim_weights: [1.0; 6],
             rows,
             nv,
         })
@@ -201,20 +164,6 @@ impl MomentumTask {
     pub fn set_gain(&mut self, gain: f64) -> Result<(), TaskError> {
         non_negative("momentum gain", gain)?;
         self.gain = gain;
-        Ok(())
-    }
-    /// Sets the task weight.
-    pub fn set_weight(&mut self, weight: f64) -> Result<(), TaskError> {
-        check_weights(weight, &self.dim_weights, 6)?;
-        self.weight = weight;
-        self.rows.set_weights(weight, &self.dim_weights);
-        Ok(())
-    }
-    /// Sets per-row weights (6: linear then angular).
-    pub fn set_dim_weights(&mut self, w: &[f64]) -> Result<(), TaskError> {
-        check_weights(self.weight, w, 6)?;
-        self.dim_weights.copy_from_slice(w);
-        self.rows.set_weights(self.weight, &self.dim_weights);
         Ok(())
     }
     /// Writes the rows. Allocation-free.
@@ -246,8 +195,7 @@ impl MomentumTask {
         put_vec3(&mut self.rows.rhs, 3, ang);
         Ok(())
     }
-    /// The rows written by the last [`Self::update`].
-    pub fn rows(&self) -> &TaskRows {
-        &self.rows
-    }
 }
+
+impl_task!(ComTask, rows: rows, gains: gains);
+impl_task!(MomentumTask, rows: rows);

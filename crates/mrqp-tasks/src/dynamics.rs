@@ -18,10 +18,10 @@
 
 use faer::{Mat, MatRef};
 
-use crate::common::check_weights;
 use crate::error::{TaskError, finite, shaped, sized};
 use crate::layout::{ContactId, EntityId, VariableBlock, VariableLayout};
 use crate::rows::{BoundRows, ConstraintRows, TaskRows};
+use crate::task::impl_task;
 
 /// One contact's contribution to an entity's equation of motion: `−sign · jt_g · λ_contact`.
 #[derive(Clone, Copy, Debug)]
@@ -286,8 +286,6 @@ impl DynamicsRows {
 pub struct HumanTorqueTask {
     expr: Expression,
     idx: Vec<usize>,
-    weight: f64,
-    dim_weights: Vec<f64>,
     rows: TaskRows,
 }
 
@@ -303,30 +301,9 @@ impl HumanTorqueTask {
         let expr = Expression::new(layout, entity, contacts)?;
         let idx = layout.entity(entity)?.actuated_indices.clone();
         let k = idx.len();
-        check_weights(weight, &vec![1.0; k], k)?;
         let mut rows = TaskRows::new(layout, k, &expr.blocks())?;
-        rows.set_weights(weight, &vec![1.0; k]);
-        Ok(HumanTorqueTask {
-            expr,
-            idx,
-            weight,
-            dim_weights: vec![1.0; k],
-            rows,
-        })
-    }
-    /// Sets the task weight.
-    pub fn set_weight(&mut self, weight: f64) -> Result<(), TaskError> {
-        check_weights(weight, &self.dim_weights, self.dim_weights.len())?;
-        self.weight = weight;
-        self.rows.set_weights(weight, &self.dim_weights);
-        Ok(())
-    }
-    /// Sets per-joint weights (one per actuated coordinate).
-    pub fn set_dim_weights(&mut self, w: &[f64]) -> Result<(), TaskError> {
-        check_weights(self.weight, w, self.dim_weights.len())?;
-        self.dim_weights.copy_from_slice(w);
-        self.rows.set_weights(self.weight, &self.dim_weights);
-        Ok(())
+        rows.set_weight(weight)?;
+        Ok(HumanTorqueTask { expr, idx, rows })
     }
     /// Writes the rows from `M` (nv × nv), `b` (nv) and the contact terms. Allocation-free.
     pub fn update(
@@ -342,8 +319,6 @@ impl HumanTorqueTask {
         }
         Ok(())
     }
-    /// The rows written by the last [`Self::update`].
-    pub fn rows(&self) -> &TaskRows {
-        &self.rows
-    }
 }
+
+impl_task!(HumanTorqueTask, rows: rows);

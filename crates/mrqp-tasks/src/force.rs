@@ -2,18 +2,16 @@
 
 use faer::MatRef;
 
-use crate::common::check_weights;
 use crate::error::{TaskError, shaped, sized};
 use crate::layout::{ContactId, VariableBlock, VariableLayout};
 use crate::rows::TaskRows;
+use crate::task::impl_task;
 
 /// Force regularisation (units: N²). Either identity rows over several force blocks (`r = 0`), or the
 /// rows `G λ_c = f*` of one block with a given `G` (k × size, e.g. the generators stacked per point, in the
 /// contact's frame or the world) and target `f*` (k, N).
 #[derive(Clone, Debug)]
 pub struct ForceRegularisationTask {
-    weight: f64,
-    dim_weights: Vec<f64>,
     rows: TaskRows,
     mapped: bool,
 }
@@ -27,7 +25,6 @@ impl ForceRegularisationTask {
             sizes.push(layout.block(b)?.len());
         }
         let k: usize = sizes.iter().sum();
-        check_weights(weight, &vec![1.0; k], k)?;
         let mut rows = TaskRows::new(layout, k, &blocks)?;
         let mut r0 = 0;
         for (i, &s) in sizes.iter().enumerate() {
@@ -37,13 +34,8 @@ impl ForceRegularisationTask {
             }
             r0 += s;
         }
-        rows.set_weights(weight, &vec![1.0; k]);
-        Ok(ForceRegularisationTask {
-            weight,
-            dim_weights: vec![1.0; k],
-            rows,
-            mapped: false,
-        })
+        rows.set_weight(weight)?;
+        Ok(ForceRegularisationTask { rows, mapped: false })
     }
 
     /// `w ‖G λ_c − f*‖²` on block `contact`, `G` (k × size) given now (and by [`Self::set_mapping`]), `f* = 0`.
@@ -56,16 +48,10 @@ impl ForceRegularisationTask {
         let size = layout.block(VariableBlock::Force(contact))?.len();
         let k = g.nrows();
         shaped("G", g, k, size)?;
-        check_weights(weight, &vec![1.0; k], k)?;
         let mut rows = TaskRows::new(layout, k, &[VariableBlock::Force(contact)])?;
         rows.jacobian.piece_mut(0).copy_from(g);
-        rows.set_weights(weight, &vec![1.0; k]);
-        Ok(ForceRegularisationTask {
-            weight,
-            dim_weights: vec![1.0; k],
-            rows,
-            mapped: true,
-        })
+        rows.set_weight(weight)?;
+        Ok(ForceRegularisationTask { rows, mapped: true })
     }
 
     /// Replaces `G` (same shape). Allocation-free.
@@ -87,22 +73,6 @@ impl ForceRegularisationTask {
         self.rows.rhs.copy_from_slice(f);
         Ok(())
     }
-    /// Sets the task weight.
-    pub fn set_weight(&mut self, weight: f64) -> Result<(), TaskError> {
-        check_weights(weight, &self.dim_weights, self.dim_weights.len())?;
-        self.weight = weight;
-        self.rows.set_weights(weight, &self.dim_weights);
-        Ok(())
-    }
-    /// Sets per-row weights (k).
-    pub fn set_dim_weights(&mut self, w: &[f64]) -> Result<(), TaskError> {
-        check_weights(self.weight, w, self.dim_weights.len())?;
-        self.dim_weights.copy_from_slice(w);
-        self.rows.set_weights(self.weight, &self.dim_weights);
-        Ok(())
-    }
-    /// The rows.
-    pub fn rows(&self) -> &TaskRows {
-        &self.rows
-    }
 }
+
+impl_task!(ForceRegularisationTask, rows: rows);

@@ -22,11 +22,12 @@
 use mrqp_dynamics::spatial::{Mat3, Motion, Se3, log3};
 use mrqp_dynamics::{Data, Model};
 
-use crate::common::{Axes, Gains, check_weights, put_vec3, rows3};
+use crate::common::{Axes, Gains, put_vec3, rows3};
 use crate::error::TaskError;
 use crate::kinematics::FrameState;
 use crate::layout::{EntityId, VariableBlock, VariableLayout};
 use crate::rows::TaskRows;
+use crate::task::impl_task;
 
 /// Target of a frame task: placement and feed-forward (world axes, LOCAL_WORLD_ALIGNED at the target).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -66,8 +67,6 @@ struct FrameCore {
     state: FrameState,
     target: FrameTarget,
     gains: Gains,
-    weight: f64,
-    dim_weights: Vec<f64>,
     axes: Axes,
     rows: TaskRows,
     nv: usize,
@@ -85,7 +84,6 @@ impl FrameCore {
     ) -> Result<Self, TaskError> {
         gains.check()?;
         let k = if part == Part::Pose { 6 } else { 3 };
-        check_weights(weight, &vec![1.0; k], k)?;
         let nv = layout.entity(entity)?.nv;
         if nv != model.nv {
             return Err(TaskError::WrongSize {
@@ -96,14 +94,12 @@ impl FrameCore {
         }
         let state = FrameState::new(model, frame)?;
         let mut rows = TaskRows::new(layout, k, &[VariableBlock::Acceleration(entity)])?;
-        rows.set_weights(weight, &vec![1.0; k]);
+        rows.set_weight(weight)?;
         Ok(FrameCore {
             part,
             state,
             target: FrameTarget::fixed(Se3::IDENTITY),
             gains,
-            weight,
-            dim_weights: vec![1.0; k],
             axes: Axes::World,
             rows,
             nv,
@@ -115,20 +111,6 @@ impl FrameCore {
             return Err(TaskError::NonFinite { what: "frame target" });
         }
         self.target = t;
-        Ok(())
-    }
-
-    fn set_dim_weights(&mut self, w: &[f64]) -> Result<(), TaskError> {
-        check_weights(self.weight, w, self.dim_weights.len())?;
-        self.dim_weights.copy_from_slice(w);
-        self.rows.set_weights(self.weight, &self.dim_weights);
-        Ok(())
-    }
-
-    fn set_weight(&mut self, w: f64) -> Result<(), TaskError> {
-        check_weights(w, &self.dim_weights, self.dim_weights.len())?;
-        self.weight = w;
-        self.rows.set_weights(self.weight, &self.dim_weights);
         Ok(())
     }
 
@@ -215,24 +197,6 @@ macro_rules! frame_task {
             pub fn target(&self) -> &FrameTarget {
                 &self.core.target
             }
-            /// Sets the gains.
-            pub fn set_gains(&mut self, gains: Gains) -> Result<(), TaskError> {
-                gains.check()?;
-                self.core.gains = gains;
-                Ok(())
-            }
-            /// The gains.
-            pub fn gains(&self) -> Gains {
-                self.core.gains
-            }
-            /// Sets the task weight `w >= 0`.
-            pub fn set_weight(&mut self, weight: f64) -> Result<(), TaskError> {
-                self.core.set_weight(weight)
-            }
-            #[doc = concat!("Sets the per-dimension weights (", stringify!($k), " values `>= 0`, in the task's axes).")]
-            pub fn set_dim_weights(&mut self, w: &[f64]) -> Result<(), TaskError> {
-                self.core.set_dim_weights(w)
-            }
             /// Chooses world or local axes for the rows.
             pub fn set_axes(&mut self, axes: Axes) {
                 self.core.axes = axes;
@@ -249,11 +213,9 @@ macro_rules! frame_task {
             pub fn update(&mut self, model: &Model, data: &Data) -> Result<(), TaskError> {
                 self.core.update(model, data)
             }
-            /// The rows written by the last [`Self::update`].
-            pub fn rows(&self) -> &TaskRows {
-                &self.core.rows
-            }
         }
+
+        impl_task!($name, rows: core.rows, gains: core.gains);
     };
 }
 

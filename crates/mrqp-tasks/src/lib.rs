@@ -4,7 +4,7 @@
 //! * Row storage ([`TaskRows`], [`ConstraintRows`], [`BoundRows`]), preallocated per task or constraint,
 //!   as pieces over an explicit list of variable blocks so the assembly can exploit the block sparsity.
 //!   Sign convention: a task's cost is `Σ_i weights_i (J x − r)_i²` with `J q̈ = ÿ* − J̇ v` (see [`rows`]).
-//! * Tasks: [`PostureTask`], [`FramePositionTask`], [`FrameOrientationTask`], [`FramePoseTask`],
+//! * Tasks, each a [`Task`] (its rows, weights and gains, read and set the same way): [`PostureTask`], [`FramePositionTask`], [`FrameOrientationTask`], [`FramePoseTask`],
 //!   [`RelativePoseTask`], [`ComTask`], [`MomentumTask`], [`MirroredHandTask`] (paper eqs. 8–12),
 //!   [`ForceRegularisationTask`], [`HumanTorqueTask`].
 //! * Constraints: [`DynamicsRows`] (eq. 4, with [`TorqueLimits`]), [`ContactKinematicRows`],
@@ -28,6 +28,7 @@ mod mirror;
 mod posture;
 mod relative;
 pub mod rows;
+mod task;
 
 pub use com::{ComTask, MomentumTask};
 pub use common::{Axes, Gains};
@@ -47,3 +48,4 @@ pub use mirror::{HandMirror, MirroredHandTask, mirror_quaternion, mirror_rotatio
 pub use posture::PostureTask;
 pub use relative::RelativePoseTask;
 pub use rows::{BlockRows, BoundRows, ConstraintRows, RowBlock, TaskRows};
+pub use task::{Task, WeightsMut};

@@ -37,6 +37,7 @@ use crate::error::TaskError;
 use crate::frame::{FramePoseTask, FrameTarget};
 use crate::layout::{EntityId, VariableLayout};
 use crate::rows::TaskRows;
+use crate::task::{Task, WeightsMut};
 
 /// Eq. 8 literally: `{w, x, y, z} → {z, y, x, w}` (new `w` = old `z`, new `x` = old `y`, new `y` = old `x`,
 /// new `z` = old `w`).
@@ -172,8 +173,20 @@ impl MirroredHandTask {
         self.pose.set_target(FrameTarget::fixed(t))?;
         self.pose.update(model, data)
     }
-    /// The rows written by the last [`Self::update`].
-    pub fn rows(&self) -> &TaskRows {
+}
+
+/// The weights and gains are the wrapped pose task's.
+impl Task for MirroredHandTask {
+    fn rows(&self) -> &TaskRows {
         self.pose.rows()
+    }
+    fn weights_mut(&mut self) -> WeightsMut<'_> {
+        self.pose.weights_mut()
+    }
+    fn gains(&self) -> Option<Gains> {
+        self.pose.gains()
+    }
+    fn set_gains(&mut self, gains: Gains) -> Result<(), TaskError> {
+        self.pose.set_gains(gains)
     }
 }

@@ -11,10 +11,11 @@
 
 use mrqp_dynamics::{JointType, Model, difference};
 
-use crate::common::{Gains, check_weights};
+use crate::common::Gains;
 use crate::error::{TaskError, sized};
 use crate::layout::{EntityId, VariableBlock, VariableLayout};
 use crate::rows::TaskRows;
+use crate::task::impl_task;
 
 /// Joint-space posture task (see the [module docs](self)).
 #[derive(Clone, Debug)]
@@ -25,8 +26,6 @@ pub struct PostureTask {
     acceleration: Vec<f64>,
     error: Vec<f64>,
     gains: Gains,
-    weight: f64,
-    dim_weights: Vec<f64>,
     rows: TaskRows,
     nq: usize,
     nv: usize,
@@ -57,7 +56,6 @@ impl PostureTask {
         let first = if skip { 6 } else { 0 };
         let coords: Vec<usize> = (first..nv).collect();
         let k = coords.len();
-        check_weights(weight, &vec![1.0; k], k)?;
         let mut rows = TaskRows::new(layout, k, &[VariableBlock::Acceleration(entity)])?;
         {
             let mut p = rows.jacobian.piece_mut(0);
@@ -65,7 +63,7 @@ impl PostureTask {
                 p[(i, c)] = 1.0;
             }
         }
-        rows.set_weights(weight, &vec![1.0; k]);
+        rows.set_weight(weight)?;
         let mut t = PostureTask {
             coords,
             target: vec![0.0; model.nq],
@@ -73,8 +71,6 @@ impl PostureTask {
             acceleration: vec![0.0; nv],
             error: vec![0.0; nv],
             gains,
-            weight,
-            dim_weights: vec![1.0; k],
             rows,
             nq: model.nq,
             nv,
@@ -107,30 +103,6 @@ impl PostureTask {
         self.acceleration.copy_from_slice(a);
         Ok(())
     }
-    /// Sets the gains.
-    pub fn set_gains(&mut self, gains: Gains) -> Result<(), TaskError> {
-        gains.check()?;
-        self.gains = gains;
-        Ok(())
-    }
-    /// The gains.
-    pub fn gains(&self) -> Gains {
-        self.gains
-    }
-    /// Sets the task weight.
-    pub fn set_weight(&mut self, weight: f64) -> Result<(), TaskError> {
-        check_weights(weight, &self.dim_weights, self.dim_weights.len())?;
-        self.weight = weight;
-        self.rows.set_weights(weight, &self.dim_weights);
-        Ok(())
-    }
-    /// Sets per-row weights (one per selected coordinate).
-    pub fn set_dim_weights(&mut self, w: &[f64]) -> Result<(), TaskError> {
-        check_weights(self.weight, w, self.dim_weights.len())?;
-        self.dim_weights.copy_from_slice(w);
-        self.rows.set_weights(self.weight, &self.dim_weights);
-        Ok(())
-    }
     /// `q ⊖ q*` (nv) at the last update.
     pub fn error(&self) -> &[f64] {
         &self.error
@@ -153,8 +125,6 @@ impl PostureTask {
         }
         Ok(())
     }
-    /// The rows written by the last [`Self::update`].
-    pub fn rows(&self) -> &TaskRows {
-        &self.rows
-    }
 }
+
+impl_task!(PostureTask, rows: rows, gains: gains);

@@ -21,11 +21,12 @@
 use mrqp_dynamics::spatial::{Mat3, Se3, Vec3, log3};
 use mrqp_dynamics::{Data, Model};
 
-use crate::common::{Gains, check_weights, put_vec3, rows3};
+use crate::common::{Gains, put_vec3, rows3};
 use crate::error::TaskError;
 use crate::kinematics::FrameState;
 use crate::layout::{EntityId, VariableBlock, VariableLayout};
 use crate::rows::TaskRows;
+use crate::task::impl_task;
 
 /// Relative pose task between frames of two entities (see the [module docs](self)).
 #[derive(Clone, Debug)]
@@ -35,8 +36,6 @@ pub struct RelativePoseTask {
     same_entity: bool,
     target: Se3,
     gains: Gains,
-    weight: f64,
-    dim_weights: [f64; 6],
     rows: TaskRows,
 }
 
@@ -51,7 +50,6 @@ impl RelativePoseTask {
         weight: f64,
     ) -> Result<Self, TaskError> {
         gains.check()?;
-        check_weights(weight, &[1.0; 6], 6)?;
         for (e, m) in [(entity_a, model_a), (entity_b, model_b)] {
             let nv = layout.entity(e)?.nv;
             if nv != m.nv {
@@ -73,15 +71,13 @@ impl RelativePoseTask {
             &blocks_two
         };
         let mut rows = TaskRows::new(layout, 6, blocks)?;
-        rows.set_weights(weight, &[1.0; 6]);
+        rows.set_weight(weight)?;
         Ok(RelativePoseTask {
             a: FrameState::new(model_a, frame_a)?,
             b: FrameState::new(model_b, frame_b)?,
             same_entity,
             target: Se3::IDENTITY,
             gains,
-            weight,
-            dim_weights: [1.0; 6],
             rows,
         })
     }
@@ -93,26 +89,6 @@ impl RelativePoseTask {
             });
         }
         self.target = b_from_a;
-        Ok(())
-    }
-    /// Sets the gains.
-    pub fn set_gains(&mut self, gains: Gains) -> Result<(), TaskError> {
-        gains.check()?;
-        self.gains = gains;
-        Ok(())
-    }
-    /// Sets the task weight.
-    pub fn set_weight(&mut self, weight: f64) -> Result<(), TaskError> {
-        check_weights(weight, &self.dim_weights, 6)?;
-        self.weight = weight;
-        self.rows.set_weights(weight, &self.dim_weights);
-        Ok(())
-    }
-    /// Sets per-row weights (6, world axes, position then orientation).
-    pub fn set_dim_weights(&mut self, w: &[f64]) -> Result<(), TaskError> {
-        check_weights(self.weight, w, 6)?;
-        self.dim_weights.copy_from_slice(w);
-        self.rows.set_weights(self.weight, &self.dim_weights);
         Ok(())
     }
     /// `[e_p; e_R]` at the last update (world; m, rad).
@@ -167,8 +143,6 @@ impl RelativePoseTask {
         rows3(&mut p, 3, jb, 3, &id, -1.0, acc);
         Ok(())
     }
-    /// The rows written by the last [`Self::update`].
-    pub fn rows(&self) -> &TaskRows {
-        &self.rows
-    }
 }
+
+impl_task!(RelativePoseTask, rows: rows, gains: gains);

@@ -19,6 +19,7 @@
 
 use faer::{Mat, MatMut, MatRef};
 
+use crate::common::check_weights;
 use crate::error::TaskError;
 use crate::layout::{VariableBlock, VariableLayout};
 use std::ops::Range;
@@ -169,8 +170,14 @@ pub struct TaskRows {
     pub jacobian: BlockRows,
     /// `r` (k).
     pub rhs: Vec<f64>,
-    /// Per-row weights `w · W_i` (k), `>= 0`.
+    /// Per-row weights `w · W_i` (k), `>= 0`: written by [`set_weight`](Self::set_weight) and
+    /// [`set_dim_weights`](Self::set_dim_weights) (a task's rows are reached only through
+    /// [`Task`](crate::Task), which exposes those two alone).
     pub weights: Vec<f64>,
+    /// The task weight `w`.
+    weight: f64,
+    /// The per-row weights `W_i` (k).
+    dim_weights: Vec<f64>,
 }
 
 impl TaskRows {
@@ -180,7 +187,42 @@ impl TaskRows {
             jacobian: BlockRows::new(layout, k, blocks)?,
             rhs: vec![0.0; k],
             weights: vec![1.0; k],
+            weight: 1.0,
+            dim_weights: vec![1.0; k],
         })
+    }
+    /// `k` zero rows over `blocks` with task weight `weight` (`>= 0`) and unit per-row weights.
+    pub fn weighted(
+        layout: &VariableLayout,
+        k: usize,
+        blocks: &[VariableBlock],
+        weight: f64,
+    ) -> Result<Self, TaskError> {
+        let mut rows = TaskRows::new(layout, k, blocks)?;
+        rows.set_weight(weight)?;
+        Ok(rows)
+    }
+    /// The task weight `w`.
+    pub fn weight(&self) -> f64 {
+        self.weight
+    }
+    /// The per-row weights `W_i` (k).
+    pub fn dim_weights(&self) -> &[f64] {
+        &self.dim_weights
+    }
+    /// Sets the task weight `w >= 0` (the rows' weights become `w · W_i`).
+    pub fn set_weight(&mut self, weight: f64) -> Result<(), TaskError> {
+        check_weights(weight, &self.dim_weights, self.nrows())?;
+        self.weight = weight;
+        self.apply_weights();
+        Ok(())
+    }
+    /// Sets the per-row weights `W_i` (k values `>= 0`, in the task's row order).
+    pub fn set_dim_weights(&mut self, dim_weights: &[f64]) -> Result<(), TaskError> {
+        check_weights(self.weight, dim_weights, self.nrows())?;
+        self.dim_weights.copy_from_slice(dim_weights);
+        self.apply_weights();
+        Ok(())
     }
     /// Number of rows `k`.
     pub fn nrows(&self) -> usize {
@@ -217,10 +259,9 @@ impl TaskRows {
             .map(|((a, r), w)| w * (a - r) * (a - r))
             .sum())
     }
-    /// Sets the weights to `w · W_i` from a task weight and per-row weights `dim_weights` (k).
-    pub(crate) fn set_weights(&mut self, w: f64, dim_weights: &[f64]) {
-        for (o, d) in self.weights.iter_mut().zip(dim_weights) {
-            *o = w * d;
+    fn apply_weights(&mut self) {
+        for (o, d) in self.weights.iter_mut().zip(&self.dim_weights) {
+            *o = self.weight * d;
         }
     }
 }

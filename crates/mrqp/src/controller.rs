@@ -13,7 +13,7 @@ use mrqp_tasks::{
     BlockRows, BoundRows, ComBoundDamper, ComTask, ContactKinematicRows, ContactTerm, DynamicsRows,
     EntityScratch, ForceRegularisationTask, FrameOrientationTask, FramePoseTask, FramePositionTask,
     FrameState, FrameTarget, HumanTorqueTask, JointLimitDamper, MirroredHandTask, MomentumTask, PostureTask,
-    RelativePoseTask, SurfaceSide, TaskRows, VariableBlock, VariableLayout, prepare_entity,
+    RelativePoseTask, SurfaceSide, Task, TaskRows, VariableBlock, VariableLayout, prepare_entity,
 };
 
 pub(crate) mod collision;
