@@ -6,20 +6,20 @@ use std::path::{Path, PathBuf};
 
 use mrqp_test_support::workspace_root;
 
-/// Third-party crates that may enter the workspace through one crate only.
-const OWNED: &[(&str, &str)] = &[
-    ("urdf-rs", "mrqp-urdf"),
-    ("parry3d-f64", "mrqp-collision"),
-    ("clarabel", "mrqp-qp"),
-    ("quick-xml", "mrqp-mocap"),
-    ("plotters", "mrqp-scenario"),
-    ("png", "mrqp-scenario"),
-    ("dejavu", "mrqp-scenario"),
-    ("indicatif", "mrqp-scenario"),
-    ("zmij", "mrqp-scenario"),
-    ("itoa", "mrqp-scenario"),
-    ("mujoco-rs", "mrqp-mujoco"),
-    ("clap", "mrqp-cli"),
+/// Third-party crates that may enter the workspace only through the crates listed with them.
+const OWNED: &[(&str, &[&str])] = &[
+    ("parry3d-f64", &["mrqp-collision"]),
+    ("clarabel", &["mrqp-qp"]),
+    // The workspace's one XML parser, inside its two IO crates (ADR 0014).
+    ("quick-xml", &["mrqp-mocap", "mrqp-urdf"]),
+    ("plotters", &["mrqp-scenario"]),
+    ("png", &["mrqp-scenario"]),
+    ("dejavu", &["mrqp-scenario"]),
+    ("indicatif", &["mrqp-scenario"]),
+    ("zmij", &["mrqp-scenario"]),
+    ("itoa", &["mrqp-scenario"]),
+    ("mujoco-rs", &["mrqp-mujoco"]),
+    ("clap", &["mrqp-cli"]),
 ];
 
 /// The command-line crates (binaries): they may use anyhow and write files (xtask is outside `crates/`).
@@ -90,11 +90,12 @@ fn third_party_crates_enter_through_their_owner() {
     for dir in crates() {
         let manifest = fs::read_to_string(dir.join("Cargo.toml")).expect("manifest");
         let deps = dependencies(&manifest);
-        for (dep, owner) in OWNED {
-            if deps.iter().any(|d| d == dep) && name(&dir) != *owner {
+        for (dep, owners) in OWNED {
+            if deps.iter().any(|d| d == dep) && !owners.contains(&name(&dir).as_str()) {
                 bad.push(format!(
-                    "{} depends on {dep}, which only {owner} may use",
-                    name(&dir)
+                    "{} depends on {dep}, which only {} may use",
+                    name(&dir),
+                    owners.join(" and ")
                 ));
             }
         }
@@ -123,7 +124,6 @@ fn owned_types_do_not_appear_in_public_signatures() {
                     continue;
                 }
                 for krate in [
-                    "urdf_rs::",
                     "parry3d_f64::",
                     "clarabel::",
                     "quick_xml::",

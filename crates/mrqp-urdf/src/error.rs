@@ -52,8 +52,6 @@ impl fmt::Display for Location {
 /// - [`UrdfError::TooDeep`]: a chain of more than [`crate::MAX_TREE_DEPTH`] joints.
 /// - [`UrdfError::Unrepresentable`]: [`crate::write_urdf`] was given a spec that URDF cannot express
 ///   (a spherical joint, an unbounded revolute or prismatic joint).
-/// - [`UrdfError::Urdf`]: the underlying URDF library rejected a document that this crate's own checks
-///   accepted; this indicates a gap in those checks.
 ///
 /// # How to handle them
 ///
@@ -202,12 +200,6 @@ pub enum UrdfError {
         /// Why.
         reason: String,
     },
-    /// The URDF library rejected the document after this crate's checks passed.
-    #[error("URDF parser: {message}")]
-    Urdf {
-        /// The library's message.
-        message: String,
-    },
 }
 
 impl From<ModelError> for UrdfError {
@@ -231,7 +223,7 @@ impl UrdfError {
             | UrdfError::UnsupportedJointType { at, .. }
             | UrdfError::TooDeep { at, .. } => Some(at),
             UrdfError::Model { at, .. } => at.as_ref(),
-            UrdfError::Io { .. } | UrdfError::Unrepresentable { .. } | UrdfError::Urdf { .. } => None,
+            UrdfError::Io { .. } | UrdfError::Unrepresentable { .. } => None,
         }
     }
 
@@ -249,7 +241,7 @@ impl UrdfError {
             | UrdfError::UnsupportedJointType { at, .. }
             | UrdfError::TooDeep { at, .. } => Some(at),
             UrdfError::Model { at, .. } => at.as_mut(),
-            UrdfError::Io { .. } | UrdfError::Unrepresentable { .. } | UrdfError::Urdf { .. } => None,
+            UrdfError::Io { .. } | UrdfError::Unrepresentable { .. } => None,
         };
         if let Some(at) = at {
             at.file = Some(path.to_path_buf());

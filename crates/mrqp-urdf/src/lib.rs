@@ -72,7 +72,7 @@
 //! [`write_urdf`] writes what [`parse_str`] reads, so that parse → write → parse is the identity on specs
 //! (to rounding of `rpy`); spherical joints cannot be written ([`UrdfError::Unrepresentable`]).
 //!
-//! urdf-rs is used internally and none of its types appear in this API.
+//! The text is parsed once, by quick-xml (ADR 0014); none of its types appear in this API.
 
 #![allow(
     clippy::result_large_err,

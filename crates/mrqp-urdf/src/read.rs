@@ -1,13 +1,13 @@
 //! URDF text -> [`ModelSpec`], following urdfdom and Pinocchio's `buildModel`.
 //!
-//! Reading happens in three passes:
-//! 1. [`crate::xml`] checks that the text is well-formed XML and keeps the position of every element;
+//! Reading happens in two passes over one parse of the text (ADR 0014):
+//! 1. [`crate::xml`] checks that the text is well-formed XML and keeps the position of every element and
+//!    attribute;
 //! 2. `Scan` walks the element tree, checks every URDF element this crate uses (required attributes and
 //!    elements, number syntax, finiteness, joint types), applies urdfdom's defaults, records what is
-//!    ignored, and writes a reduced, normalised document with only the used elements and explicit values;
-//! 3. urdf-rs parses that reduced document into its `Robot`, from which the [`ModelSpec`] is built; the spec is
-//!    then compiled once by [`Model::compile`] to validate the tree (names, parents, roots, cycles, inertias),
-//!    and compile errors are given the position of the element at fault.
+//!    ignored, and builds the [`ModelSpec`]; the spec is then compiled once by [`Model::compile`] to validate
+//!    the tree (names, parents, roots, cycles, inertias), and compile errors are given the position of the
+//!    element at fault.
 
 use std::collections::{HashMap, HashSet, VecDeque};
 use std::path::Path;
@@ -94,49 +94,20 @@ fn loc(p: Pos) -> Location {
     }
 }
 
-/// An element or attribute kept for the reduced document.
-fn el(name: &str, pos: Pos, attrs: Vec<(&str, String)>, children: Vec<Element>) -> Element {
-    Element {
-        name: name.to_string(),
-        pos,
-        attrs: attrs
-            .into_iter()
-            .map(|(n, v)| Attr {
-                name: n.to_string(),
-                value: v,
-                pos,
-            })
-            .collect(),
-        children,
-    }
-}
-
-fn num(x: f64) -> String {
-    format!("{x:?}")
-}
-
-fn vec_str(v: &[f64]) -> String {
-    v.iter().map(|x| num(*x)).collect::<Vec<_>>().join(" ")
-}
-
-/// What the scan learnt about a link.
+/// Where a link's elements are, for the errors found after the scan.
 struct LinkInfo {
     name: String,
     pos: Pos,
-    /// Position of `<inertial>`, and the rotation of its origin when given as a quaternion.
-    inertial: Option<(Pos, Option<Mat3>)>,
+    /// Position of `<inertial>`.
+    inertial: Option<Pos>,
 }
 
-/// What the scan learnt about a joint.
+/// Where a joint's elements are, for the errors found after the scan.
 struct JointInfo {
     name: String,
     pos: Pos,
     parent_pos: Pos,
     child_pos: Pos,
-    /// Rotation of `<origin>` when given as a quaternion (URDF >= 1.1): used as is, like urdfdom.
-    quat_rotation: Option<Mat3>,
-    /// Whether `<limit>` is present.
-    has_limit: bool,
 }
 
 struct Scan {
@@ -146,6 +117,7 @@ struct Scan {
     links: Vec<LinkInfo>,
     joints: Vec<JointInfo>,
     ignored: Vec<Ignored>,
+    spec: ModelSpec,
 }
 
 fn single<'a>(parent: &'a Element, name: &str, owner: &str) -> Result<Option<&'a Element>, UrdfError> {
@@ -221,8 +193,9 @@ impl Scan {
         });
     }
 
-    /// Checks `<origin>`; returns the reduced element (xyz and rpy only) and the quaternion rotation if any.
-    fn origin(&mut self, o: &Element, owner: &str) -> Result<(Element, Option<Mat3>), UrdfError> {
+    /// Reads `<origin>`: `xyz` (default 0) and the rotation, `Rz(yaw) Ry(pitch) Rx(roll)` from `rpy` (default
+    /// 0) or, from URDF 1.1 on, the normalised `quat_xyzw` used as is (as urdfdom).
+    fn origin(&mut self, o: &Element, owner: &str) -> Result<Se3, UrdfError> {
         let xyz = o.attr("xyz").map(|a| numbers::<3>(o, a, owner)).transpose()?;
         let rpy = o.attr("rpy").map(|a| numbers::<3>(o, a, owner)).transpose()?;
         let mut quat_rotation = None;
@@ -254,44 +227,38 @@ impl Scan {
                 self.ignore(IgnoredKind::Attribute("origin@quat_xyzw".into()), owner, qa.pos);
             }
         }
-        let reduced = el(
-            "origin",
-            o.pos,
-            vec![
-                ("xyz", vec_str(&xyz.unwrap_or([0.0; 3]))),
-                ("rpy", vec_str(&rpy.unwrap_or([0.0; 3]))),
-            ],
-            vec![],
-        );
-        Ok((reduced, quat_rotation))
+        let [roll, pitch, yaw] = rpy.unwrap_or([0.0; 3]);
+        let rotation = quat_rotation.unwrap_or_else(|| Mat3::from_rpy(roll, pitch, yaw));
+        Ok(Se3::new(rotation, Vec3::from_array(xyz.unwrap_or([0.0; 3]))))
     }
 
-    fn link(&mut self, l: &Element) -> Result<Element, UrdfError> {
+    /// Reads a `<link>`: its name and `<inertial>` (mass, centre of mass = origin `xyz`, tensor rotated into the
+    /// link frame, `I_link = R I Rᵀ`).
+    fn link(&mut self, l: &Element) -> Result<(), UrdfError> {
         let name = required_attr(l, "name", &self.robot_owner)?.value.clone();
         let owner = format!("link '{name}'");
-        let mut children = Vec::new();
         let mut inertial = None;
+        let mut inertial_pos = None;
         if let Some(i) = single(l, "inertial", &owner)? {
-            let (origin, quat) = match single(i, "origin", &owner)? {
-                Some(o) => {
-                    let (r, q) = self.origin(o, &owner)?;
-                    (Some(r), q)
-                }
-                None => (None, None),
+            let origin = match single(i, "origin", &owner)? {
+                Some(o) => self.origin(o, &owner)?,
+                None => Se3::IDENTITY,
             };
             let mass = required(i, "mass", &owner)?;
             let mass_value = number(mass, required_attr(mass, "value", &owner)?, &owner)?;
             let inertia = required(i, "inertia", &owner)?;
-            let mut attrs = Vec::new();
-            for k in ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"] {
-                let v = number(inertia, required_attr(inertia, k, &owner)?, &owner)?;
-                attrs.push((k, num(v)));
+            let mut t = [0.0; 6];
+            for (k, key) in ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"].into_iter().enumerate() {
+                t[k] = number(inertia, required_attr(inertia, key, &owner)?, &owner)?;
             }
-            let mut kids: Vec<Element> = origin.into_iter().collect();
-            kids.push(el("mass", mass.pos, vec![("value", num(mass_value))], vec![]));
-            kids.push(el("inertia", inertia.pos, attrs, vec![]));
-            children.push(el("inertial", i.pos, vec![], kids));
-            inertial = Some((i.pos, quat));
+            let tensor = Mat3::symmetric(t[0], t[1], t[2], t[3], t[4], t[5]);
+            let r = origin.rotation;
+            inertial = Some(InertialSpec {
+                mass: mass_value,
+                com: origin.translation,
+                inertia: r * tensor * r.transpose(),
+            });
+            inertial_pos = Some(i.pos);
         }
         for c in &l.children {
             let kind = match c.name.as_str() {
@@ -305,12 +272,15 @@ impl Scan {
         self.links.push(LinkInfo {
             name: name.clone(),
             pos: l.pos,
-            inertial,
+            inertial: inertial_pos,
         });
-        Ok(el("link", l.pos, vec![("name", name)], children))
+        self.spec.links.push(LinkSpec { name, inertial });
+        Ok(())
     }
 
-    fn joint(&mut self, j: &Element) -> Result<Element, UrdfError> {
+    /// Reads a `<joint>`: type, `<origin>`, parent and child links, `<axis>` (default `(1, 0, 0)`,
+    /// normalised) and `<limit>`.
+    fn joint(&mut self, j: &Element) -> Result<(), UrdfError> {
         let name = required_attr(j, "name", &self.robot_owner)?.value.clone();
         let owner = format!("joint '{name}'");
         let kind = required_attr(j, "type", &owner)?.value.clone();
@@ -331,29 +301,30 @@ impl Scan {
                 });
             }
         }
-        let mut children = Vec::new();
-        let mut quat_rotation = None;
-        if let Some(o) = single(j, "origin", &owner)? {
-            let (r, q) = self.origin(o, &owner)?;
-            children.push(r);
-            quat_rotation = q;
-        }
-        let mut link_ref = |role: &str| -> Result<(String, Pos), UrdfError> {
+        let parent_from_joint = match single(j, "origin", &owner)? {
+            Some(o) => self.origin(o, &owner)?,
+            None => Se3::IDENTITY,
+        };
+        let link_ref = |role: &str| -> Result<(String, Pos), UrdfError> {
             let e = required(j, role, &owner)?;
             let link = required_attr(e, "link", &owner)?.value.clone();
-            children.push(el(role, e.pos, vec![("link", link.clone())], vec![]));
             Ok((link, e.pos))
         };
-        let (_, parent_pos) = link_ref("parent")?;
-        let (_, child_pos) = link_ref("child")?;
-        if let Some(a) = single(j, "axis", &owner)? {
-            let xyz = numbers::<3>(a, required_attr(a, "xyz", &owner)?, &owner)?;
-            children.push(el("axis", a.pos, vec![("xyz", vec_str(&xyz))], vec![]));
-        }
-        let limit = single(j, "limit", &owner)?;
+        let (parent, parent_pos) = link_ref("parent")?;
+        let (child, child_pos) = link_ref("child")?;
+        let axis = match single(j, "axis", &owner)? {
+            Some(a) => Vec3::from_array(numbers::<3>(a, required_attr(a, "xyz", &owner)?, &owner)?),
+            None => Vec3::X,
+        };
+        // A zero axis is left as is: `Model::compile` rejects it, naming the joint.
+        let axis = if axis.norm() > 0.0 {
+            axis.normalized()
+        } else {
+            axis
+        };
         let bounded = matches!(kind.as_str(), "revolute" | "prismatic");
-        match limit {
-            Some(l) => children.push(self.limit(l, &owner, bounded)?),
+        let limits = match single(j, "limit", &owner)? {
+            Some(l) => Some(self.limit(l, &owner, bounded)?),
             None if bounded => {
                 return Err(UrdfError::MissingElement {
                     at: loc(j.pos),
@@ -362,8 +333,22 @@ impl Scan {
                     detail: Some(format!("a {kind} joint must have limits")),
                 });
             }
-            None => {}
-        }
+            None => None,
+        };
+        let (kind, limits) = match (kind.as_str(), limits) {
+            ("revolute", Some(l)) => (JointKind::Revolute { axis }, l),
+            ("prismatic", Some(l)) => (JointKind::Prismatic { axis }, l),
+            // A continuous joint keeps only the effort and velocity of its `<limit>` (Pinocchio's reading).
+            ("continuous", l) => {
+                let mut limits = JointLimits::default();
+                if let Some(l) = l {
+                    limits.velocity = l.velocity;
+                    limits.effort = l.effort;
+                }
+                (JointKind::Continuous { axis }, limits)
+            }
+            _ => (JointKind::Fixed, JointLimits::default()),
+        };
         for c in &j.children {
             let kind = match c.name.as_str() {
                 "origin" | "parent" | "child" | "axis" | "limit" => continue,
@@ -380,16 +365,22 @@ impl Scan {
             pos: j.pos,
             parent_pos,
             child_pos,
-            quat_rotation,
-            has_limit: limit.is_some(),
         });
-        Ok(el("joint", j.pos, vec![("name", name), ("type", kind)], children))
+        self.spec.joints.push(JointSpec {
+            name,
+            kind,
+            parent,
+            child,
+            parent_from_joint,
+            limits,
+        });
+        Ok(())
     }
 
     /// Checks `<limit>` and resolves urdfdom's defaults: before URDF 1.2, `effort` and `velocity` are
     /// required and `lower`, `upper` default to 0; from 1.2 on, revolute and prismatic joints need `lower` and
     /// `upper`, omitted values mean no limit, and negative effort or velocity limits are errors.
-    fn limit(&mut self, l: &Element, owner: &str, bounded: bool) -> Result<Element, UrdfError> {
+    fn limit(&mut self, l: &Element, owner: &str, bounded: bool) -> Result<JointLimits, UrdfError> {
         let v12 = self.version >= Version(1, 2);
         let mut vals = [0.0; 4];
         for (k, key) in ["lower", "upper", "effort", "velocity"].into_iter().enumerate() {
@@ -434,16 +425,17 @@ impl Scan {
                 self.ignore(IgnoredKind::Attribute(format!("limit@{key}")), owner, a.pos);
             }
         }
-        let attrs = ["lower", "upper", "effort", "velocity"]
-            .into_iter()
-            .zip(vals)
-            .map(|(k, v)| (k, num(v)))
-            .collect();
-        Ok(el("limit", l.pos, attrs, vec![]))
+        let [lower, upper, effort, velocity] = vals;
+        Ok(JointLimits {
+            lower,
+            upper,
+            velocity,
+            effort,
+        })
     }
 
-    /// Scans the document; returns the scan and the reduced document.
-    fn run(robot: &Element) -> Result<(Scan, Element), UrdfError> {
+    /// Scans the document into a spec (joints in document order) and the positions of its elements.
+    fn run(robot: &Element, root: RootJoint) -> Result<Scan, UrdfError> {
         if robot.name != "robot" {
             return Err(UrdfError::NotARobot {
                 at: loc(robot.pos),
@@ -451,6 +443,8 @@ impl Scan {
             });
         }
         let name = required_attr(robot, "name", "the document")?.value.clone();
+        let mut spec = ModelSpec::new(name.clone());
+        spec.root_joint = root;
         let mut scan = Scan {
             version: Version::of(robot),
             robot_pos: robot.pos,
@@ -458,17 +452,17 @@ impl Scan {
             links: Vec::new(),
             joints: Vec::new(),
             ignored: Vec::new(),
+            spec,
         };
-        let mut kids = Vec::new();
         let owner = scan.robot_owner.clone();
         for c in &robot.children {
             let kind = match c.name.as_str() {
                 "link" => {
-                    kids.push(scan.link(c)?);
+                    scan.link(c)?;
                     continue;
                 }
                 "joint" => {
-                    kids.push(scan.joint(c)?);
+                    scan.joint(c)?;
                     continue;
                 }
                 "material" => IgnoredKind::Material,
@@ -478,8 +472,7 @@ impl Scan {
             };
             scan.ignore(kind, &owner, c.pos);
         }
-        let reduced = el("robot", robot.pos, vec![("name", name)], kids);
-        Ok((scan, reduced))
+        Ok(scan)
     }
 
     /// The position of the element a model error is about.
@@ -515,9 +508,7 @@ impl Scan {
             }),
             ModelError::MultipleParents { second, .. } => joint(second).map(|j| j.pos),
             ModelError::Cycle { link: l } => link(l).map(|l| l.pos),
-            ModelError::InvalidInertia { link: l, .. } => {
-                link(l).map(|l| l.inertial.map_or(l.pos, |(p, _)| p))
-            }
+            ModelError::InvalidInertia { link: l, .. } => link(l).map(|l| l.inertial.unwrap_or(l.pos)),
             ModelError::InvalidJoint { joint: j, .. } => joint(j).map(|j| j.pos),
             _ => None,
         }
@@ -563,91 +554,6 @@ pub(crate) fn too_deep(spec: &ModelSpec) -> Option<&str> {
     None
 }
 
-/// Builds the spec from urdf-rs's robot and the scan.
-fn build(robot: &urdf_rs::Robot, scan: &Scan, root: RootJoint) -> Result<ModelSpec, UrdfError> {
-    let inconsistent = || UrdfError::Urdf {
-        message: "the parsed robot does not match the document (links or joints differ)".into(),
-    };
-    if robot.links.len() != scan.links.len() || robot.joints.len() != scan.joints.len() {
-        return Err(inconsistent());
-    }
-    let mut spec = ModelSpec::new(robot.name.clone());
-    spec.root_joint = root;
-    for (l, info) in robot.links.iter().zip(&scan.links) {
-        if l.name != info.name {
-            return Err(inconsistent());
-        }
-        let inertial = info.inertial.map(|(_, quat)| {
-            let i = &l.inertial;
-            let o = &i.origin;
-            let r = quat.unwrap_or_else(|| Mat3::from_rpy(o.rpy[0], o.rpy[1], o.rpy[2]));
-            let t = &i.inertia;
-            let tensor = Mat3::symmetric(t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz);
-            InertialSpec {
-                mass: i.mass.value,
-                com: Vec3::from_array(*o.xyz),
-                inertia: r * tensor * r.transpose(),
-            }
-        });
-        spec.links.push(LinkSpec {
-            name: l.name.clone(),
-            inertial,
-        });
-    }
-    for (j, info) in robot.joints.iter().zip(&scan.joints) {
-        if j.name != info.name {
-            return Err(inconsistent());
-        }
-        let axis = Vec3::from_array(*j.axis.xyz);
-        let axis = if axis.norm() > 0.0 {
-            axis.normalized()
-        } else {
-            axis
-        };
-        let lim = &j.limit;
-        let (kind, limits) = match j.joint_type {
-            urdf_rs::JointType::Fixed => (JointKind::Fixed, JointLimits::default()),
-            urdf_rs::JointType::Revolute | urdf_rs::JointType::Prismatic => {
-                let limits = JointLimits {
-                    lower: lim.lower,
-                    upper: lim.upper,
-                    velocity: lim.velocity,
-                    effort: lim.effort,
-                };
-                let kind = if j.joint_type == urdf_rs::JointType::Revolute {
-                    JointKind::Revolute { axis }
-                } else {
-                    JointKind::Prismatic { axis }
-                };
-                (kind, limits)
-            }
-            urdf_rs::JointType::Continuous => {
-                let mut limits = JointLimits::default();
-                if info.has_limit {
-                    limits.velocity = lim.velocity;
-                    limits.effort = lim.effort;
-                }
-                (JointKind::Continuous { axis }, limits)
-            }
-            _ => return Err(inconsistent()),
-        };
-        let o = &j.origin;
-        let rotation = info
-            .quat_rotation
-            .unwrap_or_else(|| Mat3::from_rpy(o.rpy[0], o.rpy[1], o.rpy[2]));
-        spec.joints.push(JointSpec {
-            name: j.name.clone(),
-            kind,
-            parent: j.parent.link.clone(),
-            child: j.child.link.clone(),
-            parent_from_joint: Se3::new(rotation, Vec3::from_array(*o.xyz)),
-            limits,
-        });
-    }
-    crate::sort_joints_by_name(&mut spec);
-    Ok(spec)
-}
-
 /// Reads a URDF document from a string. No IO: mesh file names (`package://...`) are never resolved.
 ///
 /// The root link is attached to the world by `root` (a free-flyer named `root_joint`, as
@@ -664,13 +570,9 @@ pub fn parse_str(xml: &str, root: RootJoint) -> Result<UrdfModel, UrdfError> {
         at: loc(e.pos),
         message: e.message,
     })?;
-    let (scan, reduced) = Scan::run(&doc)?;
-    let mut text = String::from("<?xml version=\"1.0\"?>\n");
-    xml::write(&reduced, &mut text);
-    let robot = urdf_rs::read_from_string(&text).map_err(|e| UrdfError::Urdf {
-        message: e.to_string(),
-    })?;
-    let spec = build(&robot, &scan, root)?;
+    let mut scan = Scan::run(&doc, root)?;
+    let mut spec = std::mem::replace(&mut scan.spec, ModelSpec::new(String::new()));
+    crate::sort_joints_by_name(&mut spec);
     if let Some(link) = too_deep(&spec) {
         let pos = scan
             .links

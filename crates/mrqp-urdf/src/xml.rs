@@ -1,10 +1,17 @@
-//! A minimal, non-validating XML reader that keeps the position of every element and attribute.
+//! The element tree of an XML document, with the position of every element and attribute, read by quick-xml
+//! (ADR 0014).
 //!
-//! It checks well-formedness (XML 1.0 without external entities): matched tags, quoted attributes, no duplicate
-//! attribute, known entity references, a single root element, properly terminated comments, CDATA sections,
-//! processing instructions and DOCTYPE declarations. Text content is checked for entity references and then
-//! dropped: URDF carries no information in text nodes. The reader never recurses, never panics and bounds the
-//! nesting depth, so that any input, however malformed, gives either a tree or an error with a line and column.
+//! quick-xml tokenises the text (tags, quoted attributes, comments, CDATA sections, processing instructions,
+//! DOCTYPE declarations) and decodes entity references; this module checks the rest of well-formedness
+//! (XML 1.0 without external entities): matched tags, names, no duplicate attribute, no `<` in attribute
+//! values, known entity references, a single root element, no text outside it. Text content is checked and
+//! then dropped: URDF carries no information in text nodes. The tree is built without recursion and its
+//! nesting depth is bounded, so that any input, however malformed, gives either a tree or an error with a line
+//! and column.
+
+use quick_xml::escape::EscapeError;
+use quick_xml::events::attributes::AttrError;
+use quick_xml::events::{BytesStart, Event};
 
 /// Deepest element nesting accepted (URDF documents are about six levels deep).
 const MAX_DEPTH: usize = 256;
@@ -83,11 +90,8 @@ impl<'a> Lines<'a> {
     }
 }
 
-struct Reader<'a> {
-    b: &'a [u8],
-    text: &'a str,
-    i: usize,
-    lines: Lines<'a>,
+fn is_space(c: u8) -> bool {
+    matches!(c, b' ' | b'\t' | b'\n' | b'\r')
 }
 
 fn is_name_start(c: u8) -> bool {
@@ -98,354 +102,269 @@ fn is_name_char(c: u8) -> bool {
     is_name_start(c) || c.is_ascii_digit() || c == b'-' || c == b'.'
 }
 
-fn is_space(c: u8) -> bool {
-    matches!(c, b' ' | b'\t' | b'\n' | b'\r')
+/// Whether `name` is an XML name (ASCII rules; any non-ASCII character is accepted as a name character).
+fn is_name(name: &[u8]) -> bool {
+    name.first().is_some_and(|&c| is_name_start(c)) && name.iter().all(|&c| is_name_char(c))
 }
 
-impl<'a> Reader<'a> {
+/// The byte offset of `inner` in `outer`, when `inner` is a slice of it.
+fn offset_in(outer: &str, inner: &[u8]) -> Option<usize> {
+    let d = (inner.as_ptr() as usize).checked_sub(outer.as_ptr() as usize)?;
+    (d + inner.len() <= outer.len()).then_some(d)
+}
+
+struct Builder<'a> {
+    text: &'a str,
+    lines: Lines<'a>,
+}
+
+impl<'a> Builder<'a> {
     fn err<T>(&self, at: usize, message: impl Into<String>) -> Result<T, XmlError> {
         Err(XmlError {
             pos: self.lines.pos(at),
             message: message.into(),
         })
     }
-    fn peek(&self) -> Option<u8> {
-        self.b.get(self.i).copied()
-    }
-    fn starts_with(&self, s: &str) -> bool {
-        self.b.get(self.i..).is_some_and(|r| r.starts_with(s.as_bytes()))
-    }
-    fn skip_space(&mut self) {
-        while self.peek().is_some_and(is_space) {
-            self.i += 1;
-        }
-    }
-    /// Advances past the next occurrence of `end`; error (at `start`) when there is none.
-    fn skip_past(&mut self, end: &str, start: usize, what: &str) -> Result<(), XmlError> {
-        let rest = self.b.get(self.i..).unwrap_or(&[]);
-        match rest.windows(end.len()).position(|w| w == end.as_bytes()) {
-            Some(k) => {
-                self.i += k + end.len();
-                Ok(())
-            }
-            None => self.err(start, format!("unterminated {what} (no closing `{end}`)")),
-        }
-    }
-    fn name(&mut self) -> Result<String, XmlError> {
-        let start = self.i;
-        match self.peek() {
-            Some(c) if is_name_start(c) => {}
-            Some(c) if c.is_ascii_graphic() => {
-                return self.err(start, format!("expected a name, found `{}`", c as char));
-            }
-            Some(_) => return self.err(start, "expected a name"),
-            None => return self.err(start, "unexpected end of document, expected a name"),
-        }
-        while self.peek().is_some_and(is_name_char) {
-            self.i += 1;
-        }
-        match self.text.get(start..self.i) {
-            Some(s) => Ok(s.to_string()),
-            None => self.err(start, "invalid UTF-8 in name"),
-        }
-    }
-    /// Decodes the entity reference starting at `&` (at `self.i`) and appends it to `out`.
-    fn reference(&mut self, out: &mut String) -> Result<(), XmlError> {
-        let start = self.i;
-        let rest = self.b.get(start + 1..).unwrap_or(&[]);
-        let Some(len) = rest.iter().take(32).position(|&c| c == b';') else {
-            return self.err(start, "`&` must start an entity reference such as `&amp;`");
-        };
-        let body = self.text.get(start + 1..start + 1 + len).unwrap_or("");
-        let decoded = match body {
-            "lt" => Some('<'),
-            "gt" => Some('>'),
-            "amp" => Some('&'),
-            "quot" => Some('"'),
-            "apos" => Some('\''),
-            _ => {
-                let code = if let Some(h) = body.strip_prefix("#x") {
-                    u32::from_str_radix(h, 16).ok()
-                } else if let Some(d) = body.strip_prefix('#') {
-                    d.parse::<u32>().ok()
-                } else {
-                    None
-                };
-                code.and_then(char::from_u32)
-            }
-        };
-        match decoded {
-            Some(c) => {
-                out.push(c);
-                self.i = start + len + 2;
-                Ok(())
-            }
-            None => self.err(start, format!("unknown entity reference `&{body};`")),
-        }
-    }
-    fn attr_value(&mut self) -> Result<String, XmlError> {
-        let start = self.i;
-        let quote = match self.peek() {
-            Some(q @ (b'"' | b'\'')) => q,
-            _ => return self.err(start, "attribute value must be quoted"),
-        };
-        self.i += 1;
-        let mut out = String::new();
-        loop {
-            let seg = self.i;
-            while self.peek().is_some_and(|c| c != quote && c != b'&' && c != b'<') {
-                self.i += 1;
-            }
-            out.push_str(self.text.get(seg..self.i).unwrap_or(""));
-            match self.peek() {
-                None => return self.err(start, "unterminated attribute value"),
-                Some(b'<') => {
-                    let p = self.lines.pos(self.i);
-                    return self.err(
-                        start,
-                        format!(
-                            "`<` (line {}, column {}) in the attribute value that starts here: \
-                             unbalanced quotes?",
-                            p.line, p.column
-                        ),
-                    );
+
+    /// The element of a start or empty tag whose `<` is at `start`.
+    fn element(&self, start: usize, tag: &BytesStart<'_>) -> Result<Element, XmlError> {
+        let raw_name = tag.name();
+        let raw_name = raw_name.as_ref();
+        let name_at = start + 1;
+        if !is_name(raw_name) {
+            return match raw_name.first() {
+                Some(&c) if c.is_ascii_graphic() => {
+                    self.err(name_at, format!("expected a name, found `{}`", c as char))
                 }
-                Some(b'&') => self.reference(&mut out)?,
-                Some(_) => {
-                    self.i += 1;
-                    break;
-                }
-            }
+                _ => self.err(name_at, "expected a name after `<`"),
+            };
         }
-        // Attribute-value normalisation (XML 1.0 §3.3.3): white space characters become spaces.
-        Ok(out.replace(['\t', '\n', '\r'], " "))
-    }
-    /// Skips `<!DOCTYPE ...>`, including an internal subset in brackets.
-    fn doctype(&mut self) -> Result<(), XmlError> {
-        let start = self.i;
-        self.i += "<!DOCTYPE".len();
-        let mut depth = 0usize;
-        while let Some(c) = self.peek() {
-            match c {
-                b'"' | b'\'' => {
-                    self.i += 1;
-                    let q = if c == b'"' { "\"" } else { "'" };
-                    self.skip_past(q, start, "DOCTYPE declaration")?;
-                    continue;
-                }
-                b'[' => depth += 1,
-                b']' => depth = depth.saturating_sub(1),
-                b'>' if depth == 0 => {
-                    self.i += 1;
-                    return Ok(());
-                }
-                _ => {}
-            }
-            self.i += 1;
+        let name = String::from_utf8_lossy(raw_name).into_owned();
+        // quick-xml ends a tag at the first `>` outside quotes; a `<` before it (in a value or not) means a tag
+        // left open by a missing `>` or unbalanced quotes: point at the tag.
+        if let Some(k) = tag.iter().position(|&c| c == b'<') {
+            let p = self.lines.pos(name_at + k);
+            return self.err(
+                start,
+                format!(
+                    "start tag <{name}> is not closed before the `<` at line {}, column {} \
+                     (a missing `>` or unbalanced quotes?)",
+                    p.line, p.column
+                ),
+            );
         }
-        self.err(start, "unterminated DOCTYPE declaration")
-    }
-    /// Skips a comment or processing instruction at `self.i` if there is one; true if one was skipped.
-    fn misc(&mut self) -> Result<bool, XmlError> {
-        let start = self.i;
-        if self.starts_with("<!--") {
-            self.i += 4;
-            self.skip_past("-->", start, "comment")?;
-            Ok(true)
-        } else if self.starts_with("<?") {
-            self.i += 2;
-            self.skip_past("?>", start, "processing instruction")?;
-            Ok(true)
-        } else {
-            Ok(false)
-        }
-    }
-    /// Reads a start tag at `self.i` (which is `<`); returns the element and whether it is self-closing.
-    fn start_tag(&mut self) -> Result<(Element, bool), XmlError> {
-        let start = self.i;
-        self.i += 1;
-        let name = self.name()?;
         let mut el = Element {
             name,
             pos: self.lines.pos(start),
             attrs: Vec::new(),
             children: Vec::new(),
         };
-        loop {
-            let before = self.i;
-            self.skip_space();
-            match self.peek() {
-                None => return self.err(start, format!("unterminated start tag <{}>", el.name)),
-                Some(b'>') => {
-                    self.i += 1;
-                    return Ok((el, false));
+        // Attribute errors are positioned relative to the tag's content, which starts after `<`.
+        for attr in tag.attributes() {
+            let attr = match attr {
+                Ok(a) => a,
+                Err(e) => {
+                    let (at, what) = match e {
+                        AttrError::ExpectedEq(p) => (p, "expected `=` after the attribute name".to_string()),
+                        AttrError::ExpectedValue(p) => (p, "expected a value after `=`".to_string()),
+                        AttrError::UnquotedValue(p) => (p, "attribute value must be quoted".to_string()),
+                        AttrError::ExpectedQuote(p, q) => {
+                            (p, format!("attribute value has no closing `{}`", q as char))
+                        }
+                        AttrError::Duplicated(p, _) => (p, "duplicate attribute".to_string()),
+                    };
+                    return self.err(name_at + at, format!("{what} in start tag <{}>", el.name));
                 }
-                Some(b'/') => {
-                    if self.b.get(self.i + 1) == Some(&b'>') {
-                        self.i += 2;
-                        return Ok((el, true));
-                    }
-                    return self.err(self.i, format!("expected `/>` to close <{}>", el.name));
-                }
-                Some(_) => {
-                    if before == self.i {
-                        return self.err(
-                            self.i,
-                            format!("expected white space, `>` or `/>` in start tag <{}>", el.name),
-                        );
-                    }
-                    let apos = self.i;
-                    let aname = self.name()?;
-                    self.skip_space();
-                    if self.peek() != Some(b'=') {
-                        return self.err(self.i, format!("expected `=` after attribute `{aname}`"));
-                    }
-                    self.i += 1;
-                    self.skip_space();
-                    let value = self.attr_value()?;
-                    if el.attr(&aname).is_some() {
-                        return self.err(apos, format!("duplicate attribute `{aname}` in <{}>", el.name));
-                    }
-                    el.attrs.push(Attr {
-                        name: aname,
-                        value,
-                        pos: self.lines.pos(apos),
-                    });
-                }
+            };
+            let key = attr.key.as_ref();
+            let key_at = offset_in(self.text, key).unwrap_or(start);
+            if !is_name(key) {
+                return self.err(
+                    key_at,
+                    format!("invalid attribute name in start tag <{}>", el.name),
+                );
             }
+            let key = String::from_utf8_lossy(key).into_owned();
+            let spaced = key_at
+                .checked_sub(1)
+                .and_then(|k| self.text.as_bytes().get(k))
+                .is_some_and(|&c| is_space(c));
+            if !spaced {
+                return self.err(
+                    key_at,
+                    format!(
+                        "expected white space before attribute `{key}` in start tag <{}>",
+                        el.name
+                    ),
+                );
+            }
+            let value_at = offset_in(self.text, &attr.value).unwrap_or(key_at);
+            let raw = String::from_utf8_lossy(&attr.value);
+            if let Some(k) = raw.find('<') {
+                let p = self.lines.pos(value_at + k);
+                return self.err(
+                    value_at,
+                    format!(
+                        "`<` (line {}, column {}) in the value of attribute `{key}` that starts here: \
+                         unbalanced quotes?",
+                        p.line, p.column
+                    ),
+                );
+            }
+            // Attribute-value normalisation (XML 1.0 §3.3.3): literal white space characters become spaces
+            // (before references are replaced, so `&#10;` stays a line feed). Same length: offsets hold.
+            let normalised = if raw.contains(['\t', '\n', '\r']) {
+                std::borrow::Cow::Owned(raw.replace(['\t', '\n', '\r'], " "))
+            } else {
+                raw
+            };
+            let value = match quick_xml::escape::unescape(&normalised) {
+                Ok(v) => v.into_owned(),
+                Err(e) => {
+                    let (at, message) = match &e {
+                        EscapeError::UnrecognizedEntity(r, name) => (
+                            r.start.saturating_sub(1),
+                            format!("unknown entity reference `&{name};`"),
+                        ),
+                        EscapeError::UnterminatedEntity(r) => (
+                            r.start,
+                            "`&` must start an entity reference such as `&amp;`".to_string(),
+                        ),
+                        EscapeError::InvalidCharRef(c) => (0, format!("invalid character reference: {c}")),
+                    };
+                    return self.err(value_at + at, message);
+                }
+            };
+            el.attrs.push(Attr {
+                name: key,
+                value,
+                pos: self.lines.pos(key_at),
+            });
         }
+        Ok(el)
     }
-    fn document(&mut self) -> Result<Element, XmlError> {
-        if self.starts_with("\u{feff}") {
-            self.i += 3;
+
+    fn document(&self) -> Result<Element, XmlError> {
+        let mut reader = quick_xml::Reader::from_str(self.text);
+        {
+            let config = reader.config_mut();
+            // End tags are matched here, against the stack of open elements, for the error's position.
+            config.check_end_names = false;
+            config.allow_unmatched_ends = true;
         }
-        // Prolog.
-        loop {
-            self.skip_space();
-            if self.misc()? {
-                continue;
-            }
-            if self.starts_with("<!DOCTYPE") {
-                self.doctype()?;
-                continue;
-            }
-            break;
-        }
-        match self.peek() {
-            None => return self.err(self.i, "the document has no root element"),
-            Some(b'<') => {}
-            Some(_) => return self.err(self.i, "text before the root element"),
-        }
-        // Elements: an explicit stack of open elements, no recursion.
         let mut stack: Vec<Element> = Vec::new();
         let mut root: Option<Element> = None;
         loop {
-            if stack.is_empty() && root.is_some() {
-                break;
-            }
-            let at = self.i;
-            match self.peek() {
-                None => {
-                    let open = stack.last().map_or(String::new(), |e| {
-                        format!(" (<{}> opened at line {} is not closed)", e.name, e.pos.line)
-                    });
-                    return self.err(at, format!("unexpected end of document{open}"));
+            let at = usize::try_from(reader.buffer_position()).unwrap_or(usize::MAX);
+            let event = match reader.read_event() {
+                Ok(e) => e,
+                Err(e) => {
+                    let p = usize::try_from(reader.error_position()).unwrap_or(at);
+                    return self.err(p.max(at), e.to_string());
                 }
-                Some(b'<') => {
-                    if self.misc()? {
-                        continue;
+            };
+            let outside = stack.is_empty();
+            match event {
+                Event::Start(_) | Event::Empty(_) if outside && root.is_some() => {
+                    return self.err(
+                        at,
+                        "content after the root element (a document has one root element)",
+                    );
+                }
+                Event::Start(tag) => {
+                    if stack.len() >= MAX_DEPTH {
+                        return self.err(at, format!("elements nested deeper than {MAX_DEPTH} levels"));
                     }
-                    if self.starts_with("<![CDATA[") {
-                        if stack.is_empty() {
-                            return self.err(at, "CDATA outside the root element");
-                        }
-                        self.i += 9;
-                        self.skip_past("]]>", at, "CDATA section")?;
-                        continue;
-                    }
-                    if self.starts_with("<!") {
-                        return self.err(at, "unexpected `<!` markup");
-                    }
-                    if self.starts_with("</") {
-                        self.i += 2;
-                        let name = self.name()?;
-                        self.skip_space();
-                        if self.peek() != Some(b'>') {
-                            return self.err(self.i, format!("expected `>` to end </{name}>"));
-                        }
-                        self.i += 1;
-                        let Some(el) = stack.pop() else {
-                            return self.err(at, format!("unexpected end tag </{name}>"));
-                        };
-                        if el.name != name {
-                            return self.err(
-                                at,
-                                format!(
-                                    "end tag </{name}> does not match start tag <{}> at line {}, column {}",
-                                    el.name, el.pos.line, el.pos.column
-                                ),
-                            );
-                        }
-                        match stack.last_mut() {
-                            Some(parent) => parent.children.push(el),
-                            None => root = Some(el),
-                        }
-                        continue;
-                    }
-                    let (el, closed) = self.start_tag()?;
-                    if closed {
-                        match stack.last_mut() {
-                            Some(parent) => parent.children.push(el),
-                            None => root = Some(el),
-                        }
-                    } else {
-                        if stack.len() >= MAX_DEPTH {
-                            return self.err(at, format!("elements nested deeper than {MAX_DEPTH} levels"));
-                        }
-                        stack.push(el);
+                    stack.push(self.element(at, &tag)?);
+                }
+                Event::Empty(tag) => {
+                    let el = self.element(at, &tag)?;
+                    match stack.last_mut() {
+                        Some(parent) => parent.children.push(el),
+                        None => root = Some(el),
                     }
                 }
-                Some(_) => {
-                    // Character data: only entity references need checking.
-                    while let Some(c) = self.peek() {
-                        match c {
-                            b'<' => break,
-                            b'&' => {
-                                let mut sink = String::new();
-                                self.reference(&mut sink)?;
-                            }
-                            _ => self.i += 1,
-                        }
+                Event::End(end) => {
+                    let raw = end.name();
+                    let raw = raw.as_ref();
+                    let valid = raw.iter().position(|&c| !is_name_char(c)).unwrap_or(raw.len());
+                    let name = String::from_utf8_lossy(raw.get(..valid).unwrap_or_default()).into_owned();
+                    if name.is_empty() || !raw.first().copied().is_some_and(is_name_start) {
+                        return self.err(at + 2, "expected a name after `</`");
                     }
+                    if valid < raw.len() {
+                        // `</name` followed by something other than white space and `>`.
+                        let rest = raw.get(valid..).unwrap_or_default();
+                        let skip = rest.iter().position(|&c| !is_space(c)).unwrap_or(0);
+                        let p = offset_in(self.text, raw).map_or(at, |o| o + valid + skip);
+                        return self.err(p, format!("expected `>` to end </{name}>"));
+                    }
+                    let Some(el) = stack.pop() else {
+                        return self.err(at, format!("unexpected end tag </{name}>"));
+                    };
+                    if el.name != name {
+                        return self.err(
+                            at,
+                            format!(
+                                "end tag </{name}> does not match start tag <{}> at line {}, column {}",
+                                el.name, el.pos.line, el.pos.column
+                            ),
+                        );
+                    }
+                    match stack.last_mut() {
+                        Some(parent) => parent.children.push(el),
+                        None => root = Some(el),
+                    }
+                }
+                Event::Text(t) => {
+                    if let (true, Some(k)) = (outside, t.iter().position(|&c| !is_space(c))) {
+                        let where_ = if root.is_some() { "after" } else { "before" };
+                        return self.err(at + k, format!("text {where_} the root element"));
+                    }
+                }
+                Event::GeneralRef(r) => {
+                    if outside {
+                        return self.err(at, "an entity reference outside the root element");
+                    }
+                    let known = match r.resolve_char_ref() {
+                        Ok(Some(_)) => true,
+                        Ok(None) => matches!(r.as_ref(), b"lt" | b"gt" | b"amp" | b"quot" | b"apos"),
+                        Err(_) => false,
+                    };
+                    if !known {
+                        let body = String::from_utf8_lossy(r.as_ref()).into_owned();
+                        return self.err(at, format!("unknown entity reference `&{body};`"));
+                    }
+                }
+                Event::CData(_) if outside => return self.err(at, "CDATA outside the root element"),
+                Event::DocType(_) if root.is_some() || !outside => {
+                    return self.err(at, "a DOCTYPE declaration after the root element starts");
+                }
+                Event::CData(_) | Event::Comment(_) | Event::Decl(_) | Event::PI(_) | Event::DocType(_) => {}
+                Event::Eof => {
+                    if let Some(open) = stack.last() {
+                        return self.err(
+                            at,
+                            format!(
+                                "unexpected end of document (<{}> opened at line {} is not closed)",
+                                open.name, open.pos.line
+                            ),
+                        );
+                    }
+                    return root.map_or_else(|| self.err(at, "the document has no root element"), Ok);
                 }
             }
         }
-        // Epilog: only comments, processing instructions and white space.
-        loop {
-            self.skip_space();
-            if self.i >= self.b.len() {
-                break;
-            }
-            if !self.misc()? {
-                return self.err(
-                    self.i,
-                    "content after the root element (a document has one root element)",
-                );
-            }
-        }
-        root.map_or_else(|| self.err(0, "the document has no root element"), Ok)
     }
 }
 
 /// Parses a document into its root element.
 pub(crate) fn parse(text: &str) -> Result<Element, XmlError> {
-    let mut r = Reader {
-        b: text.as_bytes(),
+    Builder {
         text,
-        i: 0,
         lines: Lines::new(text),
-    };
-    r.document()
+    }
+    .document()
 }
 
 /// Escapes text for an attribute value in double quotes.
@@ -465,41 +384,6 @@ pub(crate) fn escape(s: &str) -> String {
         }
     }
     out
-}
-
-/// Writes an element tree back as XML (attributes escaped; no text content).
-pub(crate) fn write(el: &Element, out: &mut String) {
-    // Iterative, like the reader: (element, next child index).
-    let mut stack: Vec<(&Element, usize)> = vec![(el, 0)];
-    open_tag(el, out);
-    while let Some((e, k)) = stack.pop() {
-        if let Some(c) = e.children.get(k) {
-            stack.push((e, k + 1));
-            open_tag(c, out);
-            stack.push((c, 0));
-        } else if e.children.is_empty() {
-            out.push_str("/>\n");
-        } else {
-            out.push_str("</");
-            out.push_str(&e.name);
-            out.push_str(">\n");
-        }
-    }
-}
-
-fn open_tag(e: &Element, out: &mut String) {
-    out.push('<');
-    out.push_str(&e.name);
-    for a in &e.attrs {
-        out.push(' ');
-        out.push_str(&a.name);
-        out.push_str("=\"");
-        out.push_str(&escape(&a.value));
-        out.push('"');
-    }
-    if !e.children.is_empty() {
-        out.push_str(">\n");
-    }
 }
 
 #[cfg(test)]
@@ -534,10 +418,23 @@ mod tests {
 
     #[test]
     fn accepts_doctype_cdata_pi_bom_and_numeric_references() {
-        let doc = "\u{feff}<!DOCTYPE robot [ <!ENTITY x \"]>\"> ]>\n<robot a='&#65;&#x42;'><![CDATA[ <not> ]]><?pi ?>text &lt;</robot><!-- end -->";
+        let doc = "\u{feff}<!DOCTYPE robot [ <!ENTITY x \"y\"> ]>\n<robot a='&#65;&#x42;'><![CDATA[ <not> ]]><?pi ?>text &lt; &#x263A;</robot><!-- end -->";
         let root = parse(doc).unwrap();
         assert_eq!(root.attr("a").unwrap().value, "AB");
         assert!(root.children.is_empty());
+    }
+
+    #[test]
+    fn a_doctype_literal_holding_the_closing_bracket_is_an_error_not_a_panic() {
+        // quick-xml ends the declaration early when a quoted literal holds `]>`: the rest is text
+        // before the root element (the reader of earlier releases skipped such literals; URDFs have no DOCTYPE).
+        let e = err("<!DOCTYPE robot [ <!ENTITY x \"]>\"> ]>\n<robot/>");
+        assert_eq!(e.pos.line, 1);
+        assert!(
+            e.message.contains("text before the root element"),
+            "{}",
+            e.message
+        );
     }
 
     #[test]
@@ -569,6 +466,11 @@ mod tests {
             ("<1robot/>", 1),
             ("<robot a=\"<\"/>", 1),
             ("<robot></robot >x", 1),
+            ("<robot a=\"1\"b=\"2\"/>", 1),
+            ("<robot>\n<link name=\"a\"\n<joint/></robot>", 2),
+            ("<robot>\n<link>\n</link\n<x/></robot>", 4),
+            ("<robot>\n<link name=\"a\"\n  mass=\"1\" name=\"b\"/></robot>", 3),
+            ("<robot>\n</>", 2),
         ] {
             let e = err(doc);
             assert_eq!(e.pos.line, line, "{doc:?}: {e:?}");
@@ -582,21 +484,14 @@ mod tests {
     }
 
     #[test]
-    fn write_then_parse_is_identity() {
-        let doc = "<robot name=\"a&quot;b\"><link name=\"x\"><inertial><mass value=\"1\"/></inertial></link><joint name=\"j\"/></robot>";
-        let root = parse(doc).unwrap();
-        let mut s = String::new();
-        write(&root, &mut s);
-        let back = parse(&s).unwrap();
-        let strip = |e: &Element| format!("{:?}", strip_pos(e.clone()));
-        assert_eq!(strip(&root), strip(&back));
-    }
-
-    fn strip_pos(mut e: Element) -> Element {
-        let z = Pos { line: 0, column: 0 };
-        e.pos = z;
-        e.attrs.iter_mut().for_each(|a| a.pos = z);
-        e.children = e.children.into_iter().map(strip_pos).collect();
-        e
+    fn escaped_values_read_back_unchanged() {
+        for value in ["a\"b", "<&>'", "line\nfeed\ttab\rreturn", "é  x"] {
+            let doc = format!("<robot name=\"{}\"/>", escape(value));
+            let root = parse(&doc).unwrap();
+            assert_eq!(root.attr("name").unwrap().value, value, "{doc}");
+        }
+        // Literal white space in a value is normalised to spaces (XML 1.0 §3.3.3).
+        let root = parse("<robot name=\"a\tb\nc\"/>").unwrap();
+        assert_eq!(root.attr("name").unwrap().value, "a b c");
     }
 }
