@@ -1,5 +1,6 @@
-#![allow(clippy::unwrap_used, clippy::expect_used)]
-//! The reporting layer: CSV round trip, statistics, summary JSON, plots.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test helpers outside #[test] functions
+//! The reporting layer: CSV round trip, statistics, summary JSON, plots, whole-or-nothing files, the
+//! command lines' error chains and ranges, the log's joint-named columns.
 
 use std::collections::BTreeSet;
 use std::fs;
@@ -7,8 +8,9 @@ use std::path::Path;
 
 use mrqp_scenario::report::{
     Comparison, CsvLog, Figure, GroundPath, GroundPolygon, LinePlot, MaxRms, Method, MinMean, Progress,
-    PullForce, ReportError, Stats, StepTime, Summary, TopPanel, TopView, Tracking, grasp_force_max_steps,
-    max_step, quantile, read_columns, read_summary, write_figure, write_summary, write_top_view,
+    PullForce, Range, ReportError, StagedFile, Stats, StepTime, Summary, TopPanel, TopView, Tracking,
+    error_chain, grasp_force_max_steps, max_step, quantile, read_columns, read_summary, state_columns,
+    write_atomic, write_figure, write_summary, write_top_view,
 };
 
 /// Splits one CSV line into cells (RFC 4180 quoting; no embedded newlines in these tests).
@@ -137,6 +139,8 @@ fn csv_wrong_cell_count_is_an_error_and_the_row_is_discarded() {
     log.push_f64(4.0).push_f64(5.0);
     log.end_row().unwrap();
     log.flush().unwrap();
+    assert!(!path.exists(), "the log appears only once finished");
+    log.finish().unwrap();
     assert_eq!(fs::read_to_string(&path).unwrap(), "a,b\n4.0,5.0\n");
 }
 
@@ -336,7 +340,10 @@ fn summary_values_nan_as_null_and_round_trip() {
     assert_eq!(v["ticks"], 2400);
     assert_eq!(v["step_time_us"]["max"], 5000.0);
     assert_eq!(v["step_time_us"]["median"], 950.0);
-    assert_eq!(v["robot_pull_force_n"]["mean_while_human_outside"], 25.0);
+    assert_eq!(
+        v["robot_pull_force_n"]["mean_while_human_outside"],
+        25.0
+    );
     assert_eq!(v["human_com_margin_m"]["min"], -0.03);
     assert!(v["pole_lateral_travel_m"].is_null());
     assert!(v["comparison"]["metrics"]["nan_metric"].is_null());
@@ -708,4 +715,213 @@ fn grasp_force_steps_are_read_from_the_log_during_the_grasp() {
     assert_eq!(cols[0].as_deref(), Some(&[0.0, 0.0, 0.2, 3.2][..]));
     assert!(cols[1].is_none());
     assert!(grasp_force_max_steps(dir.path().join("missing.csv"), &["a_grip"]).is_err());
+}
+
+/// The files of `dir`, sorted (temporary files included: they start with a dot).
+fn files_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn a_log_dropped_before_finish_leaves_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("log.csv");
+    let mut log = CsvLog::create(&path, &["t_s", "x_m"]).unwrap();
+    for k in 0..1000 {
+        log.push_f64(k as f64).push_f64(0.5).end_row().unwrap();
+    }
+    log.flush().unwrap();
+    assert_eq!(files_in(dir.path()).len(), 1, "the rows are in a temporary file");
+    assert!(
+        !path.exists(),
+        "nothing under the final name while the run goes on"
+    );
+    drop(log); // the run failed before the end
+    assert!(files_in(dir.path()).is_empty(), "{:?}", files_in(dir.path()));
+}
+
+#[test]
+fn a_failing_write_leaves_no_partial_file() {
+    let dir = tempfile::tempdir().unwrap();
+    // Each final name is taken by a folder with a file in it: the last step, the rename, fails.
+    for name in ["log.csv", "summary.json", "fig.png", "raw.bin"] {
+        fs::create_dir(dir.path().join(name)).unwrap();
+        fs::write(dir.path().join(name).join("keep"), "x").unwrap();
+    }
+    let before = files_in(dir.path());
+
+    let mut log = CsvLog::create(dir.path().join("log.csv"), &["a"]).unwrap();
+    log.push_f64(1.0).end_row().unwrap();
+    let e = log.finish().unwrap_err();
+    assert!(
+        matches!(e, ReportError::Io { .. }) && e.to_string().contains("log.csv"),
+        "{e}"
+    );
+
+    let e = write_summary(dir.path().join("summary.json"), &sample_summary()).unwrap_err();
+    assert!(e.to_string().contains("summary.json"), "{e}");
+
+    let e = write_figure(dir.path(), "fig", &fig4()).unwrap_err();
+    assert!(e.to_string().contains("fig.png"), "{e}");
+
+    let e = write_atomic(dir.path().join("raw.bin"), b"bytes").unwrap_err();
+    assert!(e.to_string().contains("raw.bin"), "{e}");
+
+    // No temporary file is left; the figure's other file, its SVG, is complete (well-formed) or absent.
+    let after: Vec<String> = files_in(dir.path())
+        .into_iter()
+        .filter(|n| n != "fig.svg")
+        .collect();
+    assert_eq!(after, before);
+    if dir.path().join("fig.svg").exists() {
+        check_svg(&dir.path().join("fig.svg"));
+    }
+}
+
+#[test]
+fn a_staged_file_replaces_the_old_one_only_when_complete() {
+    use std::io::Write;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("out.txt");
+    write_atomic(&path, b"old\n").unwrap();
+    let staged = StagedFile::new(&path).unwrap();
+    staged.create().unwrap().write_all(b"new, half").unwrap();
+    assert_eq!(
+        fs::read_to_string(&path).unwrap(),
+        "old\n",
+        "the old file is intact while writing"
+    );
+    drop(staged);
+    assert_eq!(
+        fs::read_to_string(&path).unwrap(),
+        "old\n",
+        "an abandoned write changes nothing"
+    );
+    assert_eq!(files_in(dir.path()), ["out.txt"]);
+    let staged = StagedFile::new(&path).unwrap();
+    staged.create().unwrap().write_all(b"new\n").unwrap();
+    assert_eq!(staged.commit().unwrap(), path);
+    assert_eq!(fs::read_to_string(&path).unwrap(), "new\n");
+    assert_eq!(files_in(dir.path()), ["out.txt"]);
+}
+
+/// An error with a message and an optional cause, for chains.
+#[derive(Debug)]
+struct Layer(String, Option<Box<Layer>>);
+
+impl std::fmt::Display for Layer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Layer {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        self.1.as_deref().map(|e| e as _)
+    }
+}
+
+#[test]
+fn an_error_chain_says_each_cause_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let e = CsvLog::create(dir.path().join("none").join("log.csv"), &["a"]).unwrap_err();
+    let line = error_chain(&e);
+    assert_eq!(line.matches("No such file or directory").count(), 1, "{line}");
+    assert!(line.contains("log.csv") && line.contains("hint"), "{line}");
+
+    let layers = |texts: &[&str]| {
+        texts
+            .iter()
+            .rev()
+            .fold(None, |inner, t| Some(Box::new(Layer(t.to_string(), inner))))
+            .unwrap()
+    };
+    // Distinct causes are all kept, in order; a repeated one is said once.
+    assert_eq!(
+        error_chain(&*layers(&[
+            "running the scenario",
+            "reading take.mvnx",
+            "line 3: bad tag"
+        ])),
+        "running the scenario: reading take.mvnx: line 3: bad tag"
+    );
+    assert_eq!(
+        error_chain(&*layers(&[
+            "cannot read f: gone (os error 2)",
+            "gone (os error 2)",
+            "gone"
+        ])),
+        "cannot read f: gone (os error 2)"
+    );
+    assert_eq!(error_chain(&*layers(&["outer", "", "root"])), "outer: root");
+}
+
+#[test]
+fn a_range_states_its_interval_in_the_message() {
+    let rate = Range::above(0.0, 10_000.0, "Hz");
+    assert_eq!(rate.to_string(), "(0, 10000] Hz");
+    assert_eq!(rate.parse("200"), Ok(200.0));
+    assert_eq!(rate.parse("10000"), Ok(10_000.0));
+    assert_eq!(rate.parse("1e9"), Err("must be in (0, 10000] Hz".to_string()));
+    for bad in ["0", "-1", "nan", "inf", "10000.5"] {
+        assert!(rate.parse(bad).is_err(), "{bad}");
+    }
+    assert!(rate.parse("fast").unwrap_err().contains("not a number"));
+    assert_eq!(
+        rate.check("--rate", 1e9),
+        Err("--rate must be in (0, 10000] Hz, got 1e9".to_string())
+    );
+    assert_eq!(
+        Range::closed(1.0, 2.3, "m").check("--height", -1.0),
+        Err("--height must be in [1, 2.3] m, got -1".to_string())
+    );
+    assert_eq!(Range::closed(0.0, 10.0, "").to_string(), "[0, 10]");
+}
+
+#[test]
+fn log_columns_are_named_after_the_joints() {
+    use mrqp_dynamics::{InertialSpec, Model, ModelSpec, RootJoint};
+    let urdf = mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}"));
+    let jvrc1 = Model::compile(&mrqp_urdf::load_file(&urdf, RootJoint::FreeFlyer).unwrap().spec).unwrap();
+    let human =
+        mrqp_human::build_human(&mrqp_human::HumanParams::new(1.75, 70.0, mrqp_human::Sex::Male)).unwrap();
+    let human = Model::compile(&human.spec).unwrap();
+    let pole = Model::compile(&ModelSpec::rigid_body(
+        "pole",
+        "pole",
+        InertialSpec::solid_cylinder_y(5.0, 0.015, 1.0),
+    ))
+    .unwrap();
+    for (entity, model) in [("jvrc1", &jvrc1), ("human", &human), ("pole", &pole)] {
+        let c = state_columns(entity, model);
+        assert_eq!(c.len(), model.nq + model.nv, "{entity}");
+        let unique: BTreeSet<&String> = c.iter().collect();
+        assert_eq!(unique.len(), c.len(), "{entity}: names repeat");
+        assert!(c.iter().all(|n| n.starts_with(&format!("{entity}_"))), "{entity}");
+        assert_eq!(
+            c[..7],
+            ["x", "y", "z", "qx", "qy", "qz", "qw"].map(|a| format!("{entity}_q_base_{a}")),
+            "{entity}"
+        );
+        assert_eq!(
+            c[model.nq..model.nq + 6],
+            ["vx", "vy", "vz", "wx", "wy", "wz"].map(|a| format!("{entity}_v_base_{a}")),
+            "{entity}"
+        );
+    }
+    // Every actuated joint of JVRC-1 by its name, at its place in q and v.
+    let c = state_columns("jvrc1", &jvrc1);
+    for j in 2..jvrc1.njoints {
+        let name = &jvrc1.names[j];
+        assert_eq!(c[jvrc1.idx_q[j]], format!("jvrc1_q_{name}"));
+        assert_eq!(c[jvrc1.nq + jvrc1.idx_v[j]], format!("jvrc1_v_{name}"));
+    }
+    assert!(c.contains(&"jvrc1_q_L_HIP_P".to_string()));
+    let h = state_columns("human", &human);
+    assert!(h.iter().any(|n| n.starts_with("human_q_jL5S1")), "{:?}", &h[..12]);
 }

@@ -12,7 +12,7 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use super::ReportError;
+use super::{ReportError, StagedFile};
 
 /// Size of the output buffer: rows go to the file in chunks of this many bytes.
 const BUFFER_BYTES: usize = 1 << 17;
@@ -20,8 +20,11 @@ const BUFFER_BYTES: usize = 1 << 17;
 /// A CSV file being written row by row.
 ///
 /// Cells are pushed one by one into the current row (the pushes cannot fail); [`CsvLog::end_row`] checks
-/// the cell count against the header and hands the row to the buffered file. The file is flushed by
-/// [`CsvLog::flush`], [`CsvLog::finish`] or, ignoring errors, when the log is dropped.
+/// the cell count against the header and hands the row to the buffered file.
+///
+/// The rows go to a temporary file beside `path` ([`StagedFile`]); [`CsvLog::finish`] flushes it and
+/// renames it to `path`. A log dropped without `finish` (a failed write, an error of the run) removes its
+/// temporary file: no partial log is left under `path`.
 ///
 /// ```no_run
 /// # use mrqp_scenario::report::CsvLog;
@@ -33,8 +36,9 @@ const BUFFER_BYTES: usize = 1 << 17;
 /// ```
 #[derive(Debug)]
 pub struct CsvLog {
-    path: PathBuf,
+    // Declared before `staged`, so that the file is closed before a dropped log removes it.
     out: BufWriter<File>,
+    staged: StagedFile,
     columns: usize,
     /// The current row, without its line ending.
     row: Vec<u8>,
@@ -43,21 +47,23 @@ pub struct CsvLog {
 }
 
 impl CsvLog {
-    /// Creates (or truncates) the file at `path` and writes the header line.
+    /// Starts the log of `path` (written under a temporary name until [`CsvLog::finish`]) with its header
+    /// line.
     ///
     /// The header must have at least one column. The parent directory must exist.
     pub fn create<S: AsRef<str>>(path: impl AsRef<Path>, header: &[S]) -> Result<Self, ReportError> {
-        let path = path.as_ref().to_path_buf();
+        let path = path.as_ref();
         if header.is_empty() {
             return Err(ReportError::invalid(
                 format!("the CSV header of {} has no column", path.display()),
                 "give at least one column name",
             ));
         }
-        let file = File::create(&path).map_err(|e| ReportError::io("cannot create", &path, e))?;
+        let staged = StagedFile::new(path)?;
+        let file = staged.create()?;
         let mut log = Self {
-            path,
             out: BufWriter::with_capacity(BUFFER_BYTES, file),
+            staged,
             columns: header.len(),
             row: Vec::with_capacity(32 * header.len()),
             cells: 0,
@@ -122,7 +128,7 @@ impl CsvLog {
     pub fn end_row(&mut self) -> Result<(), ReportError> {
         if self.cells != self.columns {
             let err = ReportError::RowLength {
-                path: self.path.clone(),
+                path: self.staged.path().to_path_buf(),
                 row: self.rows,
                 expected: self.columns,
                 got: self.cells,
@@ -136,22 +142,25 @@ impl CsvLog {
         Ok(())
     }
 
-    /// Writes the buffered rows to the file. A row being pushed (not yet ended) stays pending.
+    /// Writes the buffered rows to the temporary file. A row being pushed (not yet ended) stays pending.
     pub fn flush(&mut self) -> Result<(), ReportError> {
         self.out
             .flush()
-            .map_err(|e| ReportError::io("cannot write", &self.path, e))
+            .map_err(|e| ReportError::io("cannot write", self.staged.path(), e))
     }
 
-    /// Flushes and closes the file; returns its path. A row being pushed (not yet ended) is dropped.
+    /// Flushes and closes the file and renames it to its path, which it returns. A row being pushed (not
+    /// yet ended) is dropped. On an error the temporary file is removed.
     pub fn finish(mut self) -> Result<PathBuf, ReportError> {
         self.flush()?;
-        Ok(std::mem::take(&mut self.path))
+        let Self { out, staged, .. } = self;
+        drop(out);
+        staged.commit()
     }
 
-    /// The file being written.
+    /// The file being written (its final path).
     pub fn path(&self) -> &Path {
-        &self.path
+        self.staged.path()
     }
 
     /// Number of header columns.
@@ -176,7 +185,7 @@ impl CsvLog {
         let res = self.out.write_all(&self.row);
         self.row.clear();
         self.cells = 0;
-        res.map_err(|e| ReportError::io("cannot write", &self.path, e))
+        res.map_err(|e| ReportError::io("cannot write", self.staged.path(), e))
     }
 }
 

@@ -7,9 +7,16 @@
 //!   [`write_top_view`] (support polygons and CoM paths in the ground plane), each as PNG and SVG;
 //! - [`write_summary`] to `summary.json`, listing the plot files.
 //!
+//! Every file is written under a temporary name and renamed when complete ([`StagedFile`]): a failure
+//! leaves no partial file. The log's state columns are named after the joints ([`state_columns`]). The
+//! command lines print errors with [`error_chain`] and bound their numbers with [`Range`].
+//!
 //! Units are SI (m, N, s, Hz), step times in µs. Every fallible function returns [`ReportError`]; none
 //! panics on its input.
 
+mod atomic;
+mod cli;
+mod columns;
 mod csv;
 mod error;
 mod physics;
@@ -18,6 +25,9 @@ mod progress;
 mod stats;
 mod summary;
 
+pub use atomic::{StagedFile, write_atomic};
+pub use cli::{Range, error_chain};
+pub use columns::state_columns;
 pub use csv::{CsvLog, read_columns};
 pub use error::ReportError;
 pub use physics::{PhysicsRun, PhysicsSummary};

@@ -11,7 +11,6 @@
 
 use std::fmt::Display;
 use std::fs;
-use std::io::BufWriter;
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -257,7 +256,6 @@ fn write_both<D: Drawing>(
             message,
         })?;
     }
-    fs::write(&svg_path, svg).map_err(|e| ReportError::io("cannot write", &svg_path, e))?;
 
     let bytes = usize::try_from(u64::from(size.0) * u64::from(size.1) * 3).map_err(|_| ReportError::Png {
         path: png_path.clone(),
@@ -271,7 +269,10 @@ fn write_both<D: Drawing>(
             message,
         })?;
     }
-    encode_png(&png_path, size, &rgb)?;
+    // Both drawn before either is written: a drawing error leaves neither file.
+    let png = encode_png(&png_path, size, &rgb)?;
+    super::write_atomic(&svg_path, svg.as_bytes())?;
+    super::write_atomic(&png_path, &png)?;
     Ok(vec![png_name, svg_name])
 }
 
@@ -307,8 +308,8 @@ fn register_fonts() -> Result<(), ReportError> {
     }
 }
 
-fn encode_png(path: &Path, (w, h): (u32, u32), rgb: &[u8]) -> Result<(), ReportError> {
-    let file = fs::File::create(path).map_err(|e| ReportError::io("cannot create", path, e))?;
+/// The PNG file of an RGB image (errors name `path`).
+fn encode_png(path: &Path, (w, h): (u32, u32), rgb: &[u8]) -> Result<Vec<u8>, ReportError> {
     let png_err = |e: png::EncodingError| match e {
         png::EncodingError::IoError(io) => ReportError::io("cannot write", path, io),
         other => ReportError::Png {
@@ -316,12 +317,14 @@ fn encode_png(path: &Path, (w, h): (u32, u32), rgb: &[u8]) -> Result<(), ReportE
             message: other.to_string(),
         },
     };
-    let mut encoder = png::Encoder::new(BufWriter::new(file), w, h);
+    let mut bytes = Vec::new();
+    let mut encoder = png::Encoder::new(&mut bytes, w, h);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
     let mut writer = encoder.write_header().map_err(png_err)?;
     writer.write_image_data(rgb).map_err(png_err)?;
-    writer.finish().map_err(png_err)
+    writer.finish().map_err(png_err)?;
+    Ok(bytes)
 }
 
 fn msg<E: Display>(e: E) -> String {

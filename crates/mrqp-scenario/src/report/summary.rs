@@ -333,7 +333,8 @@ pub fn grasp_force_max_steps(
     Ok(out)
 }
 
-/// Writes `summary` to `path` as pretty-printed JSON ending with a newline (the file is replaced).
+/// Writes `summary` to `path` as pretty-printed JSON ending with a newline (the file is replaced once the
+/// new one is complete, [`write_atomic`](super::write_atomic)).
 pub fn write_summary(path: impl AsRef<Path>, summary: &Summary) -> Result<(), ReportError> {
     let path = path.as_ref();
     let mut text = summary.to_json().map_err(|source| ReportError::Json {
@@ -341,7 +342,7 @@ pub fn write_summary(path: impl AsRef<Path>, summary: &Summary) -> Result<(), Re
         source,
     })?;
     text.push('\n');
-    fs::write(path, text).map_err(|e| ReportError::io("cannot write", path, e))
+    super::write_atomic(path, text.as_bytes())
 }
 
 /// Reads a summary written by [`write_summary`] (`null` numbers become NaN).
