@@ -4,7 +4,9 @@
 Usage: python3 tools/physics/table.py RESULTS_DIR
 
 Reads RESULTS_DIR/<scenario>-<rate>-<control>/summary.json (the `physics` block and its controls) and the
-kinematic runs' summaries, and prints one table per scenario plus the grasp-force steps.
+kinematic runs' summaries, and prints one table per scenario plus the grasp-force steps. The summary keys say
+which hand: `both_hands` (the two hands summed or pooled), `worst_hand` (the larger of the two hands' values);
+summaries written before those names are read too.
 """
 
 import json
@@ -15,6 +17,11 @@ from pathlib import Path
 def load(d: Path):
     p = d / "summary.json"
     return json.loads(p.read_text()) if p.is_file() else None
+
+
+def field(d, name, old):
+    """d[name], or d[old] in a summary written before the keys said which hand."""
+    return d[name] if name in d else d[old]
 
 
 def f(x, fmt="{:.3f}"):
@@ -42,8 +49,9 @@ def main():
         print(f"\n### {sc}\n")
         print(
             "| rate, control | robot | human | max tilt (deg) | foot slip (m) | CoP at an edge (ticks) | "
-            "hands vs take max (m) | grasp force measured − QP rms / max (N) | grasp step QP / measured (N) | "
-            "measured pull max (N) | physics per tick (µs) | real time × |"
+            "worse hand vs take max (m) | grasp force measured − QP, both hands, rms / max (N) | "
+            "grasp step, worse hand, QP / measured (N) | measured pull, both hands, max (N) | "
+            "physics per tick (µs) | real time × |"
         )
         print("|" + "---|" * 12)
         for rate in [200, 1000]:
@@ -52,12 +60,16 @@ def main():
                 if s is None or s.get("physics") is None:
                     continue
                 m = s["physics"]
+                hand = field(m, "human_hand_error_worst_hand_m", "human_hand_error_m")
+                grasp = field(m, "grasp_force_error_both_hands_n", "grasp_force_error_n")
+                step_qp = field(m, "grasp_force_max_step_worst_hand_qp_n", "grasp_force_max_step_qp_n")
+                step_measured = field(m, "grasp_force_max_step_worst_hand_measured_n", "grasp_force_max_step_measured_n")
+                pull = field(m, "robot_pull_force_both_hands_measured_max_n", "robot_pull_force_measured_max_n")
                 print(
                     f"| {rate} Hz, {c} | {fell(m, 'robot')} | {fell(m, 'human')} | {f(m['robot_max_tilt_deg'], '{:.1f}')} | "
                     f"{f(m['foot_slip_m'], '{:.4f}')} | {m['robot_cop_at_edge_ticks']} of {s['ticks']} | "
-                    f"{f(m['human_hand_error_m']['max'])} | {f(m['grasp_force_error_n']['rms'], '{:.1f}')} / "
-                    f"{f(m['grasp_force_error_n']['max'], '{:.1f}')} | {f(m['grasp_force_max_step_qp_n'], '{:.2f}')} / "
-                    f"{f(m['grasp_force_max_step_measured_n'], '{:.2f}')} | {f(m['robot_pull_force_measured_max_n'], '{:.1f}')} | "
+                    f"{f(hand['max'])} | {f(grasp['rms'], '{:.1f}')} / {f(grasp['max'], '{:.1f}')} | "
+                    f"{f(step_qp, '{:.2f}')} / {f(step_measured, '{:.2f}')} | {f(pull, '{:.1f}')} | "
                     f"{f(m['physics_step_us']['median'], '{:.0f}')} | {f(m['real_time_factor'], '{:.2f}')} |"
                 )
         print("\nThe controls of the same runs (same physics, same human motion):\n")
@@ -103,9 +115,11 @@ def main():
         print(
             f"\nbalance-assist, 200 Hz, torque control, {label}: robot {fell(m, 'robot')}, human {fell(m, 'human')}, "
             f"max tilt {f(m['robot_max_tilt_deg'], '{:.1f}')} deg, robot CoM backward shift "
-            f"{f(s['robot_com_backward_shift_m'])} m, pull max (QP) {f(s['robot_pull_force_n']['max'], '{:.1f}')} N, "
-            f"measured {f(m['robot_pull_force_measured_max_n'], '{:.1f}')} N, grasp force error rms "
-            f"{f(m['grasp_force_error_n']['rms'], '{:.1f}')} N."
+            f"{f(s['robot_com_backward_shift_m'])} m, pull of both hands max (QP) "
+            f"{f(field(s, 'robot_pull_force_both_hands_n', 'robot_pull_force_n')['max'], '{:.1f}')} N, measured "
+            f"{f(field(m, 'robot_pull_force_both_hands_measured_max_n', 'robot_pull_force_measured_max_n'), '{:.1f}')} N, "
+            f"grasp force error (both hands) rms "
+            f"{f(field(m, 'grasp_force_error_both_hands_n', 'grasp_force_error_n')['rms'], '{:.1f}')} N."
         )
     sweep = root / "sweep-torque" / "sweep.md"
     if sweep.is_file():

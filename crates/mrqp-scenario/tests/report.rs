@@ -299,10 +299,10 @@ fn summary_json_has_exactly_the_required_keys_and_the_collision_clearance() {
                 "cascaded",
                 "robot_com_margin_m",
                 "human_com_margin_m",
-                "robot_pull_force_n",
+                "robot_pull_force_both_hands_n",
                 "robot_com_backward_shift_m",
                 "pole_lateral_travel_m",
-                "robot_mirror_error_m",
+                "robot_mirror_error_worst_hand_m",
                 "robot_human_min_distance_m",
                 "grasp_force_max_step_n",
                 "plots",
@@ -312,7 +312,7 @@ fn summary_json_has_exactly_the_required_keys_and_the_collision_clearance() {
             ])
         );
         assert_eq!(keys(&v["step_time_us"]), set(&["median", "p99", "max"]));
-        let tracking = set(&["hands_max", "hands_rms", "com_max", "com_rms"]);
+        let tracking = set(&["worst_hand_max", "worst_hand_rms", "com_max", "com_rms"]);
         assert_eq!(keys(&v["human_tracking_error_m"]), tracking);
         if !v["cascaded"].is_null() {
             assert_eq!(keys(&v["cascaded"]), tracking);
@@ -320,10 +320,10 @@ fn summary_json_has_exactly_the_required_keys_and_the_collision_clearance() {
         assert_eq!(keys(&v["robot_com_margin_m"]), set(&["min", "mean"]));
         assert_eq!(keys(&v["human_com_margin_m"]), set(&["min", "mean"]));
         assert_eq!(
-            keys(&v["robot_pull_force_n"]),
+            keys(&v["robot_pull_force_both_hands_n"]),
             set(&["max", "mean_while_human_outside"])
         );
-        assert_eq!(keys(&v["robot_mirror_error_m"]), set(&["max", "rms"]));
+        assert_eq!(keys(&v["robot_mirror_error_worst_hand_m"]), set(&["max", "rms"]));
         assert!(v["plots"].is_array() && v["notes"].is_array());
     }
 }
@@ -341,7 +341,7 @@ fn summary_values_nan_as_null_and_round_trip() {
     assert_eq!(v["step_time_us"]["max"], 5000.0);
     assert_eq!(v["step_time_us"]["median"], 950.0);
     assert_eq!(
-        v["robot_pull_force_n"]["mean_while_human_outside"],
+        v["robot_pull_force_both_hands_n"]["mean_while_human_outside"],
         25.0
     );
     assert_eq!(v["human_com_margin_m"]["min"], -0.03);
@@ -924,4 +924,31 @@ fn log_columns_are_named_after_the_joints() {
     assert!(c.contains(&"jvrc1_q_L_HIP_P".to_string()));
     let h = state_columns("human", &human);
     assert!(h.iter().any(|n| n.starts_with("human_q_jL5S1")), "{:?}", &h[..12]);
+}
+
+#[test]
+fn hand_keys_say_which_hand_and_old_summaries_still_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("summary.json");
+    let s = sample_summary();
+    write_summary(&path, &s).unwrap();
+    let text = fs::read_to_string(&path).unwrap();
+    for old in [
+        "\"robot_pull_force_n\"",
+        "\"hands_max\"",
+        "\"robot_mirror_error_m\"",
+    ] {
+        assert!(!text.contains(old), "{old} is written under its new name");
+    }
+    // A summary written before the keys said which hand reads back with the same numbers.
+    let old = text
+        .replace("robot_pull_force_both_hands_n", "robot_pull_force_n")
+        .replace("worst_hand_max", "hands_max")
+        .replace("worst_hand_rms", "hands_rms")
+        .replace("robot_mirror_error_worst_hand_m", "robot_mirror_error_m");
+    fs::write(&path, old).unwrap();
+    let back = read_summary(&path).unwrap();
+    assert_eq!(back.robot_pull_force_n, s.robot_pull_force_n);
+    assert_eq!(back.human_tracking_error_m, s.human_tracking_error_m);
+    assert_eq!(back.robot_mirror_error_m, s.robot_mirror_error_m);
 }

@@ -2,6 +2,8 @@
 //! figures for the negative controls run beside it.
 //!
 //! Units are the key suffixes (m, N, deg, s; µs for step times). Non-finite numbers are written as `null`.
+//! Keys about the hands say which, as in the summary: `both_hands` (summed or pooled), `worst_hand` (the
+//! larger of the two hands' values).
 
 use serde::{Deserialize, Serialize};
 
@@ -43,19 +45,36 @@ pub struct PhysicsRun {
     /// Largest drop of the pole below its initial height (m).
     #[serde(with = "nan_as_null")]
     pub pole_drop_m: f64,
-    /// Human hand tracking error against the take during the motion (m).
+    /// Human palm tracking error against the take during the motion, the worse hand at each tick (m; key
+    /// `human_hand_error_worst_hand_m`).
+    #[serde(rename = "human_hand_error_worst_hand_m", alias = "human_hand_error_m")]
     pub human_hand_error_m: MaxRms,
-    /// |measured − QP| of the robot grips' forces on the pole, over both grips and the grasp (N).
+    /// |measured − QP| of the robot grips' forces on the pole, the samples of both hands over the grasp
+    /// (N; key `grasp_force_error_both_hands_n`).
+    #[serde(rename = "grasp_force_error_both_hands_n", alias = "grasp_force_error_n")]
     pub grasp_force_error_n: MaxRms,
-    /// Largest change between consecutive ticks of a robot grip's force on the pole during the grasp (N):
-    /// as the QP planned it and as measured.
-    #[serde(with = "nan_as_null")]
+    /// Largest change between consecutive ticks of a robot grip's force on the pole during the grasp, the
+    /// worse hand, as the QP planned it (N; key `grasp_force_max_step_worst_hand_qp_n`).
+    #[serde(
+        with = "nan_as_null",
+        rename = "grasp_force_max_step_worst_hand_qp_n",
+        alias = "grasp_force_max_step_qp_n"
+    )]
     pub grasp_force_max_step_qp_n: f64,
-    /// The same, measured.
-    #[serde(with = "nan_as_null")]
+    /// The same, measured (N; key `grasp_force_max_step_worst_hand_measured_n`).
+    #[serde(
+        with = "nan_as_null",
+        rename = "grasp_force_max_step_worst_hand_measured_n",
+        alias = "grasp_force_max_step_measured_n"
+    )]
     pub grasp_force_max_step_measured_n: f64,
-    /// Robot pull on the human along human → robot, measured (N; max over the run).
-    #[serde(with = "nan_as_null")]
+    /// Robot pull on the human along human → robot, both hands together, measured (N; max over the run;
+    /// key `robot_pull_force_both_hands_measured_max_n`).
+    #[serde(
+        with = "nan_as_null",
+        rename = "robot_pull_force_both_hands_measured_max_n",
+        alias = "robot_pull_force_measured_max_n"
+    )]
     pub robot_pull_force_measured_max_n: f64,
     /// Wall time of the physics per control tick (µs).
     pub physics_step_us: StepTime,

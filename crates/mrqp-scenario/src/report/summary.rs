@@ -4,6 +4,13 @@
 //! `step_time_us` (microseconds). The key set is fixed: optional blocks (`cascaded`, `comparison`) are
 //! written as `null` when absent, never left out.
 //!
+//! **Which hand.** A key about the hands says which: `both_hands` is the sum of the two hands' forces (or
+//! the pooled samples of both), `worst_hand` the larger of the two hands' values at each tick; a
+//! per-grasp map is keyed by the contact (`robot_right_grip`, ...). The paper's Fig. 6 shows one hand's
+//! force (the robot's right hand, world x): `robot_pull_force_both_hands_n` adds both hands' pull along
+//! the human → robot direction, so with the load shared about evenly its peak is about twice Fig. 6's.
+//! Files written before these names (`robot_pull_force_n`, `hands_max`, ...) are still read.
+//!
 //! **Non-finite numbers.** JSON has no NaN or infinity: every `f64` of these types is written as `null`
 //! when it is not finite, and `null` is read back as NaN. NaN is the value of a metric that was not
 //! measured (see [`Summary::new`]); an infinite value is thus read back as NaN too.
@@ -66,11 +73,11 @@ impl StepTime {
 /// Tracking errors of the reconstructed human against the motion capture, in metres.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Tracking {
-    /// Largest hand position error over the run (m).
-    #[serde(with = "nan_as_null")]
+    /// Largest palm position error over the run, the worse hand at each tick (m; key `worst_hand_max`).
+    #[serde(with = "nan_as_null", rename = "worst_hand_max", alias = "hands_max")]
     pub hands_max: f64,
-    /// RMS of the hand position error (m).
-    #[serde(with = "nan_as_null")]
+    /// RMS over the run of the worse hand's palm position error (m; key `worst_hand_rms`).
+    #[serde(with = "nan_as_null", rename = "worst_hand_rms", alias = "hands_rms")]
     pub hands_rms: f64,
     /// Largest CoM position error (m).
     #[serde(with = "nan_as_null")]
@@ -139,7 +146,9 @@ impl MaxRms {
     }
 }
 
-/// The force with which the robot pulls the human back (N, along the pole, positive when pulling).
+/// The force with which the robot pulls the human back, both hands together (N): the sum of the robot's
+/// two grips' forces on the pole, projected on the horizontal direction from the human to the robot
+/// (positive when pulling).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PullForce {
     /// Largest pull force over the run (N).
@@ -205,7 +214,9 @@ pub struct Summary {
     pub robot_com_margin_m: MinMean,
     /// Human CoM margin in its support polygon (m, positive inside).
     pub human_com_margin_m: MinMean,
-    /// Pull force of the robot on the human (N).
+    /// Pull of the robot on the human, both hands together (N; key `robot_pull_force_both_hands_n`; about
+    /// twice the peak of Fig. 6, which shows the right hand alone).
+    #[serde(rename = "robot_pull_force_both_hands_n", alias = "robot_pull_force_n")]
     pub robot_pull_force_n: PullForce,
     /// How far the robot's CoM moved backwards, away from the human, from its initial position (m).
     #[serde(with = "nan_as_null")]
@@ -213,7 +224,9 @@ pub struct Summary {
     /// Lateral travel of the pole's centre over the run (m).
     #[serde(with = "nan_as_null")]
     pub pole_lateral_travel_m: f64,
-    /// Error of the robot's hand to the mirrored human hand pose (m).
+    /// Error of the robot's palm to the mirrored human hand pose, the worse hand at each tick (m; key
+    /// `robot_mirror_error_worst_hand_m`).
+    #[serde(rename = "robot_mirror_error_worst_hand_m", alias = "robot_mirror_error_m")]
     pub robot_mirror_error_m: MaxRms,
     /// Smallest distance between the robot's and the human's collision geometries over the run (m; `null`
     /// when not measured).
