@@ -1,28 +1,54 @@
 //! `mrqp`: the paper's scenarios in closed loop (kinematic or under MuJoCo) and the lean sweep.
 //!
 //! Usually started by `cargo xtask scenario ...` / `cargo xtask sweep ...`, which fetch JVRC-1 and MuJoCo
-//! first and pass `--robot-urdf`. Exit codes: 0 done, 1 the run failed or stopped early (outputs are still
-//! written), 2 a usage error.
+//! first and pass `--robot-urdf`. Exit codes ([`EXIT_CODES`]): 0 done, 1 the run failed or stopped early
+//! (what it had is written), 2 a usage error. Every numeric option is bounded ([`Range`]); an error is
+//! printed once, on one line, with its causes ([`error_chain`]).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{Result, bail};
-use clap::{Parser, Subcommand, ValueEnum};
+use anyhow::Result;
+use clap::{CommandFactory, Parser, Subcommand, ValueEnum};
+use mrqp_scenario::report::{Range, error_chain};
 use mrqp_scenario::run::{ComTarget, ControlMode, HumanDrive, Method, RunOptions, Tuning, run_scenario};
+
+/// The exit codes, as `--help` states them.
+const EXIT_CODES: &str = "Exit status: 0 done; 1 the run failed or stopped early (the outputs it had are \
+                          written); 2 a usage error (an unknown option, a value out of its range).";
+
+/// Control rate: at 10 Hz a tick (0.1 s) is already a third of a standing humanoid's falling time
+/// constant (√(h/g) ≈ 0.3 s), so slower loops cannot balance; 10 kHz is ten times the 1 kHz goal.
+const RATE_HZ: Range = Range::closed(10.0, 10_000.0, "Hz");
+/// Duration cut: positive; an hour is far beyond any take (the shipped ones last about 12 s) and its log at
+/// 1 kHz would already hold 3.6 million rows.
+const DURATION_S: Range = Range::above(0.0, 3600.0, "s");
+/// Human stature: the generator's anthropometric tables ([`mrqp_human::HEIGHT_RANGE_M`]).
+const HEIGHT_M: Range = Range::closed(mrqp_human::HEIGHT_RANGE_M.0, mrqp_human::HEIGHT_RANGE_M.1, "m");
+/// Human mass: the generator's range ([`mrqp_human::MASS_RANGE_KG`]).
+const MASS_KG: Range = Range::closed(mrqp_human::MASS_RANGE_KG.0, mrqp_human::MASS_RANGE_KG.1, "kg");
+/// Physics step: MuJoCo's contacts of these models stay stable up to 2 ms (ADR 0011); it must also divide
+/// the control period (checked after parsing).
+const PHYSICS_STEP_S: Range = Range::above(0.0, 0.002, "s");
+/// Scale of the take's motion about its first frame: 0 holds the first frame; at 10 the recorded lean
+/// (the CoM 4.5 cm out of the support) becomes 45 cm, beyond any foothold, so larger scales only measure
+/// the inverse kinematics failing.
+const LEAN_SCALE: Range = Range::closed(0.0, 10.0, "");
 
 #[derive(Parser)]
 #[command(
     name = "mrqp",
     about = "Multi-robot QP whole-body control: the paper's scenarios",
-    version
+    version,
+    after_help = EXIT_CODES
 )]
 struct Cli {
     #[command(subcommand)]
     command: Cmd,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
+/// A scenario, given by name (the argument may later also be a scenario file).
+#[derive(Clone, Copy, Debug)]
 enum Scenario {
     /// The symmetric pole placement (paper, section IV-A).
     PolePlacement,
@@ -31,10 +57,20 @@ enum Scenario {
 }
 
 impl Scenario {
+    const NAMES: [&str; 2] = ["pole-placement", "balance-assist"];
+
     fn name(self) -> &'static str {
         match self {
-            Scenario::PolePlacement => "pole-placement",
-            Scenario::BalanceAssist => "balance-assist",
+            Scenario::PolePlacement => Self::NAMES[0],
+            Scenario::BalanceAssist => Self::NAMES[1],
+        }
+    }
+
+    fn parse(s: &str) -> Result<Self, String> {
+        match s {
+            "pole-placement" => Ok(Scenario::PolePlacement),
+            "balance-assist" => Ok(Scenario::BalanceAssist),
+            _ => Err(format!("unknown scenario; give {}", Self::NAMES.join(" or "))),
         }
     }
 }
@@ -79,37 +115,47 @@ enum ComTargetArg {
     Fixed,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum SexArg {
+    /// Male mass distribution (de Leva's male column).
+    #[value(alias = "m")]
+    Male,
+    /// Female mass distribution.
+    #[value(alias = "f")]
+    Female,
+}
+
 #[derive(clap::Args, Clone)]
 struct RunArgs {
-    /// Which scenario.
-    #[arg(value_enum)]
+    /// Which scenario: pole-placement or balance-assist.
+    #[arg(value_name = "NAME", value_parser = Scenario::parse)]
     scenario: Scenario,
     /// Human reconstruction method.
     #[arg(long, value_enum, default_value = "single")]
     method: MethodArg,
-    /// Control rate (Hz), 10 to 10000.
-    #[arg(long, default_value_t = 200.0)]
+    /// Control rate (Hz), in [10, 10000].
+    #[arg(long, value_name = "HZ", default_value_t = 200.0, allow_negative_numbers = true, value_parser = |s: &str| RATE_HZ.parse(s))]
     rate: f64,
     /// The MVNX take (default: the scenario's shipped take).
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     mocap: Option<PathBuf>,
     /// Output folder (default: target/scenarios/<scenario>-<method>-<rate>hz[-mujoco-<control>]).
-    #[arg(long)]
+    #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
-    /// Human stature (m; default: the subject's own, 1.75 m for the shipped takes).
-    #[arg(long)]
+    /// Human stature (m), in [1, 2.3] (default: the subject's own, 1.75 m for the shipped takes).
+    #[arg(long, value_name = "M", allow_negative_numbers = true, value_parser = |s: &str| HEIGHT_M.parse(s))]
     height: Option<f64>,
-    /// Human mass (kg).
-    #[arg(long, default_value_t = 70.0)]
+    /// Human mass (kg), in [20, 250].
+    #[arg(long, value_name = "KG", default_value_t = 70.0, allow_negative_numbers = true, value_parser = |s: &str| MASS_KG.parse(s))]
     mass: f64,
-    /// Human sex (mass distribution): male or female.
-    #[arg(long, default_value = "male")]
-    sex: String,
-    /// Stop after this much of the take (s).
-    #[arg(long)]
+    /// Human sex (mass distribution).
+    #[arg(long, value_enum, default_value = "male")]
+    sex: SexArg,
+    /// Stop after this much of the take (s), in (0, 3600].
+    #[arg(long, value_name = "S", allow_negative_numbers = true, value_parser = |s: &str| DURATION_S.parse(s))]
     duration: Option<f64>,
     /// JVRC-1's URDF (passed by `cargo xtask`, from the model cache).
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     robot_urdf: PathBuf,
     /// The simulator closing the loop.
     #[arg(long, value_enum, default_value = "kinematic")]
@@ -120,11 +166,11 @@ struct RunArgs {
     /// How the human is simulated under physics.
     #[arg(long, value_enum, default_value = "torque")]
     human: HumanArg,
-    /// Physics step (s); the control period must be a whole multiple.
-    #[arg(long, default_value_t = 0.001)]
+    /// Physics step (s), in (0, 0.002]; the control period must be a whole multiple of it.
+    #[arg(long, value_name = "S", default_value_t = 0.001, allow_negative_numbers = true, value_parser = |s: &str| PHYSICS_STEP_S.parse(s))]
     physics_step: f64,
-    /// Scale of the take's motion about its first frame (the human's lean); 1: as recorded.
-    #[arg(long, default_value_t = 1.0)]
+    /// Scale of the take's motion about its first frame (the human's lean), in [0, 10]; 1: as recorded.
+    #[arg(long, value_name = "X", default_value_t = 1.0, allow_negative_numbers = true, value_parser = |s: &str| LEAN_SCALE.parse(s))]
     lean_scale: f64,
     /// How the robot's CoM target is set.
     #[arg(long, value_enum, default_value = "moment-rule")]
@@ -134,15 +180,43 @@ struct RunArgs {
 #[derive(Subcommand)]
 enum Cmd {
     /// Run one scenario: log.csv, plots and summary.json in the output folder.
+    #[command(after_help = EXIT_CODES)]
     Scenario(RunArgs),
     /// Sweep the human's lean (under physics): the largest lean each controller survives.
+    #[command(after_help = EXIT_CODES)]
     Sweep {
         #[command(flatten)]
         run: RunArgs,
-        /// Lean scales to try, comma-separated.
-        #[arg(long, value_delimiter = ',', default_value = "1,1.5,2,2.5,3")]
+        /// Lean scales to try, comma-separated, each in [0, 10].
+        #[arg(long, value_name = "X,...", value_delimiter = ',', default_value = "1,1.5,2,2.5,3",
+              allow_hyphen_values = true, value_parser = |s: &str| LEAN_SCALE.parse(s))]
         scales: Vec<f64>,
     },
+    /// Print a shell completion script for `mrqp`.
+    ///
+    /// E.g. `mrqp completions bash > ~/.local/share/bash-completion/completions/mrqp`.
+    #[command(after_help = EXIT_CODES)]
+    Completions {
+        /// The shell.
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
+}
+
+/// A mistake in the command line found after parsing (exit code 2).
+#[derive(Debug)]
+struct Usage(String);
+
+impl std::fmt::Display for Usage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Usage {}
+
+fn usage(text: impl Into<String>) -> anyhow::Error {
+    anyhow::Error::new(Usage(text.into()))
 }
 
 fn workspace_root() -> PathBuf {
@@ -159,22 +233,10 @@ fn options(a: &RunArgs) -> Result<(RunOptions, PathBuf)> {
         MethodArg::Single => Method::Single,
         MethodArg::Cascaded => Method::Cascaded,
     };
-    if !(a.rate.is_finite() && (10.0..=10_000.0).contains(&a.rate)) {
-        bail!(
-            "--rate {} is outside [10, 10000] Hz; try --rate 200 or --rate 1000",
-            a.rate
-        );
-    }
-    if let Some(d) = a.duration
-        && !(d.is_finite() && d > 0.0)
-    {
-        bail!("--duration {d} must be a positive number of seconds");
-    }
-    if !(a.mass.is_finite() && a.mass > 0.0) {
-        bail!("--mass {} must be a positive number of kilograms", a.mass);
-    }
-    let sex = mrqp_human::Sex::parse(&a.sex)
-        .ok_or_else(|| anyhow::anyhow!("--sex takes male or female, not `{}`", a.sex))?;
+    let sex = match a.sex {
+        SexArg::Male => mrqp_human::Sex::Male,
+        SexArg::Female => mrqp_human::Sex::Female,
+    };
     let mocap = a
         .mocap
         .clone()
@@ -193,12 +255,12 @@ fn options(a: &RunArgs) -> Result<(RunOptions, PathBuf)> {
     };
     if a.sim == SimArg::Mujoco {
         let n = (1.0 / a.rate) / a.physics_step;
-        if !(a.physics_step > 0.0 && a.physics_step <= 0.002) || (n - n.round()).abs() > 1e-6 {
-            bail!(
-                "--physics-step {} s must be at most 0.002 s and divide the control period 1/{} s",
-                a.physics_step,
-                a.rate
-            );
+        if (n - n.round()).abs() > 1e-6 {
+            return Err(usage(format!(
+                "--physics-step {} s does not divide the control period 1/{} s; try --physics-step 0.001 \
+                 with --rate 200 or 1000",
+                a.physics_step, a.rate
+            )));
         }
     }
     let physics = (a.sim == SimArg::Mujoco).then(|| mrqp_cli::mujoco_physics(control, human, a.physics_step));
@@ -237,21 +299,20 @@ fn options(a: &RunArgs) -> Result<(RunOptions, PathBuf)> {
     ))
 }
 
-fn main() -> ExitCode {
-    let cli = Cli::parse();
-    let result = match cli.command {
-        Cmd::Scenario(a) => options(&a).and_then(|(opts, out)| {
+/// Runs the command; `Ok(false)`: it ran but did not complete (a run stopped early).
+fn run(command: Cmd) -> Result<bool> {
+    match command {
+        Cmd::Scenario(a) => {
+            let (opts, out) = options(&a)?;
             let outcome = run_scenario(&opts, &out)?;
             mrqp_cli::print_summary(&outcome.summary, &opts.scenario, opts.method, opts.rate_hz, &out);
             Ok(outcome.runs.iter().all(|r| r.stopped.is_none()))
-        }),
-        Cmd::Sweep { run, scales } => options(&run).and_then(|(mut opts, out)| {
-            if opts.physics.is_none() {
-                bail!("the sweep needs physics: add --sim mujoco");
+        }
+        Cmd::Sweep { run, scales } => {
+            if run.sim != SimArg::Mujoco {
+                return Err(usage("the sweep needs physics: add --sim mujoco"));
             }
-            if scales.is_empty() || scales.iter().any(|s| !(s.is_finite() && *s >= 0.0 && *s <= 10.0)) {
-                bail!("--scales takes numbers in [0, 10], e.g. --scales 1,1.5,2");
-            }
+            let (mut opts, out) = options(&run)?;
             opts.progress = false;
             let out = if run.out.is_none() {
                 out.with_file_name(format!(
@@ -269,14 +330,41 @@ fn main() -> ExitCode {
             }
             println!("wrote {}/sweep.json and sweep.md", out.display());
             Ok(true)
-        }),
+        }
+        Cmd::Completions { shell } => {
+            clap_complete::generate(shell, &mut Cli::command(), "mrqp", &mut std::io::stdout());
+            Ok(true)
+        }
+    }
+}
+
+/// Prints a command-line parsing error and returns its exit code: a value out of range on one line, other
+/// mistakes with clap's usage and hints; `--help` and `--version` on stdout with 0.
+fn parse_error(e: &clap::Error) -> ExitCode {
+    if e.kind() == clap::error::ErrorKind::ValueValidation {
+        let text = e.render().to_string();
+        eprintln!("{}", text.lines().next().unwrap_or("error: invalid value"));
+        return ExitCode::from(2);
+    }
+    let _ = e.print();
+    ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2))
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return parse_error(&e),
     };
-    match result {
+    match run(cli.command) {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::FAILURE,
         Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::FAILURE
+            eprintln!("error: {}", error_chain(e.as_ref()));
+            if e.is::<Usage>() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
 }
