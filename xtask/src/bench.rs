@@ -367,8 +367,14 @@ pub fn table(results: &[Measurement], pin: &PinocchioPy) -> String {
 }
 
 /// `cargo xtask bench`.
-pub fn run(root: &Path, json_out: Option<&Path>, quick: bool, filter: Option<&str>) -> Result<()> {
-    let cache = models::run(root, None)?;
+pub fn run(
+    root: &Path,
+    json_out: Option<&Path>,
+    quick: bool,
+    filter: Option<&str>,
+    listing: models::Listing,
+) -> Result<()> {
+    let cache = models::run(root, None, listing)?;
     let (targets, target_dir) = discover(root)?;
     if targets.is_empty() {
         bail!("no bench targets in the workspace (cargo metadata lists none)");
@@ -462,7 +468,7 @@ pub fn run(root: &Path, json_out: Option<&Path>, quick: bool, filter: Option<&st
             });
             let mut text = serde_json::to_string_pretty(&doc).context("serialising the results")?;
             text.push('\n');
-            fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+            crate::write_atomic(path, text.as_bytes())?;
             println!("bench: {} benchmarks -> {}", results.len(), path.display());
         }
         None => print!("{}", table(&results, &pin)),

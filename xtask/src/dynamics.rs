@@ -344,7 +344,7 @@ pub fn run(urdf: &Path, states_path: &Path, out_path: &Path) -> Result<()> {
     }
     let mut text = serde_json::to_string(&out).context("serialising the results")?;
     text.push('\n');
-    fs::write(out_path, text).with_context(|| format!("writing {}", out_path.display()))?;
+    crate::write_atomic(out_path, text.as_bytes())?;
     println!(
         "dynamics: {} (nq {}, nv {}): {} states, {} frames -> {}",
         urdf.display(),

@@ -1,6 +1,6 @@
 //! `cargo xtask golden`: regenerate the Pinocchio golden fixtures `fixtures/dynamics/*.json` with
 //! `tools/golden/pinocchio_golden.py`, after fetching the models and making sure the pinned Pinocchio is
-//! importable.
+//! importable. The fixtures are moved into place only once the generator has written them all.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -114,9 +114,38 @@ pub fn compare(fresh: &Path, committed: &Path) -> Result<Vec<String>> {
     Ok(diffs)
 }
 
+/// A folder removed when dropped (the generator's output before it is moved into place).
+struct Scratch(PathBuf);
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Runs the generator into a hidden folder inside `out`, then moves each fixture into `out` (a rename
+/// within one folder): a generator that fails half way leaves `out` as it was.
+fn generate_into(root: &Path, cache: &Path, out: &Path, cases: &[String]) -> Result<()> {
+    fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let scratch = Scratch(out.join(format!(".golden-{}.tmp", std::process::id())));
+    let _ = fs::remove_dir_all(&scratch.0);
+    generate(root, cache, &scratch.0, cases)?;
+    for name in json_files(&scratch.0)? {
+        fs::rename(scratch.0.join(&name), out.join(&name))
+            .with_context(|| format!("moving {name} into {}", out.display()))?;
+    }
+    Ok(())
+}
+
 /// `cargo xtask golden`.
-pub fn run(root: &Path, out: Option<PathBuf>, check: bool, cases: &[String]) -> Result<()> {
-    let cache = models::run(root, None)?;
+pub fn run(
+    root: &Path,
+    out: Option<PathBuf>,
+    check: bool,
+    cases: &[String],
+    listing: models::Listing,
+) -> Result<()> {
+    let cache = models::run(root, None, listing)?;
     ensure_pinocchio()?;
     let committed = root.join(FIXTURES);
     if check {
@@ -135,7 +164,7 @@ pub fn run(root: &Path, out: Option<PathBuf>, check: bool, cases: &[String]) -> 
         return Ok(());
     }
     let out = out.unwrap_or(committed);
-    generate(root, &cache, &out, cases)?;
+    generate_into(root, &cache, &out, cases)?;
     let total: u64 = json_files(&out)?
         .iter()
         .filter_map(|n| fs::metadata(out.join(n)).ok())

@@ -2,7 +2,6 @@
 //! MVN-compatible human model of `mrqp-human`, written as URDF by `mrqp-urdf`.
 
 use std::collections::BTreeMap;
-use std::fs;
 use std::path::Path;
 
 use anyhow::{Context, Result};
@@ -62,7 +61,7 @@ pub fn run(height: f64, mass: f64, sex: Sex, from_mvnx: Option<&Path>, out: &Pat
     })?;
     let model = Model::compile(&human.spec).context("compiling the human model")?;
     let urdf = mrqp_urdf::write_urdf(&human.spec).context("writing the human model as URDF")?;
-    fs::write(out, urdf).with_context(|| format!("writing {}", out.display()))?;
+    crate::write_atomic(out, urdf.as_bytes())?;
     let summary = Summary {
         total_mass: model.total_mass(),
         nq: model.nq,

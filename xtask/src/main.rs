@@ -1,4 +1,8 @@
 //! `cargo xtask <command>`: the project's automation (see `cargo xtask help`).
+//!
+//! Exit codes: 0 done, 1 the command failed while running, 2 a usage error. Errors are printed once, on
+//! one line with their causes ([`error_chain`]). Every file a command writes appears complete or not at
+//! all ([`mrqp_scenario::report::StagedFile`]).
 
 mod anchors;
 mod bench;
@@ -11,10 +15,15 @@ mod models;
 mod mujoco;
 mod synth;
 
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
+use clap::{CommandFactory, Parser};
+use mrqp_scenario::report::error_chain;
+
+use models::Listing;
 
 /// The workspace root (the parent of this crate's folder).
 fn workspace_root() -> PathBuf {
@@ -22,11 +31,48 @@ fn workspace_root() -> PathBuf {
     here.parent().unwrap_or(here).to_path_buf()
 }
 
-/// `cargo xtask test`: fetch the models, then run the workspace tests; returns cargo's exit code.
-fn test(root: &Path, cargo_args: &[String]) -> Result<ExitCode> {
-    models::run(root, None)?;
+/// Writes `bytes` to `path` (its folder created if needed) through a temporary file in the same folder
+/// ([`mrqp_scenario::report::write_atomic`]): the file appears complete or not at all. Every file xtask
+/// writes whole goes through here.
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    Ok(mrqp_scenario::report::write_atomic(path, bytes)?)
+}
+
+fn cargo() -> String {
+    std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string())
+}
+
+/// Cargo's flags for a build started by xtask whose progress shows and whose steady state prints nothing.
+///
+/// On a terminal: `--quiet` with cargo's progress bar forced on (cargo hides it under `--quiet`
+/// otherwise; the bar is erased when the build ends, so a build with nothing to do prints nothing). Off a
+/// terminal (CI logs, files): no flags, so that cargo's own lines (`Compiling ...`) show the progress.
+fn build_progress_args() -> Vec<String> {
+    if !std::io::stderr().is_terminal() {
+        return Vec::new();
+    }
+    let width = std::env::var("COLUMNS")
+        .ok()
+        .and_then(|c| c.parse::<u32>().ok())
+        .filter(|w| *w >= 40)
+        .unwrap_or(80);
+    vec![
+        "--quiet".to_string(),
+        "--config".to_string(),
+        "term.progress.when=\"always\"".to_string(),
+        "--config".to_string(),
+        format!("term.progress.width={width}"),
+    ]
+}
+
+/// `cargo xtask test`: fetch the models, then `cargo test --workspace ARGS`.
+fn test(root: &Path, cargo_args: &[String], listing: Listing) -> Result<()> {
+    models::run(root, None, listing)?;
     let mujoco_dir = mujoco::link_dir(root, &mujoco::library(root)?);
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
+    let cargo = cargo();
     println!("test: cargo test --workspace {}", cargo_args.join(" "));
     let status = Command::new(&cargo)
         .args(["test", "--workspace"])
@@ -35,87 +81,45 @@ fn test(root: &Path, cargo_args: &[String]) -> Result<ExitCode> {
         .current_dir(root)
         .status()
         .with_context(|| format!("running `{cargo} test`"))?;
-    Ok(match status.code() {
-        Some(0) => ExitCode::SUCCESS,
-        Some(c) => ExitCode::from(u8::try_from(c).unwrap_or(1)),
-        None => ExitCode::FAILURE,
-    })
-}
-
-fn run(cmd: cli::Command) -> Result<ExitCode> {
-    let root = workspace_root();
-    match cmd {
-        cli::Command::Help => print!("{}", cli::USAGE),
-        cli::Command::Models { cache } => {
-            models::run(&root, cache.as_deref())?;
-        }
-        cli::Command::Test { cargo_args } => return test(&root, &cargo_args),
-        cli::Command::Golden { out, check, cases } => golden::run(&root, out, check, &cases)?,
-        cli::Command::Bench { json, quick, filter } => {
-            bench::run(&root, json.as_deref(), quick, filter.as_deref())?
-        }
-        cli::Command::Dynamics { urdf, states, out } => dynamics::run(&urdf, &states, &out)?,
-        cli::Command::MocapInfo { file } => mocap::info(&file)?,
-        cli::Command::MocapAngles { file, out } => {
-            mocap::angles(&file, &out)?;
-        }
-        cli::Command::MocapRetarget {
-            file,
-            height,
-            mass,
-            sex,
-            rate,
-            out,
-        } => {
-            mocap::retarget(&file, height, mass, sex, rate, &out)?;
-        }
-        cli::Command::MocapSynth { name, out } => {
-            synth::run(&root, &name, out.as_deref())?;
-        }
-        cli::Command::Scenario { name, args } => return mrqp("scenario", &name, &args),
-        cli::Command::Sweep { name, args } => return mrqp("sweep", &name, &args),
-        cli::Command::Human {
-            height,
-            mass,
-            sex,
-            from_mvnx,
-            out,
-        } => {
-            human::run(height, mass, sex, from_mvnx.as_deref(), &out)?;
-        }
+    if !status.success() {
+        bail!("`cargo test --workspace` failed ({status}); its output above names what failed");
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }
 
-/// `cargo xtask scenario|sweep NAME [OPTIONS]`: fetch JVRC-1 and MuJoCo, then run the `mrqp` command
-/// (crates/mrqp-cli) with `--robot-urdf` from the model cache and MuJoCo's library folder in its
-/// environment. Returns the command's exit code.
-fn mrqp(command: &str, name: &str, args: &[String]) -> Result<ExitCode> {
+/// `cargo xtask scenario|sweep ARGS`: fetch JVRC-1 and MuJoCo, then run the `mrqp` command
+/// (crates/mrqp-cli) with `ARGS` as given, `--robot-urdf` from the model cache and MuJoCo's library folder
+/// in its environment. Returns the command's exit code (0, 1 or 2; see `mrqp --help`).
+fn mrqp(command: &str, args: &[String], listing: Listing) -> Result<ExitCode> {
     let root = workspace_root();
-    let mut forwarded = vec![command.to_string(), name.to_string()];
+    // The models come first even for `--help`: building `mrqp` needs MuJoCo's library. With everything
+    // cached this step prints nothing, so that `mrqp` is the first to speak (and to refuse bad arguments).
+    let cache = models::run(&root, None, listing)?;
+    let robot_urdf = cache.join("jvrc1").join("jvrc1.urdf");
+    if !robot_urdf.is_file() {
+        bail!(
+            "JVRC-1 not found at {}; run `cargo xtask models`",
+            robot_urdf.display()
+        );
+    }
+    let mut forwarded = vec![command.to_string()];
     forwarded.extend(args.iter().cloned());
-    let wants_help = forwarded.iter().any(|a| a == "--help" || a == "-h");
-    let mut env = Vec::new();
-    if !wants_help {
-        let cache = models::run(&root, None)?;
-        let robot_urdf = cache.join("jvrc1").join("jvrc1.urdf");
-        if !robot_urdf.is_file() {
-            anyhow::bail!(
-                "JVRC-1 not found at {}; run `cargo xtask models`",
-                robot_urdf.display()
-            );
-        }
+    if !args.iter().any(|a| a == "--help" || a == "-h") {
         forwarded.push("--robot-urdf".to_string());
         forwarded.push(robot_urdf.display().to_string());
-        env = mujoco::env(&mujoco::link_dir(&root, &mujoco::library(&root)?));
     }
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
-    println!(
-        "{command}: cargo run --release -p mrqp-cli --bin mrqp -- {}",
-        forwarded.join(" ")
-    );
+    let env = mujoco::env(&mujoco::link_dir(&root, &mujoco::library(&root)?));
+    let cargo = cargo();
+    if listing == Listing::Verbose {
+        println!(
+            "{command}: cargo run --release -p mrqp-cli --bin mrqp -- {}",
+            forwarded.join(" ")
+        );
+    }
     let status = Command::new(&cargo)
-        .args(["run", "--release", "-p", "mrqp-cli", "--bin", "mrqp", "--"])
+        .arg("run")
+        .args(build_progress_args())
+        .args(["--release", "-p", "mrqp-cli", "--bin", "mrqp", "--"])
         .args(&forwarded)
         .envs(env)
         .current_dir(&root)
@@ -123,6 +127,7 @@ fn mrqp(command: &str, name: &str, args: &[String]) -> Result<ExitCode> {
         .with_context(|| format!("running `{cargo} run -p mrqp-cli`"))?;
     Ok(match status.code() {
         Some(0) => ExitCode::SUCCESS,
+        Some(2) => ExitCode::from(2),
         Some(127) => {
             eprintln!(
                 "error: the mrqp command could not start: the MuJoCo library (libmujoco.so.3.17.0) was not \
@@ -130,23 +135,96 @@ fn mrqp(command: &str, name: &str, args: &[String]) -> Result<ExitCode> {
             );
             ExitCode::FAILURE
         }
-        Some(c) => ExitCode::from(u8::try_from(c).unwrap_or(1)),
-        None => ExitCode::FAILURE,
+        _ => ExitCode::FAILURE,
     })
 }
 
-fn main() -> ExitCode {
-    let cmd = match cli::parse(std::env::args().skip(1)) {
-        Ok(cmd) => cmd,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
+fn run(cmd: cli::Command, verbose: bool) -> Result<ExitCode> {
+    use cli::{Command as C, Mocap};
+    let root = workspace_root();
+    let listing = if verbose {
+        Listing::Verbose
+    } else {
+        Listing::Summary
     };
-    match run(cmd) {
+    match cmd {
+        C::Models { cache } => {
+            models::run(&root, cache.as_deref(), listing)?;
+        }
+        C::Test { cargo_args } => test(&root, &cargo_args, listing)?,
+        C::Golden { out, check, cases } => golden::run(&root, out, check, &cases, listing)?,
+        C::Bench { json, quick, filter } => {
+            bench::run(&root, json.as_deref(), quick, filter.as_deref(), listing)?
+        }
+        C::Dynamics { urdf, states, out } => dynamics::run(&urdf, &states, &out)?,
+        C::Mocap { command } => match command {
+            Mocap::Info { file } => mocap::info(&file)?,
+            Mocap::Angles { file, out } => {
+                mocap::angles(&file, &out)?;
+            }
+            Mocap::Retarget {
+                file,
+                height,
+                mass,
+                sex,
+                rate,
+                out,
+            } => {
+                mocap::retarget(&file, height, mass, sex.into(), rate, &out)?;
+            }
+            Mocap::Synth { name, out } => {
+                synth::run(&root, name, out.as_deref())?;
+            }
+        },
+        C::Scenario { args } => return mrqp("scenario", &args, quiet_unless(verbose)),
+        C::Sweep { args } => return mrqp("sweep", &args, quiet_unless(verbose)),
+        C::Human {
+            height,
+            mass,
+            sex,
+            from_mvnx,
+            out,
+        } => {
+            human::run(height, mass, sex.into(), from_mvnx.as_deref(), &out)?;
+        }
+        C::Completions { shell } => {
+            clap_complete::generate(shell, &mut cli::Cli::command(), "xtask", &mut std::io::stdout());
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The model step of `scenario` and `sweep`: silent when everything is cached, the full listing with
+/// `--verbose`.
+fn quiet_unless(verbose: bool) -> Listing {
+    if verbose { Listing::Verbose } else { Listing::Quiet }
+}
+
+/// Prints a command-line parsing error and returns its exit code: a value out of its range on one line,
+/// other mistakes with clap's usage and hints; `--help` on stdout with 0.
+fn parse_error(e: &clap::Error) -> ExitCode {
+    if e.kind() == clap::error::ErrorKind::ValueValidation {
+        let text = e.render().to_string();
+        eprintln!("{}", text.lines().next().unwrap_or("error: invalid value"));
+        return ExitCode::from(2);
+    }
+    let _ = e.print();
+    ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2))
+}
+
+fn main() -> ExitCode {
+    let cli = match cli::Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return parse_error(&e),
+    };
+    if let Err(msg) = cli.command.check() {
+        eprintln!("error: {msg}");
+        return ExitCode::from(2);
+    }
+    match run(cli.command, cli.verbose) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", error_chain(e.as_ref()));
             ExitCode::FAILURE
         }
     }

@@ -1,12 +1,15 @@
-//! `cargo xtask mocap info FILE` and `cargo xtask mocap angles FILE --out FILE.csv`: thin wrappers over
-//! `mrqp_mocap::info` (the summary, streamed) and the joint-angle CSV writers.
+//! `cargo xtask mocap info FILE`, `mocap angles FILE --out FILE.csv` and `mocap retarget`: thin wrappers over
+//! `mrqp_mocap::info` (the summary, streamed), the joint-angle CSV writers and the retargeting CSV writer.
+//! The CSV files are written under a temporary name and renamed when complete: a take that fails half way
+//! leaves no partial CSV.
 
-use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
 
 use anyhow::{Context, Result};
+use mrqp_mocap::MvnxReader;
 use mrqp_mocap::info::{FileFormat, detect_format, read_any};
+use mrqp_scenario::report::StagedFile;
 
 /// `cargo xtask mocap info FILE`: prints the summary of an MVNX or BVH file.
 pub fn info(file: &Path) -> Result<()> {
@@ -19,16 +22,22 @@ pub fn info(file: &Path) -> Result<()> {
 /// `cargo xtask mocap angles FILE --out FILE.csv`: MVN's joint angles of every normal frame, as CSV; returns
 /// the number of rows. MVNX files are streamed; a BVH file (MVN skeleton) is read whole.
 pub fn angles(file: &Path, out: &Path) -> Result<usize> {
-    let rows = match detect_format(file)? {
-        FileFormat::Mvnx => mrqp_mocap::mvnx_angles_to_csv(file, out)?,
+    let format = detect_format(file)?;
+    let staged = StagedFile::new(out)?;
+    let writing = || format!("writing {}", out.display());
+    let rows = match format {
+        FileFormat::Mvnx => {
+            let mut reader = MvnxReader::open(file)?;
+            let csv = BufWriter::new(staged.create()?);
+            mrqp_mocap::write_angles_csv_streaming(&mut reader, csv).with_context(writing)?
+        }
         FileFormat::Bvh => {
             let clip = read_any(file)?;
-            let f = File::create(out).with_context(|| format!("creating {}", out.display()))?;
-            mrqp_mocap::write_angles_csv(&clip, BufWriter::new(f))
-                .with_context(|| format!("writing {}", out.display()))?;
+            mrqp_mocap::write_angles_csv(&clip, BufWriter::new(staged.create()?)).with_context(writing)?;
             clip.frames.len()
         }
     };
+    staged.commit()?;
     println!(
         "mocap angles: {} -> {} ({rows} frames)",
         file.display(),
@@ -48,8 +57,9 @@ pub fn retarget(
     out: &Path,
 ) -> Result<usize> {
     let params = mrqp_human::HumanParams::new(height, mass, sex);
-    let f = File::create(out).with_context(|| format!("creating {}", out.display()))?;
-    let rows = mrqp_mocap::retarget::retarget_to_csv(file, &params, rate, BufWriter::new(f))?;
+    let staged = StagedFile::new(out)?;
+    let rows = mrqp_mocap::retarget::retarget_to_csv(file, &params, rate, staged.create()?)?;
+    staged.commit()?;
     println!(
         "mocap retarget: {} -> {} ({rows} samples at {rate} Hz)",
         file.display(),

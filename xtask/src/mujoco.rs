@@ -16,7 +16,8 @@ use std::process::Command;
 use anyhow::{Context, Result, bail};
 use serde::Deserialize;
 
-use crate::models::{Cached, cached, python, sha256_hex, write_atomic};
+use crate::models::{Cached, Listing, cached, python, sha256_hex};
+use crate::write_atomic;
 
 /// One native library shipped in a wheel (`libraries` in `models/registry.json`).
 #[derive(Debug, Deserialize)]
@@ -69,21 +70,24 @@ pub fn link_dir(root: &Path, lib: &Library) -> PathBuf {
 ///
 /// Each failing step says which one it is: the download, the wheel's checksum, the library inside the
 /// wheel, the copy.
-pub fn run(root: &Path, cache: &Path) -> Result<PathBuf> {
+pub fn run(root: &Path, cache: &Path, listing: Listing) -> Result<PathBuf> {
     let lib = library(root)?;
     let dir = link_dir(root, &lib);
-    install(&lib, cache, &dir)?;
+    install(&lib, cache, &dir, listing)?;
     Ok(dir)
 }
 
 /// Fetches (if needed) the wheel of `lib` into `<cache>/wheels`, checks it and installs the library in `dir`.
-pub fn install(lib: &Library, cache: &Path, dir: &Path) -> Result<()> {
+pub fn install(lib: &Library, cache: &Path, dir: &Path, listing: Listing) -> Result<()> {
     let wheels = cache.join("wheels");
     fs::create_dir_all(&wheels).with_context(|| format!("creating {}", wheels.display()))?;
     let wheel = wheels.join(&lib.wheel);
     let state = cached(&wheel, &lib.sha256)?;
     if state == Cached::Good {
-        println!("  wheel {} {}: cached, sha256 ok", lib.package, lib.version);
+        listing.detail(format!(
+            "  wheel {} {}: cached, sha256 ok",
+            lib.package, lib.version
+        ));
     } else {
         if let Cached::Bad(_) = state {
             fs::remove_file(&wheel).with_context(|| format!("removing the damaged {}", wheel.display()))?;
@@ -135,12 +139,12 @@ pub fn install(lib: &Library, cache: &Path, dir: &Path) -> Result<()> {
     let target = dir.join(soname);
     let link = dir.join("libmujoco.so");
     if cached(&target, &lib.file_sha256)? == Cached::Good && link.exists() {
-        println!(
+        listing.detail(format!(
             "  mujoco {} ({}): {} ready",
             lib.version,
             lib.licence,
             dir.display()
-        );
+        ));
         return Ok(());
     }
     let f = fs::File::open(&wheel).with_context(|| format!("MuJoCo unpack: opening {}", wheel.display()))?;
@@ -242,7 +246,7 @@ mod tests {
         let _ = fs::remove_dir_all(&tmp);
         // The wheel lacks the library.
         let lib = fake_wheel(&tmp.join("a"), &[("mujoco/other.txt", b"x")], &sha256_hex(b"lib"));
-        let e = install(&lib, &tmp.join("a"), &tmp.join("a/lib"))
+        let e = install(&lib, &tmp.join("a"), &tmp.join("a/lib"), Listing::Quiet)
             .unwrap_err()
             .to_string();
         assert!(
@@ -255,7 +259,7 @@ mod tests {
             &[("mujoco/libmujoco.so.0", b"tampered")],
             &sha256_hex(b"lib"),
         );
-        let e = install(&lib, &tmp.join("b"), &tmp.join("b/lib"))
+        let e = install(&lib, &tmp.join("b"), &tmp.join("b/lib"), Listing::Quiet)
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("MuJoCo unpack:") && e.contains("expected"), "{e}");
@@ -265,7 +269,7 @@ mod tests {
             &[("mujoco/libmujoco.so.0", b"lib")],
             &sha256_hex(b"lib"),
         );
-        install(&lib, &tmp.join("c"), &tmp.join("c/lib")).unwrap();
+        install(&lib, &tmp.join("c"), &tmp.join("c/lib"), Listing::Quiet).unwrap();
         assert_eq!(fs::read(tmp.join("c/lib/libmujoco.so")).unwrap(), b"lib");
         let _ = fs::remove_dir_all(&tmp);
     }

@@ -129,8 +129,13 @@ fn out_of_range_inputs_are_errors() {
         out.to_str().unwrap(),
     ]);
     let e = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{e}");
-    assert!(e.contains("building the human model") && e.contains("3.1"), "{e}");
+    // Refused by the command line (a usage error, exit code 2) with the range, before any work.
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("--height") && e.contains("3.1") && e.contains("[1, 2.3] m"),
+        "{e}"
+    );
+    assert_eq!(e.lines().count(), 1, "{e}");
     assert!(!out.exists());
 
     let o = xtask(&[

@@ -147,6 +147,7 @@ fn errors_name_the_file_and_line() {
         assert!(e.contains(&at) && e.contains("truncated"), "{e}");
         assert!(!e.contains("panicked"), "{e}");
     }
+    assert!(!dir.join("a.csv").exists(), "no partial CSV after the failure");
 
     let junk = dir.join("notes.dat");
     fs::write(&junk, "hello\n").unwrap();
