@@ -33,7 +33,10 @@ fn step(c: &mut Criterion) {
 
     // JVRC-1, the generated human and the pole: 4 feet and 4 hand contacts, warm-started.
     let s = common::three::system();
-    let mut three = common::three::three_entity_builder(&s, 0.005).build().unwrap();
+    let mut three = common::three::three_entity_builder(&s, 0.005)
+        .builder
+        .build()
+        .unwrap();
     let (vr, vh, vp) = (vec![0.0; s.robot.nv], vec![0.0; s.human.nv], vec![0.0; 6]);
     let states = [
         EntityInput::new(&s.q_robot, &vr),
@@ -48,10 +51,9 @@ fn step(c: &mut Criterion) {
         })
     });
     // The same problem with the actuated torques as QP variables (228 -> 338 variables).
-    let mut with_torques = common::three::three_entity_builder(&s, 0.005)
-        .torques_as_variables()
-        .build()
-        .unwrap();
+    let mut t = common::three::three_entity_builder(&s, 0.005);
+    t.builder.torques_as_variables();
+    let mut with_torques = t.builder.build().unwrap();
     with_torques.step(&states).unwrap();
     g.bench_function("three_entity_torque_variables", |b| {
         b.iter(|| {

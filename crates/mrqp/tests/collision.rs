@@ -7,11 +7,12 @@ mod common;
 
 use common::ROBOT;
 use common::three::*;
-use mrqp::{ControllerBuilder, ControllerError, DamperParams, EntityInput, Geometry};
+use mrqp::{
+    ControllerBuilder, ControllerError, DamperParams, EntityId, EntityInput, EntitySpec, Gains, Geometry,
+    GeometryId, Se3, TaskSpec, Vec3,
+};
 use mrqp_collision::distance;
-use mrqp_dynamics::spatial::{Se3, Vec3};
 use mrqp_sim::Simulator;
-use mrqp_tasks::Gains;
 
 const DT: f64 = 0.005;
 /// The human stands close enough for the robot's hand to reach its torso.
@@ -53,22 +54,42 @@ fn system_close() -> System {
     s
 }
 
+/// The reaching controller's description and its handles.
+struct Reaching {
+    builder: ControllerBuilder,
+    robot: EntityId,
+    human: EntityId,
+    /// The robot's hand sphere, its chest box and the human's torso capsule.
+    hand: GeometryId,
+    chest: GeometryId,
+    torso: GeometryId,
+}
+
 /// Robot and human on their feet; the robot's right hand is pulled (K_p 100, weight 1e3) to `target`.
-fn reaching(s: &System, target: Vec3) -> ControllerBuilder {
-    let b = robot_part(ControllerBuilder::new(DT), s);
-    human_part(b, s, &s.q_human, 1e3)
-        .frame_position_task(
-            "reach",
-            ROBOT,
-            HAND,
-            target,
-            Gains::critically_damped(100.0).unwrap(),
-            1e3,
-        )
-        .force_regularisation("forces", 1e-5)
-        .collision_geometry(ROBOT, HAND, "hand", hand_sphere())
-        .collision_geometry(ROBOT, ROBOT_CHEST, "chest", chest_box())
-        .collision_geometry(HUMAN, TORSO, "torso", torso_capsule())
+fn reaching(s: &System, target: Vec3) -> Reaching {
+    let mut b = ControllerBuilder::new(DT);
+    let robot = robot_part(&mut b, s).robot;
+    let human = human_part(&mut b, s, &s.q_human, 1e3).human;
+    b.add_task(TaskSpec::frame_position(
+        "reach",
+        robot,
+        HAND,
+        target,
+        Gains::critically_damped(100.0).unwrap(),
+        1e3,
+    ));
+    b.add_task(TaskSpec::force_regularisation("forces", 1e-5));
+    let hand = b.add_collision_geometry(robot, HAND, "hand", hand_sphere());
+    let chest = b.add_collision_geometry(robot, ROBOT_CHEST, "chest", chest_box());
+    let torso = b.add_collision_geometry(human, TORSO, "torso", torso_capsule());
+    Reaching {
+        builder: b,
+        robot,
+        human,
+        hand,
+        chest,
+        torso,
+    }
 }
 
 struct Run {
@@ -136,7 +157,7 @@ fn the_damper_keeps_the_robots_hand_out_of_the_humans_torso() {
     let s = system_close();
     let target = torso_centre(&s);
     // Without the damper the hand goes into the torso: the test can fail.
-    let free = run(&s, reaching(&s, target), 2.0);
+    let free = run(&s, reaching(&s, target).builder, 2.0);
     println!(
         "without damper: min hand-torso distance {:.4} m",
         min(&free.hand_torso)
@@ -147,9 +168,10 @@ fn the_damper_keeps_the_robots_hand_out_of_the_humans_torso() {
         min(&free.hand_torso)
     );
 
-    let b =
-        reaching(&s, target).collision_avoidance("hand_torso", (ROBOT, "hand"), (HUMAN, "torso"), params());
-    let kept = run(&s, b, 2.0);
+    let mut r = reaching(&s, target);
+    r.builder
+        .add_collision_avoidance("hand_torso", r.hand, r.torso, params());
+    let kept = run(&s, r.builder, 2.0);
     let d_min = min(&kept.hand_torso);
     let d_end = *kept.hand_torso.last().unwrap();
     println!("with damper: min {d_min:.4} m, final {d_end:.4} m");
@@ -175,7 +197,7 @@ fn self_collision_keeps_the_hand_off_the_robots_own_chest() {
     let s = system_close();
     // Far from the human: its torso plays no part. The target is inside the robot's chest box.
     let target = placement(&s.robot, &s.q_robot, ROBOT_CHEST).act_point(Vec3::new(0.05, -0.05, 0.2));
-    let free = run(&s, reaching(&s, target), 2.0);
+    let free = run(&s, reaching(&s, target).builder, 2.0);
     println!(
         "without damper: min hand-chest distance {:.4} m",
         min(&free.hand_chest)
@@ -186,9 +208,10 @@ fn self_collision_keeps_the_hand_off_the_robots_own_chest() {
         min(&free.hand_chest)
     );
 
-    let b =
-        reaching(&s, target).collision_avoidance("hand_chest", (ROBOT, "hand"), (ROBOT, "chest"), params());
-    let kept = run(&s, b, 2.0);
+    let mut r = reaching(&s, target);
+    r.builder
+        .add_collision_avoidance("hand_chest", r.hand, r.chest, params());
+    let kept = run(&s, r.builder, 2.0);
     let d_min = min(&kept.hand_chest);
     println!("with damper: min hand-chest distance {d_min:.4} m");
     assert!(kept.activated);
@@ -205,32 +228,67 @@ fn self_collision_keeps_the_hand_off_the_robots_own_chest() {
 fn bad_collision_descriptions_are_typed_errors() {
     let s = system_close();
     let t = torso_centre(&s);
-    let err = |b: ControllerBuilder| b.build().err().expect("built");
-    let e = err(reaching(&s, t).collision_geometry(ROBOT, "no_such_frame", "x", hand_sphere()));
+    let err = |r: Reaching| r.builder.build().err().expect("built");
+    let mut r = reaching(&s, t);
+    r.builder
+        .add_collision_geometry(r.robot, "no_such_frame", "x", hand_sphere());
+    let e = err(r);
     assert!(
         matches!(e, ControllerError::UnknownFrame { ref frame, .. } if frame == "no_such_frame"),
         "{e}"
     );
-    let e = err(reaching(&s, t).collision_geometry(ROBOT, HAND, "hand", hand_sphere()));
+    let mut r = reaching(&s, t);
+    r.builder
+        .add_collision_geometry(r.robot, HAND, "hand", hand_sphere());
+    let e = err(r);
     assert!(matches!(e, ControllerError::DuplicateName { .. }), "{e}");
-    let e = err(reaching(&s, t).collision_avoidance("p", (ROBOT, "hand"), (HUMAN, "head"), params()));
+    // Handles of another builder: a geometry (index 0, like this builder's hand), and an entity (index 1,
+    // like this builder's human) carrying a geometry of this builder.
+    let mut elsewhere = ControllerBuilder::new(DT);
+    elsewhere.add_entity(EntitySpec::robot(ROBOT, s.robot.clone()));
+    let other_human = elsewhere.add_entity(EntitySpec::robot(HUMAN, s.human.clone()));
+    let head = elsewhere.add_collision_geometry(other_human, TORSO, "head", torso_capsule());
+    let mut r = reaching(&s, t);
+    assert_eq!(head.index(), r.hand.index());
+    r.builder.add_collision_avoidance("p", r.hand, head, params());
+    let e = err(r);
     assert!(
-        matches!(e, ControllerError::UnknownGeometry { ref geometry, .. } if geometry == "head"),
+        matches!(
+            e,
+            ControllerError::ForeignHandle {
+                what: "collision geometry",
+                index: 0
+            }
+        ),
         "{e}"
     );
     println!("{e}");
-    let e = err(reaching(&s, t).collision_avoidance("p", (ROBOT, "hand"), ("nobody", "torso"), params()));
-    assert!(matches!(e, ControllerError::UnknownEntity(_)), "{e}");
-    let e = err(reaching(&s, t).collision_avoidance("p", (ROBOT, "hand"), (ROBOT, "hand"), params()));
+    let mut r = reaching(&s, t);
+    assert_eq!(other_human.index(), r.human.index());
+    let nobody = r
+        .builder
+        .add_collision_geometry(other_human, TORSO, "torso2", torso_capsule());
+    r.builder.add_collision_avoidance("p", r.hand, nobody, params());
+    let e = err(r);
+    assert!(
+        matches!(e, ControllerError::ForeignHandle { what: "entity", .. }),
+        "{e}"
+    );
+    let mut r = reaching(&s, t);
+    r.builder.add_collision_avoidance("p", r.hand, r.hand, params());
+    let e = err(r);
     assert!(matches!(e, ControllerError::InvalidSetting { .. }), "{e}");
     let bad = DamperParams {
         security: 0.2,
         ..params()
     };
-    let e = err(reaching(&s, t).collision_avoidance("p", (ROBOT, "hand"), (HUMAN, "torso"), bad));
+    let mut r = reaching(&s, t);
+    r.builder.add_collision_avoidance("p", r.hand, r.torso, bad);
+    let e = err(r);
     assert!(matches!(e, ControllerError::Task(_)), "{e}");
-    let e = err(reaching(&s, t)
-        .collision_avoidance("p", (ROBOT, "hand"), (HUMAN, "torso"), params())
-        .collision_avoidance("p", (ROBOT, "hand"), (ROBOT, "chest"), params()));
+    let mut r = reaching(&s, t);
+    r.builder.add_collision_avoidance("p", r.hand, r.torso, params());
+    r.builder.add_collision_avoidance("p", r.hand, r.chest, params());
+    let e = err(r);
     assert!(matches!(e, ControllerError::DuplicateName { .. }), "{e}");
 }

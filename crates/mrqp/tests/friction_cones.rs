@@ -7,41 +7,42 @@
 mod common;
 
 use common::*;
-use mrqp::{BackendChoice, ControllerError, EntityInput, EntitySpec, StepOutput};
-use mrqp_contact::ContactKind;
-use mrqp_dynamics::spatial::{Force, Vec3};
-use mrqp_dynamics::{Data, Model, forward_kinematics, rnea_with_external_forces};
-use mrqp_qp::ClarabelSettings;
+use mrqp::dynamics::{Data, forward_kinematics, rnea_with_external_forces};
+use mrqp::spatial::Force;
+use mrqp::{
+    BackendChoice, ClarabelSettings, ContactId, ContactKind, ControllerError, EntityInput, EntitySpec, Gains,
+    Model, StepOutput, TaskSpec, Vec3,
+};
 
 /// Low friction so that the demand saturates it.
 const MU_LOW: f64 = 0.2;
 const DT: f64 = 0.005;
 
 /// One step from standing at rest with the CoM task pulled 5 cm diagonally (K_p 400: ~20 m/s² demanded,
-/// far beyond μ g ≈ 2 m/s²), feet of kind `feet`, Clarabel (tight).
+/// far beyond μ g ≈ 2 m/s²), feet of kind `feet`, Clarabel (tight); the controller and its feet.
 fn diagonal_push(
     model: &std::sync::Arc<Model>,
     q0: &[f64],
     feet: ContactKind,
-) -> (StepOutput, mrqp::Controller) {
+) -> (StepOutput, mrqp::Controller, [ContactId; 2]) {
     let mut target = com_target(model, q0);
     target.x += 0.05;
     target.y += 0.05;
-    let mut c = standing_builder_with_feet(EntitySpec::robot(ROBOT, model.clone()), q0, target, DT, feet)
-        .com_task(
-            "push",
-            ROBOT,
-            target,
-            mrqp_tasks::Gains::critically_damped(400.0).unwrap(),
-            1e4,
-        )
+    let mut st = standing_builder_with_feet(EntitySpec::robot(ROBOT, model.clone()), q0, target, DT, feet);
+    st.builder.add_task(TaskSpec::com(
+        "push",
+        st.robot,
+        target,
+        Gains::critically_damped(400.0).unwrap(),
+        1e4,
+    ));
+    st.builder
         .backend(BackendChoice::Clarabel(ClarabelSettings::tight()))
-        .diagonal_regularisation(1e-10)
-        .build()
-        .unwrap();
+        .diagonal_regularisation(1e-10);
+    let mut c = st.builder.build().unwrap();
     let v = vec![0.0; model.nv];
     let out = c.step(&[EntityInput::new(q0, &v)]).unwrap().clone();
-    (out, c)
+    (out, c, st.feet)
 }
 
 /// `|RNEA(q, 0, q̈, f_ext) − Sᵀτ|` over every coordinate, the contact wrenches applied at the feet frames.
@@ -77,15 +78,16 @@ fn friction_ratio(out: &StepOutput) -> (f64, f64) {
 fn exact_cones_hold_the_physics_and_reach_further_than_the_inscribed_pyramid() {
     let model = jvrc1();
     let q0 = standing(&model);
-    let (soc, c) = diagonal_push(&model, &q0, ContactKind::unilateral_soc(MU_LOW).unwrap());
+    let (soc, c, feet) = diagonal_push(&model, &q0, ContactKind::unilateral_soc(MU_LOW).unwrap());
     assert!(soc.status.is_solved() && !soc.fallback, "{:?}", soc.status);
     let r = residual(&model, &q0, &soc);
     println!("exact cone: RNEA residual {r:e}");
     assert!(r < 1e-8, "equation of motion residual {r:e}");
     // Every point force inside its exact cone, in the contact frame; the contact frame is the sole's.
     let mut worst = f64::NEG_INFINITY;
-    for (k, co) in soc.contacts.iter().enumerate() {
-        let kind = c.contact(k).unwrap().kind();
+    for foot in feet {
+        let co = &soc.contacts[foot.index()];
+        let kind = c.contact(foot).unwrap().kind();
         for p in co.coefficients.chunks(3) {
             worst = worst.max(kind.cone_violation(Vec3::new(p[0], p[1], p[2])));
         }
@@ -93,7 +95,7 @@ fn exact_cones_hold_the_physics_and_reach_further_than_the_inscribed_pyramid() {
     println!("exact cone: worst ‖f_t‖ − μ f_n = {worst:e} N");
     assert!(worst <= 1e-7, "a point force leaves its cone by {worst:e} N");
 
-    let (pyramid, _) = diagonal_push(&model, &q0, ContactKind::unilateral(MU_LOW, 4).unwrap());
+    let (pyramid, _, _) = diagonal_push(&model, &q0, ContactKind::unilateral(MU_LOW, 4).unwrap());
     assert!(pyramid.status.is_solved(), "{:?}", pyramid.status);
     assert!(residual(&model, &q0, &pyramid) < 1e-8);
     let ((soc_t, soc_d), (pyr_t, pyr_d)) = (friction_ratio(&soc), friction_ratio(&pyramid));
@@ -124,6 +126,7 @@ fn exact_cones_with_the_active_set_backend_are_a_clear_build_error() {
         DT,
         ContactKind::unilateral_soc(0.7).unwrap(),
     )
+    .builder
     .build()
     .err()
     .expect("built with the active set");

@@ -5,11 +5,12 @@ mod common;
 
 use common::three::*;
 use common::*;
-use mrqp::{ControllerBuilder, ControllerError, EntityInput, EntitySpec};
-use mrqp_dynamics::spatial::{Mat3, Se3, Vec3, log3};
-use mrqp_dynamics::{Data, ccrba};
+use mrqp::dynamics::{Data, ccrba};
+use mrqp::spatial::log3;
+use mrqp::{
+    ControllerBuilder, ControllerError, EntityInput, EntitySpec, Gains, Mat3, Se3, Task, TaskSpec, Vec3,
+};
 use mrqp_sim::Simulator;
-use mrqp_tasks::Gains;
 
 const DT: f64 = 0.005;
 
@@ -41,24 +42,23 @@ fn the_orientation_task_turns_the_wrist() {
     let q0 = standing(&model);
     let x0 = placement(&model, &q0, "r_wrist");
     let target = x0.rotation * Mat3::rot_z(0.3);
-    let mut c = standing_builder(&model, &q0, com_target(&model, &q0), DT)
-        .frame_orientation_task(
-            "wrist_yaw",
-            ROBOT,
-            "r_wrist",
-            target,
-            Gains::critically_damped(50.0).unwrap(),
-            100.0,
-        )
-        .build()
-        .unwrap();
+    let mut st = standing_builder(&model, &q0, com_target(&model, &q0), DT);
+    let wrist = st.builder.add_task(TaskSpec::frame_orientation(
+        "wrist_yaw",
+        st.robot,
+        "r_wrist",
+        target,
+        Gains::critically_damped(50.0).unwrap(),
+        100.0,
+    ));
+    let mut c = st.builder.build().unwrap();
     let mut sim = at_rest(&[(ROBOT, &model, &q0)]);
     let end = closed_loop(&mut c, &mut sim, 2.0);
     let x = placement(&model, &end[0].0, "r_wrist");
     let err = log3(&(x.rotation * target.transpose())).norm();
     println!("orientation error {err:.2e} rad (from 0.3)");
     assert!(err < 3e-3, "orientation error {err}");
-    assert!(c.frame_orientation_task_mut("wrist_yaw").is_some());
+    assert_eq!(c.task_mut(wrist).unwrap().rows().nrows(), 3);
 }
 
 #[test]
@@ -66,28 +66,27 @@ fn the_relative_pose_task_brings_the_free_pole_to_the_held_hand() {
     let s = system();
     // The pole's frame 20 cm below the right wrist, axes aligned with it.
     let b_from_a = Se3::from_translation(Vec3::new(0.0, 0.0, -0.2));
-    let mut c = ControllerBuilder::new(DT)
-        .kinematic_only()
-        .entity(EntitySpec::robot(ROBOT, s.robot.clone()))
-        .entity(EntitySpec::object(POLE, s.pole.clone()))
-        .posture_task(
-            "posture",
-            ROBOT,
-            s.q_robot.clone(),
-            false,
-            Gains::critically_damped(10.0).unwrap(),
-            1.0,
-        )
-        .relative_pose_task(
-            "pole_in_hand",
-            (POLE, POLE),
-            (ROBOT, "r_wrist"),
-            b_from_a,
-            Gains::critically_damped(50.0).unwrap(),
-            100.0,
-        )
-        .build()
-        .unwrap();
+    let mut b = ControllerBuilder::new(DT);
+    b.kinematic_only();
+    let robot = b.add_entity(EntitySpec::robot(ROBOT, s.robot.clone()));
+    let pole = b.add_entity(EntitySpec::object(POLE, s.pole.clone()));
+    b.add_task(TaskSpec::posture(
+        "posture",
+        robot,
+        s.q_robot.clone(),
+        false,
+        Gains::critically_damped(10.0).unwrap(),
+        1.0,
+    ));
+    let in_hand = b.add_task(TaskSpec::relative_pose(
+        "pole_in_hand",
+        (pole, POLE),
+        (robot, "r_wrist"),
+        b_from_a,
+        Gains::critically_damped(50.0).unwrap(),
+        100.0,
+    ));
+    let mut c = b.build().unwrap();
     let error = |qr: &[f64], qp: &[f64]| {
         let want = placement(&s.robot, qr, "r_wrist") * b_from_a;
         let have = placement(&s.pole, qp, POLE);
@@ -112,21 +111,19 @@ fn the_relative_pose_task_brings_the_free_pole_to_the_held_hand() {
         pole_moved > 0.05 && hand_moved < 1e-3,
         "pole {pole_moved}, hand {hand_moved}"
     );
-    assert!(c.relative_pose_task_mut("pole_in_hand").is_some());
+    assert_eq!(c.task_mut(in_hand).unwrap().rows().nrows(), 6);
 
-    let e = ControllerBuilder::new(DT)
-        .entity(EntitySpec::robot(ROBOT, s.robot.clone()))
-        .relative_pose_task(
-            "bad",
-            (ROBOT, "r_wrist"),
-            (ROBOT, "no_frame"),
-            b_from_a,
-            Gains::critically_damped(1.0).unwrap(),
-            1.0,
-        )
-        .build()
-        .err()
-        .unwrap();
+    let mut b = ControllerBuilder::new(DT);
+    let robot = b.add_entity(EntitySpec::robot(ROBOT, s.robot.clone()));
+    b.add_task(TaskSpec::relative_pose(
+        "bad",
+        (robot, "r_wrist"),
+        (robot, "no_frame"),
+        b_from_a,
+        Gains::critically_damped(1.0).unwrap(),
+        1.0,
+    ));
+    let e = b.build().err().unwrap();
     assert!(matches!(e, ControllerError::UnknownFrame { .. }), "{e}");
 }
 
@@ -141,11 +138,12 @@ fn the_momentum_task_damps_the_centroidal_momentum() {
         *v = if k % 2 == 0 { 0.3 } else { -0.3 };
     }
     let momentum_after = |with: bool| {
-        let mut b = standing_builder(&model, &q0, target, DT);
+        let mut st = standing_builder(&model, &q0, target, DT);
         if with {
-            b = b.momentum_task("momentum", ROBOT, 20.0, 100.0);
+            st.builder
+                .add_task(TaskSpec::momentum("momentum", st.robot, 20.0, 100.0));
         }
-        let mut c = b.build().unwrap();
+        let mut c = st.builder.build().unwrap();
         let state = mrqp_sim::EntityState {
             q: q0.clone(),
             v: v0.clone(),

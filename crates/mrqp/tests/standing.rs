@@ -5,13 +5,13 @@
 mod common;
 
 use common::*;
-use mrqp::{BackendChoice, ControllerError, EntityInput, EnvironmentContactSpec, SolveStatus};
-use mrqp_contact::ContactKind;
-use mrqp_dynamics::spatial::{Force, Se3, Vec3};
-use mrqp_dynamics::{Data, rnea_with_external_forces};
-use mrqp_qp::{ActiveSetSettings, ClarabelSettings};
+use mrqp::dynamics::{Data, rnea_with_external_forces};
+use mrqp::spatial::Force;
+use mrqp::{
+    ActiveSetSettings, BackendChoice, ClarabelSettings, ContactKind, ContactSpec, ControllerBuilder,
+    ControllerError, EntityInput, EntitySpec, Gains, Se3, SolveStatus, TaskSpec, Vec3,
+};
 use mrqp_sim::{EntityState, KinematicIntegrator, Simulator};
-use mrqp_tasks::Gains;
 
 #[test]
 fn standing_configuration_has_flat_soles_on_the_ground() {
@@ -37,10 +37,9 @@ fn check_physics(backend: BackendChoice) -> (f64, f64) {
     let model = jvrc1();
     let q0 = standing(&model);
     let target = com_target(&model, &q0);
-    let mut c = standing_builder(&model, &q0, target, 0.005)
-        .backend(backend)
-        .build()
-        .unwrap();
+    let mut st = standing_builder(&model, &q0, target, 0.005);
+    st.builder.backend(backend);
+    let mut c = st.builder.build().unwrap();
     let mut v = vec![0.0; model.nv];
     for (k, x) in v.iter_mut().enumerate() {
         *x = 0.05 * ((k as f64) * 0.7).sin();
@@ -54,7 +53,7 @@ fn check_physics(backend: BackendChoice) -> (f64, f64) {
     let mut data = Data::new(&model);
     let mut fext = vec![Force::ZERO; model.njoints];
     // The wrenches are given in the world; RNEA takes them in each joint's frame.
-    mrqp_dynamics::forward_kinematics(&model, &mut data, &q0).unwrap();
+    mrqp::dynamics::forward_kinematics(&model, &mut data, &q0).unwrap();
     for (co, foot) in out.contacts.iter().zip(FEET) {
         let frame = &model.frames[model.frame_id(foot).unwrap()];
         let j = frame.parent_joint;
@@ -78,7 +77,9 @@ fn check_physics(backend: BackendChoice) -> (f64, f64) {
     }
     let mut cone: f64 = f64::NEG_INFINITY;
     let mut total = Vec3::ZERO;
-    for (i, co) in out.contacts.iter().enumerate() {
+    assert_eq!(out.contacts.len(), st.feet.len());
+    for foot in st.feet {
+        let co = &out.contacts[foot.index()];
         assert!(
             co.coefficients.iter().all(|&l| l >= -1e-9),
             "{:?}",
@@ -91,7 +92,7 @@ fn check_physics(backend: BackendChoice) -> (f64, f64) {
             cone = cone.max(fc.x.hypot(fc.y) - MU * fc.z);
             total += *f;
         }
-        let contact = c.contact(i).unwrap();
+        let contact = c.contact(foot).unwrap();
         let w = contact
             .wrench(
                 mrqp_contact::Side::A,
@@ -248,21 +249,19 @@ fn closed_loop_1khz_holds_the_com_without_slipping() {
 }
 
 #[test]
-fn unknown_frames_and_entities_are_typed_errors() {
+fn unknown_frames_and_foreign_entities_are_typed_errors() {
     let model = jvrc1();
     let q0 = standing(&model);
     let target = com_target(&model, &q0);
-    let e = standing_builder(&model, &q0, target, 0.005)
-        .environment_contact(EnvironmentContactSpec::new(
-            "ghost",
-            ROBOT,
-            "NO_SUCH_LINK",
-            sole_surface(),
-            ContactKind::unilateral(MU, 4).unwrap(),
-        ))
-        .build()
-        .err()
-        .unwrap();
+    let mut st = standing_builder(&model, &q0, target, 0.005);
+    st.builder.add_contact(ContactSpec::with_environment(
+        "ghost",
+        st.robot,
+        "NO_SUCH_LINK",
+        sole_surface(),
+        ContactKind::unilateral(MU, 4).unwrap(),
+    ));
+    let e = st.builder.build().err().unwrap();
     assert_eq!(
         e,
         ControllerError::UnknownFrame {
@@ -270,18 +269,16 @@ fn unknown_frames_and_entities_are_typed_errors() {
             frame: "NO_SUCH_LINK".into()
         }
     );
-    let e = standing_builder(&model, &q0, target, 0.005)
-        .frame_pose_task(
-            "hand",
-            ROBOT,
-            "R_NO_HAND",
-            Se3::IDENTITY,
-            Gains::critically_damped(10.0).unwrap(),
-            1.0,
-        )
-        .build()
-        .err()
-        .unwrap();
+    let mut st = standing_builder(&model, &q0, target, 0.005);
+    st.builder.add_task(TaskSpec::frame_pose(
+        "hand",
+        st.robot,
+        "R_NO_HAND",
+        Se3::IDENTITY,
+        Gains::critically_damped(10.0).unwrap(),
+        1.0,
+    ));
+    let e = st.builder.build().err().unwrap();
     assert_eq!(
         e,
         ControllerError::UnknownFrame {
@@ -289,36 +286,41 @@ fn unknown_frames_and_entities_are_typed_errors() {
             frame: "R_NO_HAND".into()
         }
     );
-    let e = standing_builder(&model, &q0, target, 0.005)
-        .com_task(
-            "com2",
-            "pole",
-            target,
-            Gains::critically_damped(1.0).unwrap(),
-            1.0,
-        )
-        .build()
-        .err()
-        .unwrap();
-    assert_eq!(e, ControllerError::UnknownEntity("pole".into()));
-    let e = standing_builder(&model, &q0, target, 0.005)
-        .force_regularisation("forces", 1.0)
-        .build()
-        .err()
-        .unwrap();
+    // An entity of another builder (index 0, like this builder's robot) is refused, not taken for the robot.
+    let mut other = ControllerBuilder::new(0.005);
+    let pole = other.add_entity(EntitySpec::object("pole", common::three::pole_model()));
+    let mut st = standing_builder(&model, &q0, target, 0.005);
+    assert_eq!(pole.index(), st.robot.index());
+    st.builder.add_task(TaskSpec::com(
+        "com2",
+        pole,
+        target,
+        Gains::critically_damped(1.0).unwrap(),
+        1.0,
+    ));
+    let e = st.builder.build().err().unwrap();
+    assert_eq!(
+        e,
+        ControllerError::ForeignHandle {
+            what: "entity",
+            index: 0
+        }
+    );
+    let mut st = standing_builder(&model, &q0, target, 0.005);
+    st.builder.add_task(TaskSpec::force_regularisation("forces", 1.0));
+    let e = st.builder.build().err().unwrap();
     assert!(matches!(e, ControllerError::DuplicateName { what: "task", .. }));
     // A frame pose task on an existing frame builds.
-    standing_builder(&model, &q0, target, 0.005)
-        .frame_pose_task(
-            "chest",
-            ROBOT,
-            "WAIST_R_S",
-            Se3::IDENTITY,
-            Gains::critically_damped(1.0).unwrap(),
-            1.0,
-        )
-        .build()
-        .unwrap();
+    let mut st = standing_builder(&model, &q0, target, 0.005);
+    st.builder.add_task(TaskSpec::frame_pose(
+        "chest",
+        st.robot,
+        "WAIST_R_S",
+        Se3::IDENTITY,
+        Gains::critically_damped(1.0).unwrap(),
+        1.0,
+    ));
+    st.builder.build().unwrap();
 }
 
 #[test]
@@ -369,10 +371,9 @@ fn a_failed_solve_gives_a_status_and_a_finite_fallback() {
         max_iterations: 1,
         ..Default::default()
     };
-    let mut c = standing_builder(&model, &q0, target, 0.005)
-        .backend(BackendChoice::ActiveSet(settings))
-        .build()
-        .unwrap();
+    let mut st = standing_builder(&model, &q0, target, 0.005);
+    st.builder.backend(BackendChoice::ActiveSet(settings));
+    let mut c = st.builder.build().unwrap();
     let mut v = vec![0.0; model.nv];
     for (k, x) in v.iter_mut().enumerate() {
         *x = 0.05 * ((k as f64) * 0.7).sin();

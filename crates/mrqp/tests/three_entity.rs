@@ -8,18 +8,25 @@ mod common;
 
 use common::three::*;
 use common::{FEET, ROBOT};
-use mrqp::{Controller, ControllerError, EntityContactSpec, EntityInput, EnvironmentContactSpec, StepOutput};
-use mrqp_contact::ContactKind;
-use mrqp_dynamics::spatial::{Force, Vec3};
-use mrqp_dynamics::{Data, Model, forward_kinematics, rnea_with_external_forces};
+use mrqp::dynamics::{Data, forward_kinematics, rnea_with_external_forces};
+use mrqp::spatial::Force;
+use mrqp::{
+    ContactGains, ContactId, ContactKind, ContactSpec, Controller, ControllerBuilder, ControllerError,
+    EntityId, EntityInput, EntitySpec, Gains, Model, StepOutput, TaskSpec, Vec3,
+};
 use mrqp_sim::{EntityState, KinematicIntegrator, Simulator};
-use mrqp_tasks::Gains;
 
-/// A contact's sides: (entity A, frame A, optional (entity B, frame B)).
-type Sides = (usize, &'static str, Option<(usize, &'static str)>);
+/// A contact's sides: (contact, entity A, frame A, optional (entity B, frame B)).
+type Sides = (
+    ContactId,
+    EntityId,
+    &'static str,
+    Option<(EntityId, &'static str)>,
+);
 
-/// For every entity, `|RNEA(q, v, q̈, f_ext) − Sᵀτ|` (max over coordinates), with the wrenches of the
-/// output applied to each side's frame: side A receives `wrench_world`, side B `reaction_world`.
+/// For every entity (`models` and `states` in builder order), `|RNEA(q, v, q̈, f_ext) − Sᵀτ|` (max over
+/// coordinates), with the wrenches of the output applied to each side's frame: side A receives
+/// `wrench_world`, side B `reaction_world`.
 fn physics_residual(
     c: &Controller,
     out: &StepOutput,
@@ -33,14 +40,14 @@ fn physics_residual(
         let mut data = Data::new(model);
         forward_kinematics(model, &mut data, q).unwrap();
         let mut fext = vec![Force::ZERO; model.njoints];
-        for (k, (ea, fa, b)) in sides.iter().enumerate() {
-            let co = &out.contacts[k];
-            if *ea == e {
+        for (contact, ea, fa, b) in sides {
+            let co = &out.contacts[contact.index()];
+            if ea.index() == e {
                 let j = model.frames[model.frame_id(fa).unwrap()].parent_joint;
                 fext[j] += data.world_from_joint[j].act_inv_force(&co.wrench_world);
             }
             if let Some((eb, fb)) = b
-                && *eb == e
+                && eb.index() == e
             {
                 let j = model.frames[model.frame_id(fb).unwrap()].parent_joint;
                 fext[j] += data.world_from_joint[j].act_inv_force(&co.reaction_world);
@@ -61,16 +68,17 @@ fn physics_residual(
     worst
 }
 
-fn sides_three() -> Vec<Sides> {
+fn sides_three(t: &Three) -> Vec<Sides> {
+    let (robot, human, pole) = (t.robot.robot, t.human.human, t.pole);
     vec![
-        (0, FEET[0], None),
-        (0, FEET[1], None),
-        (1, HUMAN_FEET[0], None),
-        (1, HUMAN_FEET[1], None),
-        (0, ROBOT_HANDS[0], Some((2, POLE))),
-        (0, ROBOT_HANDS[1], Some((2, POLE))),
-        (1, HUMAN_HANDS[0], Some((2, POLE))),
-        (1, HUMAN_HANDS[1], Some((2, POLE))),
+        (t.robot.feet[0], robot, FEET[0], None),
+        (t.robot.feet[1], robot, FEET[1], None),
+        (t.human.feet[0], human, HUMAN_FEET[0], None),
+        (t.human.feet[1], human, HUMAN_FEET[1], None),
+        (t.robot_hands[0], robot, ROBOT_HANDS[0], Some((pole, POLE))),
+        (t.robot_hands[1], robot, ROBOT_HANDS[1], Some((pole, POLE))),
+        (t.human_hands[0], human, HUMAN_HANDS[0], Some((pole, POLE))),
+        (t.human_hands[1], human, HUMAN_HANDS[1], Some((pole, POLE))),
     ]
 }
 
@@ -81,7 +89,8 @@ fn wavy(n: usize, scale: f64, phase: f64) -> Vec<f64> {
 #[test]
 fn shared_contacts_obey_newtons_third_law_and_every_entity_its_equation_of_motion() {
     let s = system();
-    let mut c = three_entity_builder(&s, 0.005).build().unwrap();
+    let t = three_entity_builder(&s, 0.005);
+    let mut c = t.builder.build().unwrap();
     assert_eq!(c.layout().entities().len(), 3);
     // The robot moves; the human and the pole are at rest. (Random velocities on the human or the pole break
     // the closure of the loops through the pole in a direction the T-posed human's straight arms cannot
@@ -95,15 +104,23 @@ fn shared_contacts_obey_newtons_third_law_and_every_entity_its_equation_of_motio
     let out = c.step(&inputs).unwrap().clone();
     assert!(out.status.is_solved(), "{:?}", out.status);
     assert!(!out.fallback);
-    let residual = physics_residual(&c, &out, &[&s.robot, &s.human, &s.pole], &states, &sides_three());
+    let residual = physics_residual(
+        &c,
+        &out,
+        &[&s.robot, &s.human, &s.pole],
+        &states,
+        &sides_three(&t),
+    );
     println!("three entities: |RNEA - S^T tau| = {residual:e}");
     assert!(residual < 1e-8, "equation of motion residual {residual:e}");
     // Newton's third law on every contact, and the force bounds.
-    for (k, co) in out.contacts.iter().enumerate() {
+    assert_eq!(out.contacts.len(), t.contacts().len());
+    for id in t.contacts() {
+        let (k, co) = (id.index(), &out.contacts[id.index()]);
         let sum = co.wrench_world + co.reaction_world;
         let worst = sum.linear.norm().max(sum.angular.norm());
         assert!(worst <= 1e-10, "contact {k}: action + reaction = {worst:e}");
-        let contact = c.contact(k).unwrap();
+        let contact = c.contact(id).unwrap();
         let on_b = contact
             .wrench_on_b(&co.coefficients, &co.frame_placement, Vec3::ZERO)
             .unwrap();
@@ -118,17 +135,22 @@ fn shared_contacts_obey_newtons_third_law_and_every_entity_its_equation_of_motio
             assert!(co.coefficients.iter().all(|&l| l.abs() <= 1000.0 + 1e-9));
         }
     }
-    for (e, m) in [(0, &s.robot), (1, &s.human)] {
+    for (e, m) in [
+        (t.robot.robot.index(), &s.robot),
+        (t.human.human.index(), &s.human),
+    ] {
         for k in 6..m.nv {
             let t = out.entities[e].torques[k];
             assert!(t.abs() <= m.effort_limit[k] + 1e-9, "entity {e} joint {k}: {t}");
         }
     }
     // The pole: the hands' forces on it minus its weight is its momentum rate m a_com.
-    let pole_force = (4..8).fold(Vec3::ZERO, |f, k| f + out.contacts[k].reaction_world.linear);
-    let a = &out.entities[2].acceleration;
+    let pole_force = t.grasps().iter().fold(Vec3::ZERO, |f, k| {
+        f + out.contacts[k.index()].reaction_world.linear
+    });
+    let a = &out.entities[t.pole.index()].acceleration;
     let mut data = Data::new(&s.pole);
-    mrqp_dynamics::center_of_mass(&s.pole, &mut data, &states[2].0, Some(&states[2].1), Some(a)).unwrap();
+    mrqp::dynamics::center_of_mass(&s.pole, &mut data, &states[2].0, Some(&states[2].1), Some(a)).unwrap();
     let expected = data.com_acceleration * POLE_MASS - Vec3::new(0.0, 0.0, -9.81) * POLE_MASS;
     assert!(
         (pole_force - expected).norm() < 1e-8,
@@ -176,14 +198,16 @@ fn closed_loop(
 }
 
 fn com(model: &Model, q: &[f64]) -> Vec3 {
-    mrqp_dynamics::center_of_mass(model, &mut Data::new(model), q, None, None).unwrap()
+    mrqp::dynamics::center_of_mass(model, &mut Data::new(model), q, None, None).unwrap()
 }
 
 #[test]
 fn the_robot_carries_a_5_kg_pole_with_both_hands() {
     let s = system();
     let dt = 0.005;
-    let mut c = robot_pole_builder(&s, dt).build().unwrap();
+    let rp = robot_pole_builder(&s, dt);
+    let mut c = rp.builder.build().unwrap();
+    let (hands, feet) = (rp.hands.map(|h| h.index()), rp.robot.feet.map(|f| f.index()));
     let c0 = com(&s.robot, &s.q_robot);
     let weight = POLE_MASS * 9.81;
     let (mut worst_carry, mut worst_pole, mut worst_com): (f64, f64, f64) = (0.0, 0.0, 0.0);
@@ -196,7 +220,8 @@ fn the_robot_carries_a_5_kg_pole_with_both_hands() {
         dt,
         400,
         |_, _, out, st| {
-            let up = out.contacts[2].reaction_world.linear.z + out.contacts[3].reaction_world.linear.z;
+            let up = out.contacts[hands[0]].reaction_world.linear.z
+                + out.contacts[hands[1]].reaction_world.linear.z;
             worst_carry = worst_carry.max((up - weight).abs());
             let drift = Vec3::new(
                 st[1].q[0] - s.q_pole[0],
@@ -206,7 +231,8 @@ fn the_robot_carries_a_5_kg_pole_with_both_hands() {
             worst_pole = worst_pole.max(drift.norm());
             worst_com = worst_com.max((com(&s.robot, &st[0].q) - c0).norm());
             // The feet carry the robot and the pole.
-            let feet = out.contacts[0].wrench_world.linear.z + out.contacts[1].wrench_world.linear.z;
+            let feet =
+                out.contacts[feet[0]].wrench_world.linear.z + out.contacts[feet[1]].wrench_world.linear.z;
             let total = (s.robot.total_mass() + POLE_MASS) * 9.81;
             assert!((feet - total).abs() < 0.05 * total, "feet {feet} N vs {total} N");
         },
@@ -224,7 +250,7 @@ fn the_robot_carries_a_5_kg_pole_with_both_hands() {
 fn robot_human_and_pole_balance_together() {
     let s = system();
     let dt = 0.005;
-    let mut c = three_entity_builder(&s, dt).build().unwrap();
+    let mut c = three_entity_builder(&s, dt).builder.build().unwrap();
     let c0 = com(&s.robot, &s.q_robot);
     let h0 = com(&s.human, &s.q_human);
     let (mut worst_robot, mut worst_human, mut worst_pole): (f64, f64, f64) = (0.0, 0.0, 0.0);
@@ -262,19 +288,20 @@ fn a_grasp_is_made_and_a_support_broken_at_run_time_without_rebuilding() {
     let s = system();
     let dt = 0.005;
     // The pole starts on a stand (a bilateral contact with the environment); the hands are inactive.
-    let mut b = robot_pole_builder(&s, dt);
-    b = b.environment_contact(EnvironmentContactSpec::new(
+    let mut rp = robot_pole_builder(&s, dt);
+    let stand = rp.builder.add_contact(ContactSpec::with_environment(
         "stand",
-        POLE,
+        rp.pole,
         POLE,
         grip_surface(),
         ContactKind::bilateral(1000.0).unwrap(),
     ));
-    let mut c = b.build().unwrap();
-    for k in [2, 3] {
-        c.set_contact_active(k, false).unwrap();
+    let mut c = rp.builder.build().unwrap();
+    for h in rp.hands {
+        c.set_contact_active(h, false).unwrap();
     }
-    let stand = c.contact_index("stand").unwrap();
+    let hands = rp.hands;
+    let [h0, h1] = hands.map(|h| h.index());
     let weight = POLE_MASS * 9.81;
     closed_loop(
         &mut c,
@@ -287,7 +314,7 @@ fn a_grasp_is_made_and_a_support_broken_at_run_time_without_rebuilding() {
         |k, c, out, _| {
             if k < 100 {
                 // Inactive grasps carry exactly nothing; the stand carries the pole.
-                for h in [2, 3] {
+                for h in [h0, h1] {
                     assert!(!out.contacts[h].active);
                     let worst = out.contacts[h]
                         .coefficients
@@ -295,20 +322,20 @@ fn a_grasp_is_made_and_a_support_broken_at_run_time_without_rebuilding() {
                         .fold(0.0f64, |m, l| m.max(l.abs()));
                     assert!(worst <= 1e-9, "inactive grasp carries {worst:e}"); // the backend's primal tolerance
                 }
-                assert!((out.contacts[stand].reaction_world.linear.z + weight).abs() < 1e-6);
+                assert!((out.contacts[stand.index()].reaction_world.linear.z + weight).abs() < 1e-6);
             } else {
-                assert!(out.contacts[2].active && !out.contacts[stand].active);
-                let worst = out.contacts[stand]
+                assert!(out.contacts[h0].active && !out.contacts[stand.index()].active);
+                let worst = out.contacts[stand.index()]
                     .coefficients
                     .iter()
                     .fold(0.0f64, |m, l| m.max(l.abs()));
                 assert!(worst <= 1e-9, "broken stand carries {worst:e}");
-                let up = out.contacts[2].reaction_world.linear.z + out.contacts[3].reaction_world.linear.z;
+                let up = out.contacts[h0].reaction_world.linear.z + out.contacts[h1].reaction_world.linear.z;
                 assert!((up - weight).abs() < 1.0, "step {k}: hands carry {up} N");
             }
             if k == 99 {
-                c.set_contact_active(2, true).unwrap();
-                c.set_contact_active(3, true).unwrap();
+                c.set_contact_active(hands[0], true).unwrap();
+                c.set_contact_active(hands[1], true).unwrap();
                 c.set_contact_active(stand, false).unwrap();
             }
         },
@@ -319,21 +346,24 @@ fn a_grasp_is_made_and_a_support_broken_at_run_time_without_rebuilding() {
 fn the_cascade_imposes_the_first_stage_accelerations_and_reports_infeasible_references() {
     let s = system();
     let dt = 0.005;
+    // The first stage, on the human alone, and its human's handle.
     let stage = |target: &[f64], stiffness: f64| {
-        let b = mrqp::ControllerBuilder::new(dt).kinematic_only();
-        human_part(b, &s, target, 1.0)
-            .contact_gains(mrqp::ContactGains {
-                stiffness: 100.0,
-                damping: 20.0,
-            })
-            .task(mrqp::TaskSpec::Posture {
-                name: "human_squat".into(),
-                entity: HUMAN.into(),
-                target: target.to_vec(),
-                skip_free_flyer: true,
-                gains: Gains::critically_damped(stiffness).unwrap(),
-                weight: 10.0,
-            })
+        let mut b = ControllerBuilder::new(dt);
+        b.kinematic_only();
+        let human = human_part(&mut b, &s, target, 1.0).human;
+        b.contact_gains(ContactGains {
+            stiffness: 100.0,
+            damping: 20.0,
+        });
+        b.add_task(TaskSpec::posture(
+            "human_squat",
+            human,
+            target.to_vec(),
+            true,
+            Gains::critically_damped(stiffness).unwrap(),
+            10.0,
+        ));
+        (b, human)
     };
     let states = [
         (s.q_robot.clone(), vec![0.0; s.robot.nv]),
@@ -343,19 +373,27 @@ fn the_cascade_imposes_the_first_stage_accelerations_and_reports_infeasible_refe
     let inputs: Vec<EntityInput> = states.iter().map(|(q, v)| EntityInput::new(q, v)).collect();
 
     // Feasible: the first stage holds the standing posture.
-    let mut c = three_entity_builder(&s, dt)
-        .cascade(HUMAN, stage(&s.q_human, 10.0))
-        .build()
-        .unwrap();
+    let mut t = three_entity_builder(&s, dt);
+    let (first_stage, stage_human) = stage(&s.q_human, 10.0);
+    t.builder.cascade(t.human.human, first_stage);
+    let mut c = t.builder.build().unwrap();
     let out = c.step(&inputs).unwrap().clone();
     assert!(out.status.is_solved(), "{:?}", out.status);
-    let first = c.first_stage().unwrap().output().entities[0].acceleration.clone();
+    let first = c.first_stage().unwrap().output().entities[stage_human.index()]
+        .acceleration
+        .clone();
     let worst = first
         .iter()
-        .zip(&out.entities[1].acceleration)
+        .zip(&out.entities[t.human.human.index()].acceleration)
         .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     assert!(worst < 1e-9, "imposed accelerations differ by {worst:e}");
-    let residual = physics_residual(&c, &out, &[&s.robot, &s.human, &s.pole], &states, &sides_three());
+    let residual = physics_residual(
+        &c,
+        &out,
+        &[&s.robot, &s.human, &s.pole],
+        &states,
+        &sides_three(&t),
+    );
     assert!(residual < 1e-8, "{residual:e}");
 
     // Infeasible: a violent squat (knees and hips driven 1 rad at K_p = 4000) needs the feet to pull.
@@ -371,10 +409,9 @@ fn the_cascade_imposes_the_first_stage_accelerations_and_reports_infeasible_refe
             squat[s.human.idx_q[j]] += if name.contains("Knee") { -1.0 } else { 1.0 };
         }
     }
-    let mut c = three_entity_builder(&s, dt)
-        .cascade(HUMAN, stage(&squat, 4000.0))
-        .build()
-        .unwrap();
+    let mut t = three_entity_builder(&s, dt);
+    t.builder.cascade(t.human.human, stage(&squat, 4000.0).0);
+    let mut c = t.builder.build().unwrap();
     let out = c.step(&inputs).unwrap();
     // Reported as infeasible (a checked Farkas certificate), not as a solve that ran out of iterations or time.
     assert_eq!(
@@ -395,42 +432,50 @@ fn the_cascade_imposes_the_first_stage_accelerations_and_reports_infeasible_refe
 #[test]
 fn bad_entity_contacts_are_typed_errors() {
     let s = system();
-    let bad_frame = robot_pole_builder(&s, 0.005).entity_contact(EntityContactSpec::new(
+    let mut bad_frame = robot_pole_builder(&s, 0.005);
+    bad_frame.builder.add_contact(ContactSpec::between(
         "bad",
-        ROBOT,
-        ROBOT_HANDS[0],
-        POLE,
-        "no_such_frame",
+        (bad_frame.robot.robot, ROBOT_HANDS[0]),
+        (bad_frame.pole, "no_such_frame"),
         grip_surface(),
         ContactKind::bilateral(100.0).unwrap(),
     ));
     assert!(matches!(
-        bad_frame.build().err(),
+        bad_frame.builder.build().err(),
         Some(ControllerError::UnknownFrame { ref frame, .. }) if frame == "no_such_frame"
     ));
-    let same = robot_pole_builder(&s, 0.005).entity_contact(EntityContactSpec::new(
+    let mut same = robot_pole_builder(&s, 0.005);
+    same.builder.add_contact(ContactSpec::between(
         "self",
-        ROBOT,
-        ROBOT_HANDS[0],
-        ROBOT,
-        ROBOT_HANDS[1],
+        (same.robot.robot, ROBOT_HANDS[0]),
+        (same.robot.robot, ROBOT_HANDS[1]),
         grip_surface(),
         ContactKind::bilateral(100.0).unwrap(),
     ));
     assert!(matches!(
-        same.build().err(),
+        same.builder.build().err(),
         Some(ControllerError::InvalidSetting { .. })
     ));
-    let unknown = robot_pole_builder(&s, 0.005).entity_contact(EntityContactSpec::new(
+    // Side B an entity of another builder (its index, 1, is this builder's pole's): refused.
+    let mut elsewhere = ControllerBuilder::new(0.005);
+    elsewhere.add_entity(EntitySpec::robot(ROBOT, s.robot.clone()));
+    let ghost = elsewhere.add_entity(EntitySpec::object("ghost", s.pole.clone()));
+    let mut unknown = robot_pole_builder(&s, 0.005);
+    assert_eq!(ghost.index(), unknown.pole.index());
+    unknown.builder.add_contact(ContactSpec::between(
         "ghost",
-        ROBOT,
-        ROBOT_HANDS[0],
-        "ghost",
-        POLE,
+        (unknown.robot.robot, ROBOT_HANDS[0]),
+        (ghost, POLE),
         grip_surface(),
         ContactKind::bilateral(100.0).unwrap(),
     ));
-    assert!(matches!(unknown.build().err(), Some(ControllerError::UnknownEntity(ref n)) if n == "ghost"));
+    assert_eq!(
+        unknown.builder.build().err(),
+        Some(ControllerError::ForeignHandle {
+            what: "entity",
+            index: 1
+        })
+    );
 }
 
 #[test]
@@ -442,12 +487,11 @@ fn torques_as_variables_give_the_same_motion_and_torques_as_eliminated_ones() {
         (s.q_pole.clone(), vec![0.0; 6]),
     ];
     let inputs: Vec<EntityInput> = states.iter().map(|(q, v)| EntityInput::new(q, v)).collect();
-    let mut eliminated = three_entity_builder(&s, 0.005).build().unwrap();
+    let mut eliminated = three_entity_builder(&s, 0.005).builder.build().unwrap();
     let a = eliminated.step(&inputs).unwrap().clone();
-    let mut variables = three_entity_builder(&s, 0.005)
-        .torques_as_variables()
-        .build()
-        .unwrap();
+    let mut t = three_entity_builder(&s, 0.005);
+    t.builder.torques_as_variables();
+    let mut variables = t.builder.build().unwrap();
     let n_eliminated = eliminated.layout().n();
     let n_variables = variables.layout().n();
     // Torque blocks for the robot and the human (the pole has no actuated coordinate).
@@ -464,11 +508,11 @@ fn torques_as_variables_give_the_same_motion_and_torques_as_eliminated_ones() {
         &b,
         &[&s.robot, &s.human, &s.pole],
         &states,
-        &sides_three(),
+        &sides_three(&t),
     );
     assert!(residual < 1e-8, "equation of motion residual {residual:e}");
     // The torque variables are the torques the output reports (recomputed from q̈ and λ).
-    for e in 0..2 {
+    for e in [t.robot.robot.index(), t.human.human.index()] {
         let block = variables
             .layout()
             .block(mrqp_tasks::VariableBlock::Torque(e))

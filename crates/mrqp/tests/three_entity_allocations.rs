@@ -8,8 +8,7 @@ mod common;
 
 use common::ROBOT;
 use common::three::*;
-use mrqp::{EntityInput, Geometry};
-use mrqp_dynamics::spatial::{Se3, Vec3};
+use mrqp::{EntityInput, Geometry, Se3, TaskSpec, Vec3};
 use mrqp_sim::{KinematicIntegrator, Simulator};
 
 #[global_allocator]
@@ -28,19 +27,16 @@ fn three_entity_step_allocates_nothing_after_the_first() {
     let sphere = Geometry::sphere(0.05, Se3::from_translation(Vec3::new(0.0, 0.0, -0.09))).unwrap();
     let capsule = Geometry::capsule(Vec3::ZERO, Vec3::new(0.0, 0.0, 0.2), 0.12, Se3::IDENTITY).unwrap();
     let cuboid = Geometry::cuboid(Vec3::new(0.1, 0.14, 0.12), Se3::IDENTITY).unwrap();
-    let mut c = three_entity_builder(&s, dt)
-        .collision_geometry(ROBOT, "r_wrist", "hand", sphere)
-        .collision_geometry(ROBOT, "WAIST_R_S", "chest", cuboid)
-        .collision_geometry(HUMAN, "T8", "torso", capsule)
-        .collision_avoidance("hand_torso", (ROBOT, "hand"), (HUMAN, "torso"), far)
-        .collision_avoidance("chest_torso", (ROBOT, "chest"), (HUMAN, "torso"), far)
-        .force_rate_regularisation(
-            "grasp_rate",
-            &["robot_hand_0", "robot_hand_1", "human_hand_0", "human_hand_1"],
-            1e-3,
-        )
-        .build()
-        .unwrap();
+    let mut t = three_entity_builder(&s, dt);
+    let (robot, human, grasps) = (t.robot.robot, t.human.human, t.grasps());
+    let b = &mut t.builder;
+    let hand = b.add_collision_geometry(robot, "r_wrist", "hand", sphere);
+    let chest = b.add_collision_geometry(robot, "WAIST_R_S", "chest", cuboid);
+    let torso = b.add_collision_geometry(human, "T8", "torso", capsule);
+    b.add_collision_avoidance("hand_torso", hand, torso, far);
+    b.add_collision_avoidance("chest_torso", chest, torso, far);
+    b.add_task(TaskSpec::force_rate("grasp_rate", &grasps, 1e-3));
+    let mut c = t.builder.build().unwrap();
     let mut sim = common::at_rest(&[
         (ROBOT, &s.robot, &s.q_robot),
         (HUMAN, &s.human, &s.q_human),
@@ -65,7 +61,7 @@ fn three_entity_step_allocates_nothing_after_the_first() {
     };
     // The first step lets faer's matrix-product kernel allocate its thread-local buffer once.
     assert!(tick(&mut c, &mut sim, &mut acc));
-    let hand = c.contact_index("robot_hand_0").unwrap();
+    let hand = t.robot_hands[0];
     mrqp_test_support::alloc::start();
     let mut ok = true;
     for k in 0..100 {

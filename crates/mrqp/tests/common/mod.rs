@@ -1,16 +1,16 @@
 //! JVRC-1 standing on two feet: model, standing configuration, controller.
-#![allow(clippy::unwrap_used, clippy::expect_used)] // Test helpers may panic.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test helpers outside #[test] functions
 #![allow(dead_code)]
 
 use std::sync::Arc;
 
-use mrqp::{ContactGains, Controller, ControllerBuilder, EntitySpec, EnvironmentContactSpec};
-use mrqp_contact::{ContactKind, ContactSurface};
-use mrqp_dynamics::spatial::{Se3, Vec3};
-use mrqp_dynamics::{
-    Data, JointType, Model, RootJoint, center_of_mass, frame_placement, neutral, update_frame_placements,
+use mrqp::dynamics::{
+    Data, JointType, RootJoint, center_of_mass, frame_placement, neutral, update_frame_placements,
 };
-use mrqp_tasks::Gains;
+use mrqp::{
+    ComTask, ContactGains, ContactId, ContactKind, ContactSpec, ContactSurface, Controller,
+    ControllerBuilder, EntityId, EntitySpec, Gains, Model, PostureTask, Se3, TaskId, TaskSpec, Vec3,
+};
 
 pub const ROBOT: &str = "jvrc1";
 pub const FEET: [&str; 2] = ["L_ANKLE_P_S", "R_ANKLE_P_S"];
@@ -92,15 +92,25 @@ pub fn com(model: &Model, data: &mut Data, q: &[f64]) -> Vec3 {
     center_of_mass(model, data, q, None, None).unwrap()
 }
 
+/// The standing controller's description and the handles of what it holds.
+pub struct Standing {
+    pub builder: ControllerBuilder,
+    pub robot: EntityId,
+    pub com: TaskId<ComTask>,
+    pub posture: TaskId<PostureTask>,
+    /// Left foot, right foot (the frames of [`FEET`], in that order).
+    pub feet: [ContactId; 2],
+}
+
 /// The standing controller: CoM task (K_p 20, weight 1000), posture (K_p 10, weight 1, joints only),
 /// force regularisation (1e-5), dynamics with the model's torque limits, both feet as unilateral
 /// contacts (4 corners × 4 generators, μ = 0.7), contact gains K_p 100, K_d 20, joint-limit dampers.
-pub fn standing_builder(model: &Arc<Model>, q0: &[f64], com_target: Vec3, dt: f64) -> ControllerBuilder {
+pub fn standing_builder(model: &Arc<Model>, q0: &[f64], com_target: Vec3, dt: f64) -> Standing {
     standing_builder_for(EntitySpec::robot(ROBOT, model.clone()), q0, com_target, dt)
 }
 
 /// [`standing_builder`] with an explicit entity description (e.g. other torque limits).
-pub fn standing_builder_for(spec: EntitySpec, q0: &[f64], com_target: Vec3, dt: f64) -> ControllerBuilder {
+pub fn standing_builder_for(spec: EntitySpec, q0: &[f64], com_target: Vec3, dt: f64) -> Standing {
     standing_builder_with_feet(spec, q0, com_target, dt, ContactKind::unilateral(MU, 4).unwrap())
 }
 
@@ -111,40 +121,46 @@ pub fn standing_builder_with_feet(
     com_target: Vec3,
     dt: f64,
     feet: ContactKind,
-) -> ControllerBuilder {
-    let mut b = ControllerBuilder::new(dt)
-        .entity(spec)
-        .com_task(
-            "com",
-            ROBOT,
-            com_target,
-            Gains::critically_damped(20.0).unwrap(),
-            1000.0,
-        )
-        .posture_task(
-            "posture",
-            ROBOT,
-            q0.to_vec(),
-            true,
-            Gains::critically_damped(10.0).unwrap(),
-            1.0,
-        )
-        .force_regularisation("forces", 1e-5)
-        .joint_limit_dampers(ROBOT)
-        .contact_gains(ContactGains {
-            stiffness: 100.0,
-            damping: 20.0,
-        });
-    for (name, frame) in [("left_foot", FEET[0]), ("right_foot", FEET[1])] {
-        b = b.environment_contact(EnvironmentContactSpec::new(
+) -> Standing {
+    let mut b = ControllerBuilder::new(dt);
+    let robot = b.add_entity(spec);
+    let com = b.add_task(TaskSpec::com(
+        "com",
+        robot,
+        com_target,
+        Gains::critically_damped(20.0).unwrap(),
+        1000.0,
+    ));
+    let posture = b.add_task(TaskSpec::posture(
+        "posture",
+        robot,
+        q0.to_vec(),
+        true,
+        Gains::critically_damped(10.0).unwrap(),
+        1.0,
+    ));
+    b.add_task(TaskSpec::force_regularisation("forces", 1e-5));
+    b.add_joint_limit_dampers(robot);
+    b.contact_gains(ContactGains {
+        stiffness: 100.0,
+        damping: 20.0,
+    });
+    let feet = [("left_foot", FEET[0]), ("right_foot", FEET[1])].map(|(name, frame)| {
+        b.add_contact(ContactSpec::with_environment(
             name,
-            ROBOT,
+            robot,
             frame,
             sole_surface(),
             feet.clone(),
-        ));
+        ))
+    });
+    Standing {
+        builder: b,
+        robot,
+        com,
+        posture,
+        feet,
     }
-    b
 }
 
 /// The CoM target used by the tests: over the middle of the two soles, 1 cm below the standing CoM.
@@ -160,7 +176,7 @@ pub fn standing_controller(dt: f64) -> (Arc<Model>, Vec<f64>, Controller) {
     let model = jvrc1();
     let q0 = standing(&model);
     let target = com_target(&model, &q0);
-    let c = standing_builder(&model, &q0, target, dt).build().unwrap();
+    let c = standing_builder(&model, &q0, target, dt).builder.build().unwrap();
     (model, q0, c)
 }
 pub mod three;
