@@ -99,6 +99,15 @@ pub struct SurfaceSide<'a> {
     pub placement: Se3,
 }
 
+/// Side B of a surface contact's rows ([`ContactKinematicRows::update_surface`]).
+#[derive(Clone, Copy, Debug)]
+pub enum SurfaceOther<'a> {
+    /// The fixed world: side A's frame is held at this placement (`world_from_anchor`).
+    Anchor(Se3),
+    /// A point of another entity (its Jacobian, drift, velocity and placement).
+    Entity(&'a SurfaceSide<'a>),
+}
+
 fn blocks_ab(a: EntityId, b: Option<EntityId>) -> Result<Vec<VariableBlock>, TaskError> {
     let mut v = vec![VariableBlock::Acceleration(a)];
     if let Some(b) = b {
@@ -227,11 +236,16 @@ impl ContactKinematicRows {
         Ok(())
     }
 
-    /// Writes the surface rows. Allocation-free.
+    /// Writes the surface rows, the only writer of them. Side B is the world, the frame held at
+    /// `SurfaceOther::Anchor(world_from_anchor)` (then `x_A − x_B` is A's pose error to the anchor), or
+    /// another entity's point. With `enforced = false` (a contact not made, or rows left to another stage)
+    /// the rows are written with infinite sides, so they constrain nothing while the QP keeps its
+    /// structure. Errors: side B of the wrong kind, non-finite state. Allocation-free.
     pub fn update_surface(
         &mut self,
         a: &SurfaceSide<'_>,
-        b: Option<&SurfaceSide<'_>>,
+        b: SurfaceOther<'_>,
+        enforced: bool,
     ) -> Result<(), TaskError> {
         if self.dim != 6 {
             return Err(TaskError::InvalidParameter {
@@ -239,25 +253,29 @@ impl ContactKinematicRows {
                 reason: "update_surface on a point contact",
             });
         }
-        self.check_b(&b)?;
+        self.check_b(&matches!(b, SurfaceOther::Entity(_)).then_some(()))?;
         self.write_jac(0, a.jacobian, 1.0)?;
         let (mut d, mut v) = (a.drift, a.velocity);
-        let (ex, er) = match b {
-            Some(b) => {
+        let other = match b {
+            SurfaceOther::Entity(b) => {
                 self.write_jac(1, b.jacobian, -1.0)?;
                 d -= b.drift;
                 v -= b.velocity;
-                (
-                    a.placement.translation - b.placement.translation,
-                    log3(&(a.placement.rotation * b.placement.rotation.transpose())),
-                )
+                b.placement
             }
-            None => (Vec3::ZERO, Vec3::ZERO),
+            SurfaceOther::Anchor(anchor) => anchor,
         };
-        if !(a.placement.is_finite() && d.is_finite() && v.is_finite()) {
+        let ex = a.placement.translation - other.translation;
+        let er = log3(&(a.placement.rotation * other.rotation.transpose()));
+        if !(a.placement.is_finite() && other.is_finite() && d.is_finite() && v.is_finite()) {
             return Err(TaskError::NonFinite {
                 what: "contact state",
             });
+        }
+        if !enforced {
+            self.rows.lower.fill(f64::NEG_INFINITY);
+            self.rows.upper.fill(f64::INFINITY);
+            return Ok(());
         }
         let lin = -d.linear - v.linear * self.damping - ex * self.stiffness;
         let ang = -d.angular - v.angular * self.damping - er * self.stiffness;

@@ -34,7 +34,7 @@ pub use com::{ComTask, MomentumTask};
 pub use common::{Axes, Gains};
 pub use constraints::{
     CollisionDamper, ComBoundDamper, ContactKinematicRows, ContactSide, DamperParams, JointLimitDamper,
-    SurfaceSide,
+    SurfaceOther, SurfaceSide,
 };
 pub use dynamics::{ContactTerm, DynamicsRows, HumanTorqueTask, TorqueLimits};
 pub use error::TaskError;

@@ -99,3 +99,19 @@ macro_rules! impl_task {
     };
 }
 pub(crate) use impl_task;
+
+/// A boxed task is the task.
+impl<T: Task + ?Sized> Task for Box<T> {
+    fn rows(&self) -> &TaskRows {
+        (**self).rows()
+    }
+    fn weights_mut(&mut self) -> WeightsMut<'_> {
+        (**self).weights_mut()
+    }
+    fn gains(&self) -> Option<Gains> {
+        (**self).gains()
+    }
+    fn set_gains(&mut self, gains: Gains) -> Result<(), TaskError> {
+        (**self).set_gains(gains)
+    }
+}

@@ -8,7 +8,8 @@ use mrqp_tasks::TaskError;
 
 /// What went wrong while building a [`Controller`](crate::Controller) or in one of its steps.
 ///
-/// Build-time variants name the offending entity, frame or task. The variants raised by
+/// Build-time variants name the offending entity, frame or task; a handle of another builder is a
+/// [`ForeignHandle`](Self::ForeignHandle), at build time or later. The variants raised by
 /// [`Controller::step`](crate::Controller::step) on bad input ([`StateCount`](Self::StateCount),
 /// [`StateLength`](Self::StateLength), [`NonFiniteState`](Self::NonFiniteState)) carry only indices and
 /// static strings, so reporting them allocates nothing. A failed *solve* is not an error: it is a
@@ -27,13 +28,15 @@ pub enum ControllerError {
         /// The missing frame.
         frame: String,
     },
-    /// A collision pair names a geometry that was not attached to the entity.
-    #[error("entity '{entity}' has no collision geometry '{geometry}' (attach it with collision_geometry)")]
-    UnknownGeometry {
-        /// The entity.
-        entity: String,
-        /// The missing geometry.
-        geometry: String,
+    /// A handle that this controller's builder did not give out (one of another builder's).
+    #[error(
+        "the {what} handle {index} was not made by this controller's builder (use the handles its own add_* calls returned)"
+    )]
+    ForeignHandle {
+        /// The kind of handle.
+        what: &'static str,
+        /// Its index.
+        index: usize,
     },
     /// Two entities, contacts or tasks share a name.
     #[error("duplicate {what} name '{name}'")]

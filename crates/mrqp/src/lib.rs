@@ -3,8 +3,12 @@
 //! A [`ControllerBuilder`] describes the entities (name, model, actuation, torque limits), their contacts
 //! with the environment (frame, surface points, friction cone), the tasks (CoM, posture, frame pose, force
 //! regularisation and force rate), the constraints (dynamics rows with torque limits and contact kinematic rows, always;
-//! joint-limit dampers on request) and the QP backend. [`ControllerBuilder::build`] checks every name
-//! (an unknown entity or frame is a [`ControllerError`] naming it) and allocates every buffer.
+//! joint-limit dampers on request) and the QP backend, as plain data. Each `add_*` returns a typed handle
+//! ([`EntityId`], [`ContactId`], [`TaskId<T>`](TaskId), ...) that the other items and the [`Controller`]
+//! take back: `controller.task_mut(com)?` is the `&mut ComTask` itself, never a lookup by name that can
+//! miss. [`ControllerBuilder::build`] checks every frame name, handle and setting (each error names what is
+//! wrong) and allocates every buffer. Every task is a [`Task`]: its weight, per-row weights and gains are
+//! read and set the same way. See ADR 0013 and `examples/`.
 //!
 //! [`Controller::step`] takes the entities' states ([`EntityInput`], builder order) and returns a
 //! [`StepOutput`]: per entity the accelerations and torques, per contact the coefficients, point forces and
@@ -26,16 +30,31 @@
 mod builder;
 mod controller;
 mod error;
+mod handle;
 mod output;
+mod spec;
 
-pub use builder::{
-    BackendChoice, ContactGains, ControllerBuilder, EntityContactSpec, EntitySpec, EnvironmentContactSpec,
-    TaskSpec,
+pub use builder::ControllerBuilder;
+pub use controller::{
+    Controller, EntityInput, MAX_CONTACTS_PER_ENTITY, MAX_STAGE_ENTITIES, TaskAccess, TaskKind,
 };
-pub use controller::{Controller, EntityInput, MAX_CONTACTS_PER_ENTITY, MAX_STAGE_ENTITIES};
 pub use error::ControllerError;
+pub use handle::{CollisionPairId, ComDamperId, ContactId, EntityId, GeometryId, TaskId};
 pub use output::{CollisionOutput, ContactOutput, EntityOutput, StepOutput, StepTimings, TaskCost};
+pub use spec::{BackendChoice, ContactGains, ContactSpec, EntitySpec, TaskKindSpec, TaskSpec};
 
 pub use mrqp_collision::Geometry;
-pub use mrqp_qp::SolveStatus;
-pub use mrqp_tasks::{DamperParams, Gains};
+pub use mrqp_contact::{ContactKind, ContactSurface};
+pub use mrqp_dynamics::spatial::{Mat3, Quat, Se3, Vec3};
+pub use mrqp_dynamics::{Data, JointType, Model};
+pub use mrqp_qp::{ActiveSetSettings, ClarabelSettings, SolveStatus};
+pub use mrqp_tasks::{
+    ComTask, DamperParams, ForceRegularisationTask, FrameOrientationTask, FramePoseTask, FramePositionTask,
+    FrameTarget, Gains, HumanTorqueTask, MirroredHandTask, MomentumTask, PostureTask, RelativePoseTask, Task,
+    TorqueLimits,
+};
+
+/// The rigid-body dynamics the controller uses (models, algorithms), for building models in place.
+pub use mrqp_dynamics as dynamics;
+/// Spatial algebra (`Se3`, `Motion`, `Force`, `Vec3`, ...).
+pub use mrqp_dynamics::spatial;

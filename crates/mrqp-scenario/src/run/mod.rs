@@ -35,13 +35,14 @@ pub use physics::{
 
 use std::path::{Path, PathBuf};
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use mrqp::{Controller, EntityInput, SolveStatus};
 use mrqp_contact::SupportPolygon;
 use mrqp_dynamics::spatial::{Mat3, Quat, Se3, Vec3};
 use mrqp_dynamics::{
-    Data, ReferenceFrame, center_of_mass, difference, forward_kinematics_acceleration,
+    Data, Model, ReferenceFrame, center_of_mass, difference, forward_kinematics_acceleration,
     frame_classical_acceleration, frame_placement, frame_velocity, integrate, update_frame_placements,
 };
 use mrqp_mocap::retarget::{RetargetOptions, Retargeter, Sample};
@@ -56,6 +57,7 @@ pub use system::{
     HUMAN_SOLES, JVRC1_SOLE_CENTRE, JVRC1_SOLE_HALF, MU, Method, Models, POLE, POLE_MASS, ROBOT, ROBOT_FEET,
     ROBOT_PALMS, Tuning, controller_builder, jvrc1_sole, load_models,
 };
+pub use system::{HumanTasks, SystemHandles};
 
 /// Under physics, the contacts' velocity damping `K_d` (1/s), their stiffness being 0 (see [`run`]).
 pub const PHYSICS_CONTACT_DAMPING: f64 = 20.0;
@@ -316,12 +318,12 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
         vec![p.x, p.y, p.z, 0.0, 0.0, 0.0, 1.0]
     };
 
-    let mut builder = controller_builder(&m, opts.method, dt, &q_human0, grips_in_pole, &opts.tuning)?;
+    let (mut builder, h) = controller_builder(&m, opts.method, dt, &q_human0, grips_in_pole, &opts.tuning)?;
     if opts.physics.is_some() {
         // Under physics the contacts' position error is not corrected (damping only): soft floor contact and
         // soft welds settle a millimetre or so away from the anchors, and a correction the physics never lets
         // happen would wind up in the integrated references.
-        builder = builder.contact_gains(mrqp::ContactGains {
+        builder.contact_gains(mrqp::ContactGains {
             stiffness: 0.0,
             damping: PHYSICS_CONTACT_DAMPING,
         });
@@ -353,11 +355,17 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
             (p.engine)(&w)?
         }
     };
-    // Controller entity e is simulator entity sim_of[e] and is named ctrl_names[e].
+    // Controller entity e is simulator entity sim_of[e]; ctrl_entities[e] is its name and model.
     let mut sim_of = Vec::new();
-    let mut ctrl_names = Vec::new();
-    for name in [ROBOT, HUMAN, POLE] {
-        if let Some(e) = c.entity_index(name) {
+    let mut ctrl_entities = Vec::new();
+    let human_entity = h.human.map(|t| t.entity);
+    for (name, id) in [
+        (ROBOT, Some(h.robot)),
+        (HUMAN, human_entity),
+        (POLE, Some(h.pole)),
+    ] {
+        if let Some(id) = id {
+            let e = id.index();
             if sim_of.len() != e {
                 return Err(ScenarioError::Setup(format!(
                     "controller entity order: {name} at {e}"
@@ -369,7 +377,7 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
                 .position(|x| x == name)
                 .ok_or_else(|| ScenarioError::Setup(format!("the simulation has no entity {name}")))?;
             sim_of.push(i);
-            ctrl_names.push(name.to_string());
+            ctrl_entities.push((name.to_string(), c.model(id)?.clone()));
         }
     }
     let sim_human = sim.entity_names().iter().position(|x| x == HUMAN);
@@ -381,7 +389,7 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
     let mut log = match log_path {
         Some(p) => Some(CsvLog::create(
             p,
-            &log_header(&c, &ctrl_names, opts.physics.is_some()),
+            &log_header(&c, &ctrl_entities, opts.physics.is_some()),
         )?),
         None => None,
     };
@@ -399,9 +407,6 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
     let robot_mass = m.robot.total_mass();
     let c_robot0 = center_of_mass(&m.robot, &mut Data::new(&m.robot), &m.q_robot, None, None)?;
 
-    let grip_names = ["robot_right_grip", "robot_left_grip"];
-    let grips: Vec<usize> = grip_names.iter().filter_map(|n| c.contact_index(n)).collect();
-    let hand_target = c.contact_index("human_hand_target");
     let palm_ids = [m.robot.frame_id(ROBOT_PALMS[0]), m.robot.frame_id(ROBOT_PALMS[1])];
     let hpalm_ids = [m.human.frame_id(HUMAN_PALMS[0]), m.human.frame_id(HUMAN_PALMS[1])];
 
@@ -426,13 +431,11 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
         let t = k as f64 * dt;
         let tm = t0 + (t - REACH_S).max(0.0);
         if k == reach_ticks {
-            for &g in &grips {
+            for g in h.robot_grips {
                 c.set_contact_active(g, true)?;
             }
-            for name in ["robot_right_hand", "robot_left_hand"] {
-                if let Some(task) = c.mirrored_hand_task_mut(name) {
-                    task.begin_contact()?;
-                }
+            for hand in h.robot_hands {
+                c.task_mut(hand)?.begin_contact()?;
             }
             for g in ROBOT_GRIPS {
                 sim.set_weld_active(g, true)?;
@@ -440,14 +443,13 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
         }
         spline.sample_into(tm.min(t1), &mut sample)?;
         reference_kinematics(&m, &align, &sample, &mut rk)?;
-        set_references(&mut c, &m, &rk, &world_from_href)?;
-        if let Some(h) = hand_target {
-            c.set_contact_anchor(h, rk.palms[0].placement * palm_from_pole)?;
+        set_references(&mut c, &h, &m, &rk, &world_from_href)?;
+        if let Some(target) = h.hand_target {
+            c.set_contact_anchor(target, rk.palms[0].placement * palm_from_pole)?;
         }
-        if let Some(task) = c.com_task_mut("robot_com") {
-            let target = Vec3::new(c_robot0.x + shift[0], c_robot0.y + shift[1], c_robot0.z);
-            task.set_target(target, Vec3::ZERO, Vec3::ZERO)?;
-        }
+        let target = Vec3::new(c_robot0.x + shift[0], c_robot0.y + shift[1], c_robot0.z);
+        c.task_mut(h.robot_com)?
+            .set_target(target, Vec3::ZERO, Vec3::ZERO)?;
 
         for (cs, &i) in ctrl_states.iter_mut().zip(&sim_of) {
             let st = &sim.states()[i];
@@ -478,16 +480,11 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
             robot_human_distance: f64::INFINITY,
             ..Default::default()
         };
-        let rdata = c
-            .data(0)
-            .ok_or_else(|| ScenarioError::Setup("no robot data".into()))?;
-        let rc = rdata.com();
+        let rc = c.data(h.robot)?.com();
         rec.robot_com = [rc.x, rc.y, rc.z];
         rec.robot_margin = robot_polygon.signed_distance([rc.x, rc.y]);
-        let human_com = if with_human {
-            let hd = c
-                .data(1)
-                .ok_or_else(|| ScenarioError::Setup("no human data".into()))?;
+        let human_com = if let Some(human) = human_entity {
+            let hd = c.data(human)?;
             let mut worst: f64 = 0.0;
             for (i, id) in hpalm_ids.iter().enumerate() {
                 if let Some(id) = id {
@@ -508,8 +505,8 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
         // The controller's force of each robot grip on the pole (world, N), for the physics readings.
         let mut qp_grips = [[0.0; 3]; 2];
         let p_ground = Vec3::new(p_robot[0], p_robot[1], 0.0);
-        for (i, &g) in grips.iter().enumerate() {
-            let co = &c.output().contacts[g];
+        for (i, g) in h.robot_grips.iter().enumerate() {
+            let co = &c.output().contacts[g.index()];
             let f = co.reaction_world.linear;
             f_pole += f;
             if let Some(q) = qp_grips.get_mut(i) {
@@ -524,13 +521,10 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
         rec.pull_force = f_pole.x * dir[0] + f_pole.y * dir[1];
         if rec.grasp {
             let mut worst: f64 = 0.0;
-            for (i, name) in ["robot_right_hand", "robot_left_hand"].iter().enumerate() {
-                if let (Some(task), Some(id)) = (c.mirrored_hand_task_mut(name), palm_ids[i]) {
-                    let want = task.desired()?.translation;
-                    let rdata = c
-                        .data(0)
-                        .ok_or_else(|| ScenarioError::Setup("no robot data".into()))?;
-                    let have = frame_placement(&m.robot, rdata, id)?.translation;
+            for (hand, id) in h.robot_hands.iter().zip(palm_ids) {
+                if let Some(id) = id {
+                    let want = c.task(*hand)?.desired()?.translation;
+                    let have = frame_placement(&m.robot, c.data(h.robot)?, id)?.translation;
                     worst = worst.max((want - have).norm());
                 }
             }
@@ -728,16 +722,18 @@ fn reference_kinematics(
 }
 
 /// The human tracking references (posture `q, v, a` and palm targets) of one controller.
-fn set_human_references(c: &mut Controller, m: &Models, rk: &RefKin) -> Result<(), ScenarioError> {
-    for (i, name) in ["human_right_hand", "human_left_hand"].iter().enumerate() {
-        if let Some(task) = c.frame_pose_task_mut(name) {
-            task.set_target(rk.palms[i])?;
-        }
+fn set_human_references(
+    c: &mut Controller,
+    tasks: &HumanTasks,
+    m: &Models,
+    rk: &RefKin,
+) -> Result<(), ScenarioError> {
+    for (palm, target) in tasks.palms.iter().zip(&rk.palms) {
+        c.task_mut(*palm)?.set_target(*target)?;
     }
-    if let Some(task) = c.posture_task_mut("human_posture") {
-        task.set_target(&m.human, &rk.q)?;
-        task.set_reference(&rk.v, &rk.a)?;
-    }
+    let posture = c.task_mut(tasks.posture)?;
+    posture.set_target(&m.human, &rk.q)?;
+    posture.set_reference(&rk.v, &rk.a)?;
     Ok(())
 }
 
@@ -745,19 +741,21 @@ fn set_human_references(c: &mut Controller, m: &Models, rk: &RefKin) -> Result<(
 /// inputs of the robot's mirrored hands.
 fn set_references(
     c: &mut Controller,
+    h: &SystemHandles,
     m: &Models,
     rk: &RefKin,
     world_from_href: &Se3,
 ) -> Result<(), ScenarioError> {
-    set_human_references(c, m, rk)?;
-    if let Some(stage) = c.first_stage_mut() {
-        set_human_references(stage, m, rk)?;
+    if let Some(tasks) = &h.human {
+        set_human_references(c, tasks, m, rk)?;
+    }
+    if let (Some(stage), Some(tasks)) = (c.first_stage_mut(), &h.stage_human) {
+        set_human_references(stage, tasks, m, rk)?;
     }
     let href_from = world_from_href.inverse();
-    for (i, name) in ["robot_right_hand", "robot_left_hand"].iter().enumerate() {
-        if let Some(task) = c.mirrored_hand_task_mut(name) {
-            task.set_inputs(Se3::IDENTITY, href_from * rk.palms[i].placement)?;
-        }
+    for (hand, palm) in h.robot_hands.iter().zip(&rk.palms) {
+        c.task_mut(*hand)?
+            .set_inputs(Se3::IDENTITY, href_from * palm.placement)?;
     }
     Ok(())
 }
@@ -789,7 +787,7 @@ const PHYSICS_COLUMNS: [&str; 21] = [
     "physics_step_us",
 ];
 
-fn log_header(c: &Controller, names: &[String], physics: bool) -> Vec<String> {
+fn log_header(c: &Controller, entities: &[(String, Arc<Model>)], physics: bool) -> Vec<String> {
     let mut h: Vec<String> = [
         "time_s",
         "grasp",
@@ -817,11 +815,9 @@ fn log_header(c: &Controller, names: &[String], physics: bool) -> Vec<String> {
     .iter()
     .map(|s| s.to_string())
     .collect();
-    for (e, name) in names.iter().enumerate() {
-        if let Some(model) = c.model(e) {
-            h.extend((0..model.nq).map(|i| format!("{name}_q{i}")));
-            h.extend((0..model.nv).map(|i| format!("{name}_v{i}")));
-        }
+    for (name, model) in entities {
+        h.extend((0..model.nq).map(|i| format!("{name}_q{i}")));
+        h.extend((0..model.nv).map(|i| format!("{name}_v{i}")));
     }
     for co in &c.output().contacts {
         for a in ["fx_n", "fy_n", "fz_n", "nx_nm", "ny_nm", "nz_nm"] {

@@ -5,8 +5,8 @@ use std::path::Path;
 use std::sync::Arc;
 
 use mrqp::{
-    ContactGains, ControllerBuilder, DamperParams, EntityContactSpec, EntitySpec, EnvironmentContactSpec,
-    Gains, Geometry, TaskSpec,
+    ComTask, ContactGains, ContactId, ContactSpec, ControllerBuilder, DamperParams, EntityId, EntitySpec,
+    FramePoseTask, Gains, Geometry, MirroredHandTask, PostureTask, TaskId, TaskSpec,
 };
 use mrqp_contact::{ContactKind, ContactSurface};
 use mrqp_dynamics::spatial::{Se3, Vec3};
@@ -319,114 +319,165 @@ fn gains(k: f64) -> Result<Gains, ScenarioError> {
     Ok(Gains::critically_damped(k)?)
 }
 
-/// The robot's part: entity, feet, CoM (target = its standing CoM), CoM bound damper, posture, mirrored
-/// hands, joint-limit dampers.
-fn robot_part(b: ControllerBuilder, m: &Models, t: &Tuning) -> Result<ControllerBuilder, ScenarioError> {
+/// The handles of the human's tracking tasks in one controller (the MRQP, or a cascade's first stage).
+#[derive(Clone, Copy, Debug)]
+pub struct HumanTasks {
+    /// The human entity.
+    pub entity: EntityId,
+    /// The whole-body posture task (mocap joint angles).
+    pub posture: TaskId<PostureTask>,
+    /// The palm pose tasks (right, left).
+    pub palms: [TaskId<FramePoseTask>; 2],
+}
+
+/// The handles the scenario runner drives each tick, from [`controller_builder`].
+#[derive(Clone, Copy, Debug)]
+pub struct SystemHandles {
+    /// JVRC-1.
+    pub robot: EntityId,
+    /// The pole.
+    pub pole: EntityId,
+    /// The robot's CoM task (its target moves with the hands' moment).
+    pub robot_com: TaskId<ComTask>,
+    /// The robot's mirrored hands (right, left).
+    pub robot_hands: [TaskId<MirroredHandTask>; 2],
+    /// The robot's grips on the pole (right, left), made at the grasp.
+    pub robot_grips: [ContactId; 2],
+    /// The human's tasks (single and cascaded methods).
+    pub human: Option<HumanTasks>,
+    /// The human's tasks in the cascade's first stage.
+    pub stage_human: Option<HumanTasks>,
+    /// The hand-target comparison's contact of the pole with the reference palms.
+    pub hand_target: Option<ContactId>,
+}
+
+/// The robot's part: feet, CoM (target = its standing CoM), CoM bound damper, posture, mirrored hands and
+/// grips on the pole (inactive until the grasp), joint-limit dampers. Returns (CoM, hands, grips).
+#[allow(clippy::type_complexity)]
+fn robot_part(
+    b: &mut ControllerBuilder,
+    robot: EntityId,
+    pole: EntityId,
+    m: &Models,
+    t: &Tuning,
+) -> Result<(TaskId<ComTask>, [TaskId<MirroredHandTask>; 2], [ContactId; 2]), ScenarioError> {
     let c0 = center_of_mass(&m.robot, &mut Data::new(&m.robot), &m.q_robot, None, None)?;
-    let mut b = b
-        .entity(EntitySpec::robot(ROBOT, m.robot.clone()))
-        .com_task("robot_com", ROBOT, c0, gains(20.0)?, t.robot_com_weight)
-        .posture_task("robot_posture", ROBOT, m.q_robot.clone(), true, gains(10.0)?, 1.0)
-        .joint_limit_dampers(ROBOT);
-    for (i, f) in ROBOT_FEET.iter().enumerate() {
-        b = b.environment_contact(EnvironmentContactSpec::new(
-            ["robot_left_foot", "robot_right_foot"][i],
-            ROBOT,
+    let com = b.add_task(TaskSpec::com(
+        "robot_com",
+        robot,
+        c0,
+        gains(20.0)?,
+        t.robot_com_weight,
+    ));
+    let q0 = m.q_robot.clone();
+    b.add_task(TaskSpec::posture(
+        "robot_posture",
+        robot,
+        q0,
+        true,
+        gains(10.0)?,
+        1.0,
+    ));
+    b.add_joint_limit_dampers(robot);
+    let mut feet = Vec::with_capacity(2);
+    for (f, name) in ROBOT_FEET.iter().zip(["robot_left_foot", "robot_right_foot"]) {
+        let kind = ContactKind::unilateral(MU, 4)?;
+        feet.push(b.add_contact(ContactSpec::with_environment(
+            name,
+            robot,
             *f,
             robot_sole(f)?,
-            ContactKind::unilateral(MU, 4)?,
-        ));
+            kind,
+        )));
     }
-    b = b.com_bound_damper(
-        ROBOT,
-        &["robot_left_foot", "robot_right_foot"],
-        DamperParams {
-            interaction: 0.04,
-            security: 0.01,
-            damping: 0.0,
-            damping_offset: 0.05,
-        },
-    );
-    for (i, palm) in ROBOT_PALMS.iter().enumerate() {
-        b = b.task(TaskSpec::MirroredHand {
-            name: ["robot_right_hand", "robot_left_hand"][i].to_string(),
-            entity: ROBOT.into(),
-            frame: palm.to_string(),
-            position_only: true,
-            gains: gains(50.0)?,
-            weight: t.robot_hand_weight,
-        });
-        b = b.entity_contact(
-            EntityContactSpec::new(
-                ["robot_right_grip", "robot_left_grip"][i],
-                ROBOT,
-                *palm,
-                POLE,
-                POLE,
-                grip_surface()?,
-                ContactKind::bilateral(2000.0)?,
-            )
-            .initially_inactive(),
-        );
+    let params = DamperParams {
+        interaction: 0.04,
+        security: 0.01,
+        damping: 0.0,
+        damping_offset: 0.05,
+    };
+    b.add_com_bound_damper(robot, &feet, params);
+    let (mut hands, mut grips) = (Vec::with_capacity(2), Vec::with_capacity(2));
+    let names = [
+        ("robot_right_hand", "robot_right_grip"),
+        ("robot_left_hand", "robot_left_grip"),
+    ];
+    for (palm, (hand, grip)) in ROBOT_PALMS.iter().zip(names) {
+        let task = TaskSpec::mirrored_hand(hand, robot, *palm, true, gains(50.0)?, t.robot_hand_weight);
+        hands.push(b.add_task(task));
+        let kind = ContactKind::bilateral(2000.0)?;
+        let contact = ContactSpec::between(grip, (robot, palm), (pole, POLE), grip_surface()?, kind);
+        grips.push(b.add_contact(contact.initially_inactive()));
     }
-    Ok(b)
+    Ok((com, [hands[0], hands[1]], [grips[0], grips[1]]))
 }
 
 /// The human's tracking part (entity, soles, posture and palm tasks; its grips are added separately).
 pub fn human_part(
-    b: ControllerBuilder,
+    b: &mut ControllerBuilder,
+    human: EntityId,
     m: &Models,
     q0: &[f64],
     t: &Tuning,
-) -> Result<ControllerBuilder, ScenarioError> {
-    let mut b = b.entity(EntitySpec::robot(HUMAN, m.human.clone())).posture_task(
+) -> Result<HumanTasks, ScenarioError> {
+    let posture = TaskSpec::posture(
         "human_posture",
-        HUMAN,
+        human,
         q0.to_vec(),
         false,
         gains(100.0)?,
         t.human_weight,
     );
-    for (i, f) in HUMAN_SOLES.iter().enumerate() {
-        b = b.environment_contact(EnvironmentContactSpec::new(
-            ["human_right_foot", "human_left_foot"][i],
-            HUMAN,
+    let posture = b.add_task(posture);
+    for (f, name) in HUMAN_SOLES.iter().zip(["human_right_foot", "human_left_foot"]) {
+        let kind = ContactKind::unilateral(MU, 4)?;
+        b.add_contact(ContactSpec::with_environment(
+            name,
+            human,
             *f,
             human_sole(m, f)?,
-            ContactKind::unilateral(MU, 4)?,
+            kind,
         ));
     }
-    for (i, palm) in HUMAN_PALMS.iter().enumerate() {
-        b = b.task(TaskSpec::FramePose {
-            name: ["human_right_hand", "human_left_hand"][i].to_string(),
-            entity: HUMAN.into(),
-            frame: palm.to_string(),
-            target: Se3::IDENTITY,
-            gains: gains(100.0)?,
-            weight: t.human_weight,
-        });
+    let mut palms = Vec::with_capacity(2);
+    for (palm, name) in HUMAN_PALMS.iter().zip(["human_right_hand", "human_left_hand"]) {
+        let task = TaskSpec::frame_pose(name, human, *palm, Se3::IDENTITY, gains(100.0)?, t.human_weight);
+        palms.push(b.add_task(task));
     }
-    Ok(b)
+    Ok(HumanTasks {
+        entity: human,
+        posture,
+        palms: [palms[0], palms[1]],
+    })
 }
 
-/// The pole: an unactuated rigid body, moved by the hands holding it and gravity.
-fn pole_part(b: ControllerBuilder, m: &Models) -> ControllerBuilder {
-    b.entity(EntitySpec::object(POLE, m.pole.clone()))
+/// The entities: JVRC-1, the human (with `human`) and the pole, an unactuated rigid body moved by the
+/// hands holding it and gravity. The order is the controller's (and the log's).
+fn entities(b: &mut ControllerBuilder, m: &Models, human: bool) -> (EntityId, Option<EntityId>, EntityId) {
+    let robot = b.add_entity(EntitySpec::robot(ROBOT, m.robot.clone()));
+    let human = human.then(|| b.add_entity(EntitySpec::robot(HUMAN, m.human.clone())));
+    let pole = b.add_entity(EntitySpec::object(POLE, m.pole.clone()));
+    (robot, human, pole)
 }
 
-fn human_grips(mut b: ControllerBuilder) -> Result<ControllerBuilder, ScenarioError> {
-    for (i, palm) in HUMAN_PALMS.iter().enumerate() {
-        b = b.entity_contact(EntityContactSpec::new(
-            ["human_right_grip", "human_left_grip"][i],
-            HUMAN,
-            *palm,
-            POLE,
-            POLE,
+/// The human's grips on the pole (right, left), held from the start.
+fn human_grips(
+    b: &mut ControllerBuilder,
+    human: EntityId,
+    pole: EntityId,
+) -> Result<[ContactId; 2], ScenarioError> {
+    let mut ids = Vec::with_capacity(2);
+    for (palm, name) in HUMAN_PALMS.iter().zip(["human_right_grip", "human_left_grip"]) {
+        let kind = ContactKind::bilateral(2000.0)?;
+        ids.push(b.add_contact(ContactSpec::between(
+            name,
+            (human, *palm),
+            (pole, POLE),
             grip_surface()?,
-            ContactKind::bilateral(2000.0)?,
-        ));
+            kind,
+        )));
     }
-    Ok(b)
+    Ok([ids[0], ids[1]])
 }
 
 /// Robot geometries kept away from the human's: palms (spheres, 6 cm) and chest (a box on the waist-roll link,
@@ -439,7 +490,7 @@ pub const COLLISION_DAMPER: DamperParams = DamperParams {
     damping_offset: 0.02,
 };
 
-fn collision_part(b: ControllerBuilder) -> Result<ControllerBuilder, ScenarioError> {
+fn collision_part(b: &mut ControllerBuilder, robot: EntityId, human: EntityId) -> Result<(), ScenarioError> {
     let palm = Geometry::sphere(0.06, Se3::IDENTITY)?;
     let chest = Geometry::cuboid(
         Vec3::new(0.1, 0.14, 0.12),
@@ -452,18 +503,30 @@ fn collision_part(b: ControllerBuilder) -> Result<ControllerBuilder, ScenarioErr
         Se3::IDENTITY,
     )?;
     let head = Geometry::sphere(0.1, Se3::from_translation(Vec3::new(0.0, 0.0, 0.1)))?;
-    let mut b = b
-        .collision_geometry(ROBOT, ROBOT_PALMS[0], "right_palm", palm.clone())
-        .collision_geometry(ROBOT, ROBOT_PALMS[1], "left_palm", palm)
-        .collision_geometry(ROBOT, "WAIST_R_S", "chest", chest)
-        .collision_geometry(HUMAN, "T8", "torso", torso)
-        .collision_geometry(HUMAN, "Head", "head", head);
-    for r in ["right_palm", "left_palm", "chest"] {
-        for h in ["torso", "head"] {
-            b = b.collision_avoidance(format!("{r}_{h}"), (ROBOT, r), (HUMAN, h), COLLISION_DAMPER);
+    let robot_parts = [
+        (
+            "right_palm",
+            b.add_collision_geometry(robot, ROBOT_PALMS[0], "right_palm", palm.clone()),
+        ),
+        (
+            "left_palm",
+            b.add_collision_geometry(robot, ROBOT_PALMS[1], "left_palm", palm),
+        ),
+        (
+            "chest",
+            b.add_collision_geometry(robot, "WAIST_R_S", "chest", chest),
+        ),
+    ];
+    let human_parts = [
+        ("torso", b.add_collision_geometry(human, "T8", "torso", torso)),
+        ("head", b.add_collision_geometry(human, "Head", "head", head)),
+    ];
+    for (r, gr) in robot_parts {
+        for (h, gh) in human_parts {
+            b.add_collision_avoidance(format!("{r}_{h}"), gr, gh, COLLISION_DAMPER);
         }
     }
-    Ok(b)
+    Ok(())
 }
 
 /// Weight `w_f` of the force regularisation `w_f ‖λ‖²` over every contact's coefficients (1/N²).
@@ -494,41 +557,33 @@ pub const GRASP_CONTACTS: [&str; 5] = [
 /// the pull that keeps the human up) is never delayed.
 pub const GRASP_FORCE_TIME_CONSTANT_S: f64 = 1.0;
 
-fn common(
-    b: ControllerBuilder,
-    method: Method,
-    dt: f64,
-    t: &Tuning,
-) -> Result<ControllerBuilder, ScenarioError> {
+/// The force regularisation, the contact gains and the grasps' force-rate regularisation (`grasps`: the
+/// contacts of [`GRASP_CONTACTS`] this controller has).
+fn common(b: &mut ControllerBuilder, grasps: &[ContactId], dt: f64, t: &Tuning) -> Result<(), ScenarioError> {
     let tau = t.grasp_force_time_constant_s;
     if !(tau.is_finite() && tau >= 0.0) {
         return Err(ScenarioError::Setup(format!(
             "grasp force time constant {tau} s: give a finite value >= 0 (0 for none)"
         )));
     }
-    let b = b
-        .force_regularisation("forces", FORCE_REGULARISATION)
-        .contact_gains(ContactGains {
-            stiffness: 100.0,
-            damping: 20.0,
-        });
-    if tau == 0.0 {
-        return Ok(b);
+    b.add_task(TaskSpec::force_regularisation("forces", FORCE_REGULARISATION));
+    b.contact_gains(CONTACT_GAINS);
+    if tau > 0.0 {
+        let w = FORCE_REGULARISATION * tau / dt;
+        b.add_task(TaskSpec::force_rate("grasp_force_rate", grasps, w));
     }
-    // The grasps this controller has: the hand-target method has no human grips but the hand target.
-    let grasps: Vec<&str> = GRASP_CONTACTS
-        .into_iter()
-        .filter(|g| match method {
-            Method::HandTarget => !g.starts_with("human_") || *g == "human_hand_target",
-            Method::Single | Method::Cascaded => *g != "human_hand_target",
-        })
-        .collect();
-    Ok(b.force_rate_regularisation("grasp_force_rate", &grasps, FORCE_REGULARISATION * tau / dt))
+    Ok(())
 }
 
-/// The controller of `method` at time step `dt` (s), with the human starting at `q_human0`.
-/// `human_grips_in_pole`: the human's palm positions in the pole frame (m), where the hand-target method
-/// holds the pole.
+/// Gains of the contacts' kinematic rows in the kinematic runs (`K_p` 1/s², `K_d` 1/s).
+const CONTACT_GAINS: ContactGains = ContactGains {
+    stiffness: 100.0,
+    damping: 20.0,
+};
+
+/// The controller of `method` at time step `dt` (s), with the human starting at `q_human0`, and the
+/// handles the runner drives. `human_grips_in_pole`: the human's palm positions in the pole frame (m),
+/// where the hand-target method holds the pole.
 pub fn controller_builder(
     m: &Models,
     method: Method,
@@ -536,46 +591,66 @@ pub fn controller_builder(
     q_human0: &[f64],
     human_grips_in_pole: [Vec3; 2],
     t: &Tuning,
-) -> Result<ControllerBuilder, ScenarioError> {
-    let b = robot_part(ControllerBuilder::new(dt), m, t)?;
-    let b = match method {
-        Method::HandTarget => {
+) -> Result<(ControllerBuilder, SystemHandles), ScenarioError> {
+    let mut b = ControllerBuilder::new(dt);
+    let (robot, human, pole) = entities(&mut b, m, method != Method::HandTarget);
+    let (robot_com, robot_hands, robot_grips) = robot_part(&mut b, robot, pole, m, t)?;
+    let (human, stage_human, hand_target, grasps) = match human {
+        None => {
             // The human is only a hand target: the pole's grips on the human side are one contact of the
             // pole with a moving anchor (the reference palms), whose forces the QP picks freely.
-            let b = pole_part(b, m);
             let mut points = Vec::new();
             for p in grip_surface()?.points() {
                 for g in human_grips_in_pole {
                     points.push(*p + g);
                 }
             }
-            b.environment_contact(EnvironmentContactSpec::new(
-                "human_hand_target",
-                POLE,
-                POLE,
-                ContactSurface::from_points_in_link(Se3::IDENTITY, points)?,
-                ContactKind::bilateral(2000.0)?,
-            ))
+            let surface = ContactSurface::from_points_in_link(Se3::IDENTITY, points)?;
+            let kind = ContactKind::bilateral(2000.0)?;
+            let contact = ContactSpec::with_environment("human_hand_target", pole, POLE, surface, kind);
+            let target = b.add_contact(contact);
+            (
+                None,
+                None,
+                Some(target),
+                vec![robot_grips[0], robot_grips[1], target],
+            )
         }
-        Method::Single | Method::Cascaded => {
-            let b = human_part(b, m, q_human0, t)?;
-            let b = pole_part(b, m);
-            let b = collision_part(human_grips(b)?)?;
-            if method == Method::Cascaded {
+        Some(human) => {
+            let tasks = human_part(&mut b, human, m, q_human0, t)?;
+            let held = human_grips(&mut b, human, pole)?;
+            collision_part(&mut b, robot, human)?;
+            let stage_human = if method == Method::Cascaded {
                 // The first stage tracks the mocap on the human holding the pole (kinematics only), so
                 // that its palm accelerations keep the pole rigid.
-                let stage = human_part(ControllerBuilder::new(dt).kinematic_only(), m, q_human0, t)?;
-                let stage = human_grips(pole_part(stage, m))?.contact_gains(ContactGains {
-                    stiffness: 100.0,
-                    damping: 20.0,
-                });
-                b.cascade(HUMAN, stage)
+                let mut stage = ControllerBuilder::new(dt);
+                stage.kinematic_only();
+                let stage_human = stage.add_entity(EntitySpec::robot(HUMAN, m.human.clone()));
+                let stage_tasks = human_part(&mut stage, stage_human, m, q_human0, t)?;
+                let stage_pole = stage.add_entity(EntitySpec::object(POLE, m.pole.clone()));
+                human_grips(&mut stage, stage_human, stage_pole)?;
+                stage.contact_gains(CONTACT_GAINS);
+                b.cascade(human, stage);
+                Some(stage_tasks)
             } else {
-                b
-            }
+                None
+            };
+            let grasps = vec![robot_grips[0], robot_grips[1], held[0], held[1]];
+            (Some(tasks), stage_human, None, grasps)
         }
     };
-    common(b, method, dt, t)
+    common(&mut b, &grasps, dt, t)?;
+    let handles = SystemHandles {
+        robot,
+        pole,
+        robot_com,
+        robot_hands,
+        robot_grips,
+        human,
+        stage_human,
+        hand_target,
+    };
+    Ok((b, handles))
 }
 
 #[cfg(test)]

@@ -14,32 +14,17 @@
 //! entity the two sides share its acceleration block: the row is written on `J_A − J_B`.
 
 use faer::Mat;
-use mrqp_collision::{CollisionData, CollisionModel, CollisionPair, Geometry, GeometryRef};
+use mrqp_collision::{CollisionData, CollisionModel, CollisionPair, GeometryRef};
 use mrqp_dynamics::spatial::{Se3, Vec3};
-use mrqp_tasks::{CollisionDamper, ContactSide, DamperParams, FrameState, VariableLayout};
+use mrqp_tasks::{CollisionDamper, ContactSide, FrameState, VariableLayout};
 
-use super::{EntityRt, attached_point, frame_state};
+use super::EntityRt;
+use super::contacts::attached_point;
+use super::resolve::Resolver;
 use crate::builder::ControllerBuilder;
 use crate::error::ControllerError;
+use crate::handle::GeometryId;
 use crate::output::CollisionOutput;
-
-/// A geometry attached to a frame of an entity (see [`ControllerBuilder::collision_geometry`]).
-#[derive(Clone, Debug)]
-pub(crate) struct GeometrySpec {
-    pub(crate) entity: String,
-    pub(crate) frame: String,
-    pub(crate) name: String,
-    pub(crate) geometry: Geometry,
-}
-
-/// A pair of geometries kept apart (see [`ControllerBuilder::collision_avoidance`]).
-#[derive(Clone, Debug)]
-pub(crate) struct AvoidanceSpec {
-    pub(crate) name: String,
-    pub(crate) a: (String, String),
-    pub(crate) b: (String, String),
-    pub(crate) params: DamperParams,
-}
 
 /// A frame carrying geometries, updated once per step.
 struct Slot {
@@ -75,22 +60,25 @@ impl Collisions {
     /// geometry name, duplicate names, invalid damper parameters.
     pub(super) fn new(
         b: &ControllerBuilder,
+        r: &Resolver<'_>,
+        geometry_index: impl Fn(GeometryId) -> Result<usize, ControllerError>,
         layout: &VariableLayout,
         entities: &[EntityRt],
     ) -> Result<Self, ControllerError> {
         let mut model = CollisionModel::new();
         let mut slots: Vec<Slot> = Vec::new();
-        // (entity, geometry name) of every flat geometry, in model order.
+        // (entity, geometry name) of every geometry, in model order (the builder's).
         let mut owners: Vec<(usize, &str)> = Vec::with_capacity(b.geometries.len());
         for g in &b.geometries {
-            let e = super::entity_index(b, &g.entity)?;
+            let e = r.entity(g.entity)?;
+            let entity = &b.entities[e].name;
             if owners.iter().any(|&(oe, name)| oe == e && name == g.name) {
                 return Err(ControllerError::DuplicateName {
                     what: "collision geometry",
-                    name: format!("{}/{}", g.entity, g.name),
+                    name: format!("{entity}/{}", g.name),
                 });
             }
-            let frame = frame_state(&entities[e].model, &g.entity, &g.frame)?;
+            let frame = r.frame(e, &g.frame)?;
             let slot = match slots
                 .iter()
                 .position(|s| s.entity == e && s.frame.frame == frame.frame)
@@ -101,31 +89,18 @@ impl Collisions {
                     slots.len() - 1
                 }
             };
-            model.add(format!("{}/{}", g.entity, g.name), slot, g.geometry.clone())?;
+            model.add(format!("{entity}/{}", g.name), slot, g.geometry.clone())?;
             owners.push((e, &g.name));
         }
-        let find = |(entity, name): &(String, String)| -> Result<(usize, usize), ControllerError> {
-            let e = super::entity_index(b, entity)?;
-            let geometry = owners
-                .iter()
-                .position(|&(oe, n)| oe == e && n == name)
-                .ok_or_else(|| ControllerError::UnknownGeometry {
-                    entity: entity.clone(),
-                    geometry: name.clone(),
-                })?;
-            Ok((e, geometry))
+        let find = |g: GeometryId| -> Result<(usize, usize), ControllerError> {
+            let k = geometry_index(g)?;
+            Ok((owners[k].0, k))
         };
         let mut pairs = Vec::with_capacity(b.avoidances.len());
         let mut refs = Vec::with_capacity(b.avoidances.len());
-        for (k, p) in b.avoidances.iter().enumerate() {
-            if b.avoidances[..k].iter().any(|q| q.name == p.name) {
-                return Err(ControllerError::DuplicateName {
-                    what: "collision pair",
-                    name: p.name.clone(),
-                });
-            }
-            let (ea, ga) = find(&p.a)?;
-            let (eb, gb) = find(&p.b)?;
+        for p in &b.avoidances {
+            let (ea, ga) = find(p.a)?;
+            let (eb, gb) = find(p.b)?;
             if ga == gb {
                 return Err(ControllerError::InvalidSetting {
                     what: "collision pair",

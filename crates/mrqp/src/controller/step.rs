@@ -1,0 +1,281 @@
+//! [`Controller::step`]: one control tick.
+
+use std::time::Instant;
+
+use mrqp_contact::{ContactError, Side};
+use mrqp_dynamics::spatial::Vec3;
+use mrqp_dynamics::{crba, nonlinear_effects};
+use mrqp_qp::SolveStatus;
+use mrqp_tasks::{VariableBlock, prepare_entity};
+
+use super::contacts::{MAX_CONTACTS_PER_ENTITY, empty_term, fill_terms};
+use super::tasks::{TaskKind, update_tasks};
+use super::{Controller, EntityInput, MAX_STAGE_ENTITIES};
+use crate::error::ControllerError;
+use crate::output::{StepOutput, StepTimings};
+
+impl Controller {
+    fn fail(&mut self, status: SolveStatus) {
+        let out = &mut self.output;
+        out.status = status;
+        out.fallback = true;
+        out.objective = f64::NAN;
+        out.primal_residual = 0.0;
+        out.iterations = 0;
+        out.x.fill(0.0);
+    }
+
+    /// One control tick from the entities' states (builder order). See the [type docs](Self).
+    ///
+    /// Errors (typed, nothing changed in the output): wrong number of states, wrong lengths, NaN or
+    /// infinite values, a state the dynamics reject (non-unit quaternion). A failed solve (of either stage
+    /// of a cascade) is not an error: the output then has `fallback = true` and the failing status.
+    pub fn step(&mut self, states: &[EntityInput<'_>]) -> Result<&StepOutput, ControllerError> {
+        let t0 = Instant::now();
+        self.check_states(states)?;
+
+        // 0. First stage of the cascade.
+        let mut stage_failed = None;
+        if let Some(c) = &mut self.cascade {
+            let mut inputs = [states[c.entity]; MAX_STAGE_ENTITIES];
+            let n = c.stage_map.len().min(MAX_STAGE_ENTITIES);
+            for (k, &e) in c.stage_map.iter().take(n).enumerate() {
+                inputs[k] = states[e];
+            }
+            let out = c.stage.step(&inputs[..n])?;
+            if out.fallback {
+                stage_failed = Some(out.status);
+            } else {
+                for (b, o) in c.imposed.iter_mut().zip(&out.entities) {
+                    b.lower.copy_from_slice(&o.acceleration);
+                    b.upper.copy_from_slice(&o.acceleration);
+                }
+            }
+        }
+        let t_stage = Instant::now();
+
+        // 1. Dynamics and kinematics per entity.
+        for (i, (e, s)) in self.entities.iter_mut().zip(states).enumerate() {
+            let err = |source| ControllerError::Dynamics { entity: i, source };
+            crba(&e.model, &mut e.data, s.q).map_err(err)?;
+            e.m.copy_from(e.data.mass_matrix());
+            nonlinear_effects(&e.model, &mut e.data, s.q, s.v).map_err(err)?;
+            e.b.copy_from_slice(&e.data.tau);
+            prepare_entity(&e.model, &mut e.data, &e.scratch, s.q, s.v, e.centroidal)?;
+        }
+        let t1 = Instant::now();
+
+        // 2. Contacts: Jacobians, JᵀG, kinematic rows.
+        for c in &mut self.contacts {
+            c.update(&self.entities)?;
+        }
+
+        // 3. Dynamics rows, dampers, tasks.
+        let empty = empty_term();
+        for (e, s) in self.entities.iter_mut().zip(states) {
+            let mut terms = [empty; MAX_CONTACTS_PER_ENTITY];
+            let k = fill_terms(&e.contacts, &self.contacts, &mut terms);
+            e.dynamics.update(e.m.as_ref(), &e.b, &terms[..k])?;
+            if let Some(d) = &mut e.damper {
+                d.update(s.q, s.v)?;
+            }
+        }
+        for d in &mut self.com_dampers {
+            if d.dirty {
+                d.points.clear();
+                for &c in &d.support {
+                    let rt = &self.contacts[c];
+                    if !rt.active {
+                        continue;
+                    }
+                    for p in rt.contact.surface().points() {
+                        let w = rt.frame.placement.act_point(*p);
+                        d.points.push([w.x, w.y]);
+                    }
+                }
+                d.normals.clear();
+                d.offsets.clear();
+                match d.polygon.update_from_points(&d.points) {
+                    Ok(()) => {
+                        for h in d.polygon.half_planes() {
+                            // SupportPolygon: n · p ≤ o inside; the damper: a · c ≥ b inside.
+                            d.normals.push([-h.normal[0], -h.normal[1]]);
+                            d.offsets.push(-h.offset);
+                        }
+                    }
+                    Err(ContactError::DegeneratePolygon { .. } | ContactError::EmptyPolygon) => {}
+                    Err(err) => return Err(err.into()),
+                }
+                d.damper.set_polygon(&d.normals, &d.offsets)?;
+                d.dirty = false;
+            }
+            d.damper.update(&self.entities[d.entity].data)?;
+        }
+        self.collisions.update(&self.entities)?;
+        update_tasks(&mut self.tasks, &self.entities, &self.contacts, states)?;
+        let t2 = Instant::now();
+
+        // 4. Assembly.
+        let asm = &mut self.assembler;
+        asm.clear();
+        for t in &self.tasks {
+            if t.kind.in_qp() {
+                asm.add_task(t.kind.rows())?;
+            }
+        }
+        for e in &self.entities {
+            if !self.kinematic_only {
+                asm.add_equality(&e.dynamics.unactuated)?;
+                asm.add_inequality(&e.dynamics.actuated)?;
+                if let Some(tb) = &e.dynamics.torque_bounds {
+                    asm.add_bounds(tb)?;
+                }
+            }
+            if let Some(d) = &e.damper {
+                asm.add_bounds(&d.bounds)?;
+            }
+        }
+        for d in &self.com_dampers {
+            asm.add_inequality(&d.damper.rows)?;
+        }
+        for rows in self.collisions.rows() {
+            asm.add_inequality(rows)?;
+        }
+        for c in &self.contacts {
+            asm.add_inequality(&c.rows.rows)?;
+            asm.add_bounds(&c.bounds)?;
+            for cone in &c.cones {
+                asm.add_cone(cone, &[0.0; 3])?;
+            }
+        }
+        if let Some(c) = &self.cascade {
+            for b in &c.imposed {
+                asm.add_bounds(b)?;
+            }
+        }
+        asm.add_diagonal_regularisation(self.diagonal_regularisation)?;
+        let problem = asm.finish()?;
+        let t3 = Instant::now();
+
+        // 5. Solve (not when the first stage failed: its status is the step's).
+        match stage_failed {
+            Some(status) => {
+                self.fail(status);
+                self.backend.reset_warm_start();
+            }
+            None => {
+                let out = &mut self.output;
+                let report = self.backend.solve(problem, &mut out.x);
+                if report.status.is_solved() && out.x.iter().all(|v| v.is_finite()) {
+                    out.status = report.status;
+                    out.iterations = report.iterations;
+                    out.fallback = false;
+                    out.objective = report.objective;
+                    out.primal_residual = report.primal_residual;
+                } else {
+                    self.fail(report.status);
+                    self.output.iterations = report.iterations;
+                    // A certified infeasible solve leaves a working set that is still dual feasible and
+                    // makes a repeat of the infeasibility cheap (measured on the squat QP: 154 working-set
+                    // changes cold, 1 warm); other failures may leave a bad one.
+                    if report.status != SolveStatus::PrimalInfeasible {
+                        self.backend.reset_warm_start();
+                    }
+                }
+            }
+        }
+        let t4 = Instant::now();
+
+        // 6. Output; the force-rate regularisations remember this step's forces.
+        self.write_outputs()?;
+        if !self.output.fallback {
+            for t in &mut self.tasks {
+                if let TaskKind::ForceRate(r) = &mut t.kind {
+                    let mut k = 0;
+                    for &c in &r.contacts {
+                        let cols = self.layout.block(VariableBlock::Force(c))?;
+                        let n = cols.len();
+                        r.previous[k..k + n].copy_from_slice(&self.output.x[cols]);
+                        k += n;
+                    }
+                    r.primed = true;
+                }
+            }
+        }
+        let t5 = Instant::now();
+        self.output.timings = StepTimings {
+            first_stage: t_stage - t0,
+            dynamics: t1 - t_stage,
+            rows: t2 - t1,
+            assembly: t3 - t2,
+            solve: t4 - t3,
+            output: t5 - t4,
+            total: t5 - t0,
+        };
+        Ok(&self.output)
+    }
+
+    /// Accelerations, torques, wrenches and task costs from `output.x` (zeros on fallback).
+    fn write_outputs(&mut self) -> Result<(), ControllerError> {
+        let empty = empty_term();
+        let out = &mut self.output;
+        for (i, (e, o)) in self.entities.iter().zip(&mut out.entities).enumerate() {
+            let acc = self.layout.block(VariableBlock::Acceleration(i))?;
+            o.acceleration.copy_from_slice(&out.x[acc]);
+            let mut terms = [empty; MAX_CONTACTS_PER_ENTITY];
+            let k = fill_terms(&e.contacts, &self.contacts, &mut terms);
+            e.dynamics
+                .torques(&self.layout, &out.x, &terms[..k], &mut o.torques)?;
+        }
+        for (i, (c, o)) in self.contacts.iter().zip(&mut out.contacts).enumerate() {
+            let lam = &out.x[self.layout.block(VariableBlock::Force(i))?];
+            o.active = c.active;
+            o.coefficients.copy_from_slice(lam);
+            let placement = c.frame.placement;
+            o.frame_placement = placement;
+            c.contact.points_into(&placement, &mut o.points_world)?;
+            c.contact
+                .point_forces_into(Side::A, lam, &placement, &mut o.point_forces_world)?;
+            o.wrench_world = c.contact.wrench(Side::A, lam, &placement, Vec3::ZERO)?;
+            o.reaction_world = c.contact.wrench(Side::B, lam, &placement, Vec3::ZERO)?;
+            o.wrench_contact = c
+                .contact
+                .wrench(Side::A, lam, &c.contact_from_frame, Vec3::ZERO)?;
+        }
+        self.collisions.write_outputs(&mut out.collisions);
+        for (t, o) in self.tasks.iter().zip(&mut out.task_costs) {
+            o.value = match &t.kind {
+                _ if out.fallback => f64::NAN,
+                // Not in the QP before a first successful step.
+                k if !k.in_qp() => 0.0,
+                k => 0.5 * k.rows().cost_with(&out.x, &mut self.cost_scratch)?,
+            };
+        }
+        Ok(())
+    }
+
+    fn check_states(&self, states: &[EntityInput<'_>]) -> Result<(), ControllerError> {
+        if states.len() != self.entities.len() {
+            return Err(ControllerError::StateCount {
+                expected: self.entities.len(),
+                got: states.len(),
+            });
+        }
+        for (i, (e, s)) in self.entities.iter().zip(states).enumerate() {
+            for (what, x, n) in [("q", s.q, e.model.nq), ("v", s.v, e.model.nv)] {
+                if x.len() != n {
+                    return Err(ControllerError::StateLength {
+                        entity: i,
+                        what,
+                        expected: n,
+                        got: x.len(),
+                    });
+                }
+                if !x.iter().all(|v| v.is_finite()) {
+                    return Err(ControllerError::NonFiniteState { entity: i, what });
+                }
+            }
+        }
+        Ok(())
+    }
+}
