@@ -31,6 +31,7 @@ mod joint;
 mod kinematics;
 mod model;
 mod rnea;
+#[cfg(feature = "testing")]
 pub mod sample;
 mod spec;
 

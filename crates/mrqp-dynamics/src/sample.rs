@@ -1,42 +1,23 @@
-//! Deterministic sample models and random numbers for tests and benchmarks (Pinocchio's
-//! `buildModels::humanoidRandom` in spirit). Not for production use.
+//! Deterministic sample models for tests and benchmarks (Pinocchio's `buildModels::humanoidRandom` in
+//! spirit), behind the `testing` feature. Not for production use.
+//!
+//! The random numbers come from the workspace's one seeded generator, [`SplitMix64`] of `mrqp-test-support`;
+//! [`SpatialRng`] adds the draws of spatial vectors.
 
 use mrqp_spatial::{Mat3, Se3, Vec3, exp3};
+use mrqp_test_support::SplitMix64;
 
 use crate::spec::{InertialSpec, JointKind, JointLimits, ModelSpec, RootJoint};
 
-/// SplitMix64: a tiny, seedable, portable generator (Steele, Lea, Flood 2014).
-#[derive(Clone, Debug)]
-pub struct SplitMix64(u64);
+/// Draws of spatial quantities from a [`SplitMix64`].
+pub trait SpatialRng {
+    /// A vector with entries uniform in `[-r, r)`, drawn x, y, z.
+    fn vec3(&mut self, r: f64) -> Vec3;
+}
 
-impl SplitMix64 {
-    /// Seeds the generator.
-    pub fn new(seed: u64) -> Self {
-        SplitMix64(seed)
-    }
-    /// Next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in `[0, 1)`.
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-    /// Uniform in `[lo, hi)`.
-    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.uniform()
-    }
-    /// A vector with entries uniform in `[-r, r)`.
-    pub fn vec3(&mut self, r: f64) -> Vec3 {
-        Vec3::new(self.range(-r, r), self.range(-r, r), self.range(-r, r))
-    }
-    /// Fills `out` with values uniform in `[-r, r)`.
-    pub fn fill(&mut self, out: &mut [f64], r: f64) {
-        out.iter_mut().for_each(|x| *x = self.range(-r, r));
+impl SpatialRng for SplitMix64 {
+    fn vec3(&mut self, r: f64) -> Vec3 {
+        Vec3::from_array(self.symmetric::<3>(r))
     }
 }
 

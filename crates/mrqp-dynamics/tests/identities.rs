@@ -3,9 +3,10 @@
 //! finite differences of kinematics, CoM and centroidal consistency, manifold round trips.
 
 use faer::Mat;
-use mrqp_dynamics::sample::{SplitMix64, random_tree, spherical_human};
+use mrqp_dynamics::sample::{SpatialRng, random_tree, spherical_human};
 use mrqp_dynamics::spatial::{Force, Motion, Se3, Vec3, log6};
 use mrqp_dynamics::*;
+use mrqp_test_support::SplitMix64;
 
 fn models() -> Vec<Model> {
     let mut out = vec![];

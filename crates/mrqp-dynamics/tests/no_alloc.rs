@@ -2,8 +2,9 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test helpers outside #[test] functions
 
 use faer::Mat;
-use mrqp_dynamics::sample::{SplitMix64, random_tree, spherical_human};
+use mrqp_dynamics::sample::{random_tree, spherical_human};
 use mrqp_dynamics::*;
+use mrqp_test_support::SplitMix64;
 
 #[global_allocator]
 static GLOBAL: mrqp_test_support::alloc::Counting = mrqp_test_support::alloc::Counting;

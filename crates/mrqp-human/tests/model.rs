@@ -1,6 +1,6 @@
 //! Structure, mass, proportions, kinematics and dynamics of the generated human.
 
-use mrqp_dynamics::sample::{MVN_TREE, SplitMix64};
+use mrqp_dynamics::sample::MVN_TREE;
 use mrqp_dynamics::{
     Data, FrameKind, JointType, Model, aba, center_of_mass, forward_kinematics, random_configuration,
     update_frame_placements,
@@ -10,6 +10,7 @@ use mrqp_human::{
     HumanModel, HumanParams, MvnJoint, Segment, Sex, build_human, dummy_link_name, standing_configuration,
 };
 use mrqp_spatial::{Mat3, Vec3};
+use mrqp_test_support::SplitMix64;
 
 fn human(h: f64, m: f64, sex: Sex) -> HumanModel {
     build_human(&HumanParams::new(h, m, sex)).unwrap_or_else(|e| panic!("{h} m, {m} kg, {sex:?}: {e}"))

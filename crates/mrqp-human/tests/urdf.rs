@@ -1,10 +1,10 @@
 //! The generated model survives the URDF round trip (`mrqp-urdf`): same tree, DoF order, mass and kinematics.
 
-use mrqp_dynamics::sample::SplitMix64;
 use mrqp_dynamics::{
     Data, Model, RootJoint, forward_kinematics, random_configuration, update_frame_placements,
 };
 use mrqp_human::{HumanParams, Segment, Sex, build_human};
+use mrqp_test_support::SplitMix64;
 
 #[test]
 fn urdf_round_trip_keeps_names_dof_order_mass_and_kinematics() {

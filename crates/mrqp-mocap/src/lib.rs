@@ -52,6 +52,7 @@ pub mod info;
 pub mod mvn;
 pub mod mvnx;
 pub mod retarget;
+#[cfg(feature = "testing")]
 pub mod testing;
 
 pub use angles::{JointAngleModel, JointCentre, MvnAngleSequence, joint_centres};

@@ -8,6 +8,9 @@
 //! file written from the clip and read back tests the whole chain against ground truth. Velocities and
 //! accelerations are central differences of the exact trajectory; foot contacts and the centre of mass are
 //! placeholders (a square wave and the mean of the segment origins).
+//!
+//! Behind the `testing` feature (not for production use); the trajectory parameters are drawn from the
+//! workspace's seeded generator, `mrqp_test_support::SplitMix64`.
 
 use crate::angles::{EulerSequence, JointAngleModel, MvnAngleSequence, segment_positions};
 use crate::clip::{
@@ -17,6 +20,7 @@ use crate::clip::{
 use crate::error::MocapError;
 use crate::mvn;
 use mrqp_spatial::{Mat3, Quat, Vec3, log3};
+use mrqp_test_support::SplitMix64;
 use std::io::Read;
 
 /// Settings of a synthetic take.
@@ -43,19 +47,6 @@ impl Default for SyntheticOptions {
             amplitude_deg: 40.0,
             derivatives: true,
         }
-    }
-}
-
-/// SplitMix64: a tiny deterministic generator for the trajectory parameters.
-struct Mix(u64);
-impl Mix {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
     }
 }
 
@@ -267,14 +258,14 @@ pub struct Trajectory {
 impl Trajectory {
     /// Draws amplitudes (at most `amplitude_deg`, 60° for the x slot), frequencies (0.2-1.5 Hz), phases and biases.
     pub fn new(seed: u64, amplitude_deg: f64) -> Self {
-        let mut rng = Mix(seed ^ 0x5EED);
+        let mut rng = SplitMix64::new(seed ^ 0x5EED);
         let params = (0..mvn::JOINT_COUNT)
             .map(|_| {
                 let mut slot = |max: f64| {
-                    let amp = max * (0.3 + 0.7 * rng.next());
-                    let f = 0.2 + 1.3 * rng.next();
-                    let phase = core::f64::consts::TAU * rng.next();
-                    let bias = (rng.next() - 0.5) * 0.3 * max;
+                    let amp = max * (0.3 + 0.7 * rng.uniform());
+                    let f = 0.2 + 1.3 * rng.uniform();
+                    let phase = core::f64::consts::TAU * rng.uniform();
+                    let bias = (rng.uniform() - 0.5) * 0.3 * max;
                     (bias, amp * 0.8, f, phase)
                 };
                 [

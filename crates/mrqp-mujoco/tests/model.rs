@@ -5,10 +5,11 @@
 
 use std::sync::Arc;
 
-use mrqp_dynamics::sample::{SplitMix64, random_tree};
+use mrqp_dynamics::sample::random_tree;
 use mrqp_dynamics::{Data, Model, RootJoint, aba, random_configuration};
 use mrqp_mujoco::MujocoSim;
 use mrqp_sim::{Drive, EntityState, World, WorldEntity};
+use mrqp_test_support::SplitMix64;
 
 fn passive(name: &str, model: &Arc<Model>, q: Vec<f64>) -> WorldEntity {
     WorldEntity {

@@ -23,8 +23,8 @@
 //! * [`ClarabelBackend`]: Clarabel's interior-point method, the reference backend, and the one for cone rows.
 //! * [`QpAssembler`] ([`assembly`]): fills the problem of one tick from the task and constraint rows of
 //!   `mrqp-tasks`, over a `VariableLayout`, exploiting the rows' block structure; allocation-free.
-//! * [`testing`]: seeded generators of small QPs and of whole-body-like multi-robot QPs for tests and
-//!   benchmarks.
+//! * `testing` (with the `testing` feature): seeded generators of small QPs and of whole-body-like multi-robot
+//!   QPs for tests and benchmarks.
 //!
 //! The choice between the backends and the measured numbers are in `docs/adr/0003-qp-solvers.md`.
 
@@ -37,6 +37,7 @@ pub mod backend;
 pub mod clarabel_backend;
 pub mod error;
 pub mod problem;
+#[cfg(feature = "testing")]
 pub mod testing;
 
 pub use active_set::{ActiveConstraint, ActiveSetBackend, ActiveSetSettings, ActiveSide};

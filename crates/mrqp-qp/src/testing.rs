@@ -1,6 +1,7 @@
-//! Seeded QP generators for tests and benchmarks (no dependencies, reproducible across platforms).
+//! Seeded QP generators for tests and benchmarks (reproducible across platforms), behind the `testing`
+//! feature; not for production use. Random numbers come from the workspace's one seeded generator,
+//! `mrqp_test_support::SplitMix64` (uniform and normal draws).
 //!
-//! * [`Rng`]: SplitMix64 with uniform and normal draws.
 //! * [`random_feasible_qp`]: a dense random QP with a known feasible point and every kind of row.
 //! * [`WholeBodyModel`]: whole-body-like multi-robot QPs with the structure of the paper's problem
 //!   (see `reference/anchors.md`): a 38-DoF humanoid, a 72-DoF human (22 spherical joints) and a 6-DoF pole;
@@ -15,39 +16,15 @@
 //! `x*` that [`WholeBodyModel::fill`] also returns. Consecutive `tick` values change the targets, biases and
 //! `x*` smoothly, as consecutive control ticks do.
 
+use mrqp_test_support::SplitMix64;
+
 use crate::problem::{QpDims, QpProblem};
 
-/// SplitMix64 pseudo-random generator.
-#[derive(Clone, Debug)]
-pub struct Rng(u64);
-
-impl Rng {
-    /// A generator from a seed.
-    pub fn new(seed: u64) -> Self {
-        Self(seed ^ 0x9E37_79B9_7F4A_7C15)
-    }
-    /// Next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in `[0, 1)`.
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-    /// Uniform in `[lo, hi)`.
-    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.uniform()
-    }
-    /// Standard normal (Box–Muller).
-    pub fn normal(&mut self) -> f64 {
-        let u1 = self.uniform().max(1e-300);
-        let u2 = self.uniform();
-        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-    }
+/// The generator of a seed: the workspace's [`SplitMix64`] with the seed mixed with the generator's increment
+/// (as this module always seeded it), so that the QPs of a seed, and the benchmark figures measured on them, do
+/// not change.
+fn seeded(seed: u64) -> SplitMix64 {
+    SplitMix64::new(seed ^ SplitMix64::GAMMA)
 }
 
 /// A random dense QP with `n` variables, `n_eq` equalities and `n_in` inequality rows, feasible by
@@ -57,7 +34,7 @@ impl Rng {
 /// Row kinds are mixed: two-sided, one-sided either way, `l = u`, and free rows; bounds likewise. Returns the
 /// problem and the feasible point.
 pub fn random_feasible_qp(seed: u64, n: usize, n_eq: usize, n_in: usize, psd: bool) -> (QpProblem, Vec<f64>) {
-    let mut rng = Rng::new(seed);
+    let mut rng = seeded(seed);
     let mut p = QpProblem::new(QpDims::new(n, n_eq, n_in));
     let x_star: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
     let n_curved = if psd { n - n / 4 } else { n };
@@ -109,7 +86,7 @@ pub fn random_feasible_qp(seed: u64, n: usize, n_eq: usize, n_in: usize, psd: bo
     (p, x_star)
 }
 
-fn sides(rng: &mut Rng, value: f64) -> (f64, f64) {
+fn sides(rng: &mut SplitMix64, value: f64) -> (f64, f64) {
     let lo = value - rng.range(0.0, 1.0);
     let hi = value + rng.range(0.0, 1.0);
     match rng.next_u64() % 8 {
@@ -188,7 +165,13 @@ struct TsidData {
 
 const MU: f64 = 0.7;
 
-fn chain_jacobian(rng: &mut Rng, rows: usize, nv: usize, chain: &[(usize, usize)], scale: f64) -> Vec<f64> {
+fn chain_jacobian(
+    rng: &mut SplitMix64,
+    rows: usize,
+    nv: usize,
+    chain: &[(usize, usize)],
+    scale: f64,
+) -> Vec<f64> {
     // Row-major rows × nv.
     let mut j = vec![0.0; rows * nv];
     for r in 0..rows {
@@ -201,7 +184,7 @@ fn chain_jacobian(rng: &mut Rng, rows: usize, nv: usize, chain: &[(usize, usize)
     j
 }
 
-fn spd_mass(rng: &mut Rng, nv: usize, base_mass: f64) -> Vec<f64> {
+fn spd_mass(rng: &mut SplitMix64, nv: usize, base_mass: f64) -> Vec<f64> {
     // Column-major nv × nv: B Bᵀ coupling plus a dominant diagonal.
     let b: Vec<f64> = (0..nv * nv).map(|_| 0.3 * rng.normal()).collect();
     let mut m = vec![0.0; nv * nv];
@@ -224,7 +207,7 @@ fn spd_mass(rng: &mut Rng, nv: usize, base_mass: f64) -> Vec<f64> {
     m
 }
 
-fn cone(rng: &mut Rng, normal: [f64; 3]) -> [f64; 12] {
+fn cone(rng: &mut SplitMix64, normal: [f64; 3]) -> [f64; 12] {
     let nn = (normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]).sqrt();
     let n = [normal[0] / nn, normal[1] / nn, normal[2] / nn];
     let a = if n[0].abs() < 0.9 {
@@ -284,7 +267,7 @@ impl WholeBodyModel {
     /// (a positive semi-definite `H`); otherwise it has a `1e-4` acceleration regularisation (Tasks' diagonal
     /// constant). Torque regularisation in the torques-as-variables form: `1e-5`.
     pub fn multi_robot(form: WholeBodyForm, seed: u64, psd_pole: bool) -> Self {
-        let mut rng = Rng::new(seed);
+        let mut rng = seeded(seed);
         // Chains (column ranges) per entity.
         let robot_legs = [[(0, 6), (6, 12)], [(0, 6), (12, 18)]];
         let robot_arms = [[(0, 6), (18, 21), (21, 28)], [(0, 6), (18, 21), (28, 35)]];
@@ -433,7 +416,7 @@ impl WholeBodyModel {
     /// (32 torque limits, 4 friction-pyramid faces per corner and a normal-force bound per foot).
     pub fn tsid_like(seed: u64) -> Self {
         let mut m = Self::multi_robot(WholeBodyForm::TorquesEliminated, seed, false);
-        let mut rng = Rng::new(seed.wrapping_add(7));
+        let mut rng = seeded(seed.wrapping_add(7));
         m.entities.truncate(1);
         // Base orientation rows (3) so that the acceleration block of H is positive definite.
         let nv = m.entities[0].nv;
@@ -486,7 +469,7 @@ impl WholeBodyModel {
         }
     }
 
-    fn draw_feasible_point(&mut self, rng: &mut Rng) {
+    fn draw_feasible_point(&mut self, rng: &mut SplitMix64) {
         let (na, nf) = (self.n_accel(), self.n_force());
         let mut x = Vec::with_capacity(na + nf);
         for _ in 0..na {

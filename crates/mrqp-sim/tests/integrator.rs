@@ -4,9 +4,10 @@
 
 use std::sync::Arc;
 
-use mrqp_dynamics::sample::{SplitMix64, random_tree};
+use mrqp_dynamics::sample::random_tree;
 use mrqp_dynamics::*;
 use mrqp_sim::*;
+use mrqp_test_support::SplitMix64;
 
 fn model(seed: u64) -> Arc<Model> {
     Arc::new(Model::compile(&random_tree(seed, 8, RootJoint::FreeFlyer)).unwrap())

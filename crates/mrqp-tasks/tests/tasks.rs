@@ -5,6 +5,7 @@ mod common;
 
 use common::*;
 use faer::Mat;
+use mrqp_dynamics::sample::SpatialRng;
 use mrqp_dynamics::spatial::{Mat3, Quat, Se3, Vec3, exp3, log3};
 use mrqp_dynamics::*;
 use mrqp_tasks::*;
@@ -261,7 +262,7 @@ fn posture_rows_on_the_manifold() {
     let mut e = entity(6, 10, RootJoint::FreeFlyer);
     let l = layout_of(&[&e]);
     let mut target = vec![0.0; e.model.nq];
-    let mut rng = mrqp_dynamics::sample::SplitMix64::new(77);
+    let mut rng = mrqp_test_support::SplitMix64::new(77);
     random_configuration(&e.model, &mut || rng.uniform(), &mut target).unwrap();
     let g = Gains::critically_damped(4.0).unwrap();
     let mut p = PostureTask::new(&l, 0, &e.model, &target, true, g, 2.0).unwrap();
@@ -378,7 +379,7 @@ fn mirrored_quaternion_is_the_sagittal_mirror_with_a_half_turn() {
     let m = mirror_quaternion(Quat::from_axis_angle(Vec3::X, th));
     assert!((m.to_rotation() - Mat3::rot_x(-th) * rz).max_abs() < 1e-14);
     // In general: a unit quaternion, a proper rotation, equal to S R S R_z(π).
-    let mut rng = mrqp_dynamics::sample::SplitMix64::new(3);
+    let mut rng = mrqp_test_support::SplitMix64::new(3);
     for _ in 0..50 {
         let r = exp3(rng.vec3(3.0));
         let m = mirror_quaternion(Quat::from_rotation(&r));

@@ -2,9 +2,10 @@
 //! error.
 #![allow(clippy::unwrap_used, clippy::expect_used, reason = "tests")]
 
-use mrqp_dynamics::sample::{SplitMix64, random_tree};
+use mrqp_dynamics::sample::random_tree;
 use mrqp_dynamics::{JointKind, Model, RootJoint};
 use mrqp_spatial::Vec3;
+use mrqp_test_support::SplitMix64;
 use mrqp_urdf::{parse_str, write_urdf};
 
 /// A document with every element kind the reader knows or ignores.

@@ -3,7 +3,6 @@
 #![allow(dead_code)] // each test file uses a part
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use mrqp_dynamics::sample::SplitMix64;
 use mrqp_dynamics::{Data, FrameKind as ModelFrameKind, Model, forward_kinematics, update_frame_placements};
 use mrqp_human::{HumanModel, HumanParams, Segment, Sex, build_human};
 use mrqp_mocap::mvnx::{MvnxVersion, MvnxWriteOptions, read_clip_from, write_mvnx_to};
@@ -11,6 +10,7 @@ use mrqp_mocap::retarget::subject_from_human;
 use mrqp_mocap::testing::mvn_isb_offsets;
 use mrqp_mocap::{Clip, ClipHeader, Frame, FrameKind, IsbOffsetSource, SourceFormat};
 use mrqp_spatial::{Mat3, Quat, Vec3};
+use mrqp_test_support::SplitMix64;
 use std::f64::consts::TAU;
 
 /// The human of the tests.

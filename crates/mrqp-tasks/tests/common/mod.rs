@@ -1,7 +1,8 @@
 #![allow(clippy::unwrap_used)] // Test helpers may panic (clippy.toml allows it in #[test] functions only).
 #![allow(dead_code)]
-use mrqp_dynamics::sample::{SplitMix64, random_tree};
+use mrqp_dynamics::sample::random_tree;
 use mrqp_dynamics::*;
+use mrqp_test_support::SplitMix64;
 
 pub struct Ent {
     pub model: Model,

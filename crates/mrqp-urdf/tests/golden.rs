@@ -4,6 +4,7 @@
 //! continuous, prismatic and fixed joints). Tolerance: 1e-9 relative to max(1, |value|).
 //!
 //! Robot URDFs come from the model cache (`cargo xtask models`); random trees carry their spec in the fixture.
+//! These tests of mrqp-dynamics live in mrqp-urdf, the crate above it, because the robots are read from URDF.
 
 use faer::Mat;
 use mrqp_dynamics::spatial::{Mat3, Se3, Vec3};

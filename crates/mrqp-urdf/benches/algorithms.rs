@@ -3,14 +3,16 @@
 //! written by `cargo xtask models`) and on a 22-spherical-joint human-sized tree (nq 95, nv 72).
 //!
 //! Names: `<algorithm>/<model>`. `MRQP_BENCH_QUICK=1` shortens measurement (CI runs the suite that way).
+//! These benchmarks of mrqp-dynamics live in mrqp-urdf, the crate above it, because JVRC-1 is read from URDF.
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use faer::Mat;
-use mrqp_dynamics::sample::{SplitMix64, spherical_human};
+use mrqp_dynamics::sample::spherical_human;
 use mrqp_dynamics::*;
+use mrqp_test_support::SplitMix64;
 
 struct Case {
     name: &'static str,
