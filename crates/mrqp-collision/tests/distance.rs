@@ -3,9 +3,10 @@
 
 mod common;
 
-use common::{Rng, box_sdf, close, sdf};
+use common::{RngExt, box_sdf, close, sdf};
 use mrqp_collision::{CollisionError, Geometry, MAX_COORDINATE, Proximity, Shape, distance};
 use mrqp_spatial::{Mat3, Se3, Vec3};
+use mrqp_test_support::SplitMix64;
 use proptest::prelude::*;
 
 const ID: Se3 = Se3::IDENTITY;
@@ -29,7 +30,7 @@ fn check_consistent(p: &Proximity, tol: f64) {
 
 #[test]
 fn sphere_sphere_matches_the_analytic_distance() {
-    let mut rng = Rng::new(1);
+    let mut rng = SplitMix64::new(1);
     for _ in 0..500 {
         let (ra, rb) = (rng.range(0.01, 0.5), rng.range(0.01, 0.5));
         let (la, lb) = (rng.placement(0.3), rng.placement(0.3));
@@ -95,7 +96,7 @@ fn capsule_capsule_skew_in_any_frame() {
     let (ra, rb, h) = (0.05, 0.08, 0.4);
     let a = Geometry::capsule(Vec3::new(-1.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), ra, ID).unwrap();
     let b = Geometry::capsule(Vec3::new(0.0, -0.5, 0.0), Vec3::new(0.0, 0.7, 0.0), rb, ID).unwrap();
-    let mut rng = Rng::new(2);
+    let mut rng = SplitMix64::new(2);
     for i in 0..200 {
         // The same rigid motion of both links must not change the distance; the witnesses move with it.
         let x = if i == 0 { ID } else { rng.placement(2.0) };
@@ -121,7 +122,7 @@ fn capsule_capsule_skew_in_any_frame() {
 #[test]
 fn box_sphere_matches_the_analytic_distance_outside_and_inside() {
     let h = Vec3::new(0.3, 0.2, 0.1);
-    let mut rng = Rng::new(3);
+    let mut rng = SplitMix64::new(3);
     for _ in 0..500 {
         let lb = rng.placement(0.2);
         let xbox = rng.placement(1.0);
@@ -200,7 +201,7 @@ fn penetrating_boxes_and_capsules() {
 
 #[test]
 fn swapping_a_and_b_flips_the_normal_and_the_witnesses() {
-    let mut rng = Rng::new(4);
+    let mut rng = SplitMix64::new(4);
     for _ in 0..300 {
         let (a, b) = (rng.geometry(), rng.geometry());
         let (xa, xb) = (rng.placement(0.6), rng.placement(0.6));
@@ -274,7 +275,7 @@ fn parry_distance(g: &Geometry, x: &Se3, h: &Geometry, y: &Se3, cores: bool) -> 
 
 #[test]
 fn agrees_with_parry_when_apart() {
-    let mut rng = Rng::new(5);
+    let mut rng = SplitMix64::new(5);
     let mut compared = 0;
     let mut worst_curved = 0.0f64;
     while compared < 500 {
@@ -308,7 +309,7 @@ fn agrees_with_parry_when_apart() {
 
 #[test]
 fn agrees_with_parry_when_penetrating() {
-    let mut rng = Rng::new(6);
+    let mut rng = SplitMix64::new(6);
     let mut compared = 0;
     while compared < 300 {
         let (a, b) = (rng.geometry(), rng.geometry());
@@ -350,7 +351,7 @@ fn convex_hulls() {
         other => panic!("{other:?}"),
     }
     let cube = Geometry::cuboid(h, ID).unwrap();
-    let mut rng = Rng::new(6);
+    let mut rng = SplitMix64::new(6);
     for _ in 0..200 {
         let s = Geometry::sphere(rng.range(0.01, 0.1), ID).unwrap();
         let x = at(rng.vec3(0.6));
@@ -496,7 +497,7 @@ proptest! {
     /// the surfaces, and the distance invariant under a common rigid motion.
     #[test]
     fn results_are_consistent_for_random_pairs(seed in any::<u64>()) {
-        let mut rng = Rng::new(seed);
+        let mut rng = SplitMix64::new(seed);
         let (a, b) = (rng.geometry(), rng.geometry());
         let (xa, xb) = (rng.placement(0.5), rng.placement(0.5));
         let p = distance(&a, &xa, &b, &xb).unwrap();

@@ -3,11 +3,12 @@
 
 mod common;
 
-use common::Rng;
+use common::RngExt;
 use mrqp_collision::{
     CollisionData, CollisionError, CollisionModel, CollisionPair, Geometry, GeometryRef, Proximity, distance,
 };
 use mrqp_spatial::{Se3, Vec3};
+use mrqp_test_support::SplitMix64;
 
 /// A two-link "robot arm" (capsules) and a "human" torso (box) with a head (sphere).
 fn models() -> (CollisionModel, CollisionModel) {
@@ -74,7 +75,7 @@ fn collision_data_evaluates_every_pair_as_distance_does() {
     ];
     let mut data = CollisionData::new(&models, pairs).unwrap();
     assert_eq!(data.results(), &[Proximity::default(); 4]);
-    let mut rng = Rng::new(8);
+    let mut rng = SplitMix64::new(8);
     for _ in 0..20 {
         let robot_links: Vec<Se3> = (0..5).map(|_| rng.placement(0.8)).collect();
         let human_links: Vec<Se3> = (0..3).map(|_| rng.placement(0.8)).collect();

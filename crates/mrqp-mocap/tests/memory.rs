@@ -1,43 +1,19 @@
-//! The streaming reader's memory does not grow with the file: a counting allocator measures the peak of live
-//! heap bytes while streaming documents of very different lengths.
-#![allow(unsafe_code)] // a global allocator needs `unsafe impl`; it only delegates to the system allocator
+//! The streaming reader's memory does not grow with the file: the counting allocator of mrqp-test-support
+//! measures the peak of live heap bytes while streaming documents of very different lengths.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use mrqp_mocap::mvnx::{MvnxReader, MvnxWriteOptions};
 use mrqp_mocap::testing::{RepeatedMvnx, SyntheticOptions, synthetic_clip};
 use mrqp_mocap::{Frame, FrameKind};
-use std::alloc::{GlobalAlloc, Layout, System};
+use mrqp_test_support::alloc;
 use std::io::BufReader;
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-
-static LIVE: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(l) };
-        if !p.is_null() {
-            let now = LIVE.fetch_add(l.size(), Ordering::Relaxed) + l.size();
-            PEAK.fetch_max(now, Ordering::Relaxed);
-        }
-        p
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) };
-        LIVE.fetch_sub(l.size(), Ordering::Relaxed);
-    }
-}
 
 #[global_allocator]
-static A: Counting = Counting;
+static GLOBAL: mrqp_test_support::alloc::Counting = mrqp_test_support::alloc::Counting;
 
 /// Streams `copies` frames; returns (frames read, bytes, peak live heap growth during streaming).
 fn stream(copies: u64) -> (u64, u64, usize) {
-    // The allocator is global: measure one stream at a time.
-    static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
-    let _guard = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    // The allocator counts this thread's allocations only: streams of parallel tests do not mix.
     let clip = synthetic_clip(&SyntheticOptions {
         frames: 1,
         ..Default::default()
@@ -61,12 +37,11 @@ fn stream(copies: u64) -> (u64, u64, usize) {
         assert!(reader.read_frame_into(&mut frame).unwrap());
         n += 1;
     }
-    let base = LIVE.load(Ordering::Relaxed);
-    PEAK.store(base, Ordering::Relaxed);
+    alloc::start();
     while reader.read_frame_into(&mut frame).unwrap() {
         n += 1;
     }
-    (n, bytes, PEAK.load(Ordering::Relaxed) - base)
+    (n, bytes, alloc::stop_usage().peak_bytes)
 }
 
 #[test]

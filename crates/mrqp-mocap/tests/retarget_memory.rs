@@ -1,43 +1,20 @@
 //! Streaming retargeting holds a bounded window: the peak of live heap bytes while resampling does not grow
-//! with the number of frames (a counting allocator measures it).
-#![allow(unsafe_code)] // a global allocator needs `unsafe impl`; it only delegates to the system allocator
+//! with the number of frames (the counting allocator of mrqp-test-support measures it).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use mrqp_human::{Sex, build_human};
 use mrqp_mocap::retarget::{OutputRate, RetargetOptions, Retargeter, Sample, params_for_subject};
 use mrqp_mocap::testing::{SyntheticOptions, synthetic_clip};
 use mrqp_mocap::{Frame, MocapError};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-
-static LIVE: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(l) };
-        if !p.is_null() {
-            let now = LIVE.fetch_add(l.size(), Ordering::Relaxed) + l.size();
-            PEAK.fetch_max(now, Ordering::Relaxed);
-        }
-        p
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) };
-        LIVE.fetch_sub(l.size(), Ordering::Relaxed);
-    }
-}
+use mrqp_test_support::alloc;
 
 #[global_allocator]
-static A: Counting = Counting;
+static GLOBAL: mrqp_test_support::alloc::Counting = mrqp_test_support::alloc::Counting;
 
 /// Resamples `n` frames (one second of a 240 Hz take, cycled with increasing index) to 1 kHz; returns
 /// (samples, peak live heap growth once streaming has started).
 fn stream(n: usize) -> (usize, usize) {
-    static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
-    let _guard = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    // The allocator counts this thread's allocations only: streams of parallel tests do not mix.
     let clip = synthetic_clip(&SyntheticOptions {
         frames: 240,
         frame_rate: 240.0,
@@ -58,13 +35,13 @@ fn stream(n: usize) -> (usize, usize) {
         assert!(stream.next_into(&mut s).unwrap());
         count += 1;
     }
-    let base = LIVE.load(Ordering::Relaxed);
-    PEAK.store(base, Ordering::Relaxed);
+    alloc::start();
     while stream.next_into(&mut s).unwrap() {
         count += 1;
     }
+    let peak = alloc::stop_usage().peak_bytes;
     assert_eq!(stream.stats().frames, n);
-    (count, PEAK.load(Ordering::Relaxed) - base)
+    (count, peak)
 }
 
 #[test]

@@ -1,37 +1,25 @@
-//! Helpers shared by the test files: a seeded generator and analytic signed distance functions.
+//! Helpers shared by the test files: random draws and analytic signed distance functions.
 #![allow(dead_code)] // Each test file uses a subset.
 
 use mrqp_collision::{Geometry, Shape};
 use mrqp_spatial::{Mat3, Se3, Vec3};
+use mrqp_test_support::SplitMix64;
 
-/// A deterministic pseudo-random generator (SplitMix64), so failures reproduce.
-pub struct Rng(u64);
+/// Draws of the distance tests from the workspace's seeded generator, so failures reproduce.
+pub trait RngExt {
+    fn vec3(&mut self, scale: f64) -> Vec3;
+    fn unit(&mut self) -> Vec3;
+    fn rotation(&mut self) -> Mat3;
+    fn placement(&mut self, scale: f64) -> Se3;
+    /// A random sphere, capsule or box of link-scale size with a random placement in its link.
+    fn geometry(&mut self) -> Geometry;
+}
 
-impl Rng {
-    pub fn new(seed: u64) -> Self {
-        Rng(seed)
+impl RngExt for SplitMix64 {
+    fn vec3(&mut self, scale: f64) -> Vec3 {
+        Vec3::from_array(self.symmetric(scale))
     }
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.uniform()
-    }
-    pub fn vec3(&mut self, scale: f64) -> Vec3 {
-        Vec3::new(
-            self.range(-scale, scale),
-            self.range(-scale, scale),
-            self.range(-scale, scale),
-        )
-    }
-    pub fn unit(&mut self) -> Vec3 {
+    fn unit(&mut self) -> Vec3 {
         loop {
             let v = self.vec3(1.0);
             let n = v.norm();
@@ -40,15 +28,14 @@ impl Rng {
             }
         }
     }
-    pub fn rotation(&mut self) -> Mat3 {
+    fn rotation(&mut self) -> Mat3 {
         let axis = self.unit();
         Mat3::from_axis_angle(axis, self.range(-3.1, 3.1))
     }
-    pub fn placement(&mut self, scale: f64) -> Se3 {
+    fn placement(&mut self, scale: f64) -> Se3 {
         Se3::new(self.rotation(), self.vec3(scale))
     }
-    /// A random sphere, capsule or box of link-scale size with a random placement in its link.
-    pub fn geometry(&mut self) -> Geometry {
+    fn geometry(&mut self) -> Geometry {
         let link_from_geometry = self.placement(0.2);
         match self.next_u64() % 3 {
             0 => Geometry::sphere(self.range(0.02, 0.2), link_from_geometry).unwrap(),

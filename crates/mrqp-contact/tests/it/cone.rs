@@ -7,7 +7,8 @@ use mrqp_contact::{ConeApproximation, ContactError, FrictionCone, MAX_GENERATORS
 use mrqp_spatial::{Mat3, Vec3};
 use proptest::prelude::*;
 
-use crate::util::{Rng, close};
+use crate::util::{RngExt, close};
+use mrqp_test_support::SplitMix64;
 
 const CASES: [(f64, usize); 6] = [
     (0.7, 4),
@@ -87,7 +88,7 @@ fn inner_pyramid_is_inside_the_cone_and_contains_the_cone_of_mu_cos_pi_over_n() 
             }
         }
         // The circular cone of friction μ cos(π/n) is inside the pyramid.
-        let mut rng = Rng::new(7);
+        let mut rng = SplitMix64::new(7);
         for _ in 0..200 {
             let angle = rng.range(0.0, 2.0 * PI);
             let f = Vec3::new(
@@ -108,7 +109,7 @@ fn outer_pyramid_contains_the_cone_and_the_inner_one_does_not() {
     let (mu, n) = (0.7, 4);
     let inner = FrictionCone::new(mu, n).unwrap();
     let outer = FrictionCone::with_approximation(mu, n, ConeApproximation::Outer).unwrap();
-    let mut rng = Rng::new(11);
+    let mut rng = SplitMix64::new(11);
     let mut inner_misses = 0;
     for _ in 0..500 {
         let angle = rng.range(0.0, 2.0 * PI);
@@ -142,7 +143,7 @@ proptest! {
         seed in any::<u64>(),
     ) {
         let cone = FrictionCone::new(mu, n).unwrap();
-        let mut rng = Rng::new(seed);
+        let mut rng = SplitMix64::new(seed);
         let lambda: Vec<f64> = (0..n).map(|_| if rng.uniform() < 0.3 { 0.0 } else { rng.range(0.0, 100.0) }).collect();
         let f = cone.force(&lambda, &Mat3::IDENTITY).unwrap();
         let scale = 1.0 + f.norm();
@@ -159,7 +160,7 @@ proptest! {
 #[test]
 fn generator_matrix_in_a_frame_is_the_rotated_generators() {
     let cone = FrictionCone::new(0.6, 5).unwrap();
-    let mut rng = Rng::new(3);
+    let mut rng = SplitMix64::new(3);
     let r = rng.rotation();
     for sign in [1.0, -1.0] {
         let mut g = Mat::<f64>::zeros(3, 5);

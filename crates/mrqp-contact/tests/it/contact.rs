@@ -4,7 +4,8 @@ use faer::Mat;
 use mrqp_contact::{BodyRef, Contact, ContactError, ContactKind, ContactSurface, Counterpart, Side};
 use mrqp_spatial::{Force, Mat3, Se3, Vec3};
 
-use crate::util::{Rng, close};
+use crate::util::{RngExt, close};
+use mrqp_test_support::SplitMix64;
 
 /// A JVRC-1-like sole: 0.2 × 0.08 m, its frame 0.1 m below the ankle, normal +z.
 fn sole() -> ContactSurface {
@@ -32,7 +33,7 @@ fn hand_on_pole(kind: ContactKind) -> Contact {
     Contact::between(BodyRef::new(1, 20), BodyRef::new(2, 1), palm(), kind).unwrap()
 }
 
-fn random_lambda(rng: &mut Rng, contact: &Contact) -> Vec<f64> {
+fn random_lambda(rng: &mut SplitMix64, contact: &Contact) -> Vec<f64> {
     let (lo, hi) = contact.kind().coefficient_bounds();
     (0..contact.n_coefficients())
         .map(|_| rng.range(lo.max(-50.0), hi.min(50.0)))
@@ -134,7 +135,7 @@ fn block_sizes_and_bounds() {
 
 #[test]
 fn wrench_is_the_sum_of_point_forces_and_moments() {
-    let mut rng = Rng::new(42);
+    let mut rng = SplitMix64::new(42);
     for contact in [foot_contact(), hand_on_pole(ContactKind::bilateral(1e3).unwrap())] {
         for _ in 0..50 {
             let world_from_link = rng.placement(1.0);
@@ -198,7 +199,7 @@ fn wrench_is_the_sum_of_point_forces_and_moments() {
 #[test]
 fn unilateral_forces_are_in_the_cone_about_the_world_normal() {
     let foot = foot_contact();
-    let mut rng = Rng::new(5);
+    let mut rng = SplitMix64::new(5);
     for _ in 0..100 {
         let world_from_link = rng.placement(1.0);
         let lambda = random_lambda(&mut rng, &foot);
@@ -239,7 +240,7 @@ fn bilateral_contact_pushes_and_pulls_along_any_direction() {
 
 #[test]
 fn action_and_reaction_are_equal_and_opposite() {
-    let mut rng = Rng::new(9);
+    let mut rng = SplitMix64::new(9);
     for kind in [
         ContactKind::unilateral(0.5, 6).unwrap(),
         ContactKind::bilateral(500.0).unwrap(),

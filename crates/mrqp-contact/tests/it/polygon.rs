@@ -5,7 +5,7 @@ use mrqp_contact::{ContactError, ContactSurface, SupportPolygon};
 use mrqp_spatial::{Mat3, Se3, Vec3};
 use proptest::prelude::*;
 
-use crate::util::Rng;
+use mrqp_test_support::SplitMix64;
 
 /// Two 0.2 × 0.08 m soles, ankles at (x, ±0.1, 0.1), sole frames 0.1 m below the ankle.
 fn feet(right_forward: f64) -> [(ContactSurface, Se3); 2] {
@@ -218,7 +218,7 @@ proptest! {
     /// is consistent with the margin (equal inside, larger in magnitude outside).
     #[test]
     fn hull_of_random_points_contains_them(seed in any::<u64>(), n in 3usize..60, scale in 0.01f64..10.0) {
-        let mut rng = Rng::new(seed);
+        let mut rng = SplitMix64::new(seed);
         let pts: Vec<[f64; 2]> = (0..n).map(|_| [rng.range(-scale, scale), rng.range(-scale, scale)]).collect();
         let poly = match SupportPolygon::from_points(&pts) {
             Ok(p) => p,

@@ -3,11 +3,12 @@
 use mrqp_contact::{ContactError, FrictionCone, SocFrictionRows};
 use mrqp_spatial::{Mat3, Vec3};
 
-use crate::util::Rng;
+use crate::util::RngExt;
+use mrqp_test_support::SplitMix64;
 
 #[test]
 fn soc_rows_describe_the_exact_cone_in_any_frame() {
-    let mut rng = Rng::new(21);
+    let mut rng = SplitMix64::new(21);
     let mu = 0.6;
     for _ in 0..200 {
         let r = rng.rotation();
