@@ -14,6 +14,7 @@ mod mocap;
 mod models;
 mod mujoco;
 mod synth;
+mod web;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};

@@ -384,6 +384,7 @@ pub fn run(root: &Path, cache: Option<&Path>, listing: Listing) -> Result<PathBu
     unpack(&reg, &cache, &wheels, listing)?;
     let mujoco = crate::mujoco::library(root)?;
     crate::mujoco::run(root, &cache, listing)?;
+    crate::web::run(root, &cache, listing)?;
 
     let index = build_index(&reg, &cache);
     let mut text = serde_json::to_string_pretty(&index).context("serialising index.json")?;
