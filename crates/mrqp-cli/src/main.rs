@@ -4,7 +4,13 @@
 //! first and pass `--robot-urdf`. Exit codes ([`EXIT_CODES`]): 0 done, 1 the run failed or stopped early
 //! (what it had is written), 2 a usage error. Every numeric option is bounded ([`Range`]); an error is
 //! printed once, on one line, with its causes ([`error_chain`]).
+//!
+//! A scenario is a file ([`ScenarioSpec`], TOML): `mrqp scenario scenarios/balance-assist.toml`, or a
+//! name, which stands for the shipped file `scenarios/<name>.toml`. The file gives the options' values
+//! and the tasks' weights and gains; an option given on the command line takes precedence, and
+//! `--set key=value` changes one of the file's values.
 
+use std::ffi::OsString;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -12,6 +18,7 @@ use anyhow::Result;
 use clap::{CommandFactory, Parser, Subcommand, ValueEnum};
 use mrqp_scenario::report::{Range, error_chain};
 use mrqp_scenario::run::{ComTarget, ControlMode, HumanDrive, Method, RunOptions, Tuning, run_scenario};
+use mrqp_scenario::spec::ScenarioSpec;
 
 /// The exit codes, as `--help` states them.
 const EXIT_CODES: &str = "Exit status: 0 done; 1 the run failed or stopped early (the outputs it had are \
@@ -40,7 +47,8 @@ const LEAN_SCALE: Range = Range::closed(0.0, 10.0, "");
     name = "mrqp",
     about = "Multi-robot QP whole-body control: the paper's scenarios",
     version,
-    after_help = EXIT_CODES
+    after_help = EXIT_CODES,
+    args_override_self = true
 )]
 struct Cli {
     #[command(subcommand)]
@@ -127,9 +135,14 @@ enum SexArg {
 
 #[derive(clap::Args, Clone)]
 struct RunArgs {
-    /// Which scenario: pole-placement or balance-assist.
-    #[arg(value_name = "NAME", value_parser = Scenario::parse)]
+    /// Which scenario: a scenario file (FILE.toml), or pole-placement or balance-assist (the shipped
+    /// files scenarios/<NAME>.toml).
+    #[arg(value_name = "NAME|FILE", value_parser = Scenario::parse)]
     scenario: Scenario,
+    /// Changes one value of the scenario file (a dotted key and a TOML value, e.g. human.mass_kg=80 or
+    /// tasks.robot_com.weight=500); repeatable.
+    #[arg(long, value_name = "KEY=VALUE")]
+    set: Vec<String>,
     /// Human reconstruction method.
     #[arg(long, value_enum, default_value = "single")]
     method: MethodArg,
@@ -300,10 +313,11 @@ fn options(a: &RunArgs) -> Result<(RunOptions, PathBuf)> {
 }
 
 /// Runs the command; `Ok(false)`: it ran but did not complete (a run stopped early).
-fn run(command: Cmd) -> Result<bool> {
+fn run(command: Cmd, tuning: Tuning) -> Result<bool> {
     match command {
         Cmd::Scenario(a) => {
-            let (opts, out) = options(&a)?;
+            let (mut opts, out) = options(&a)?;
+            opts.tuning = tuning;
             let outcome = run_scenario(&opts, &out)?;
             mrqp_cli::print_summary(&outcome.summary, &opts.scenario, opts.method, opts.rate_hz, &out);
             Ok(outcome.runs.iter().all(|r| r.stopped.is_none()))
@@ -314,6 +328,7 @@ fn run(command: Cmd) -> Result<bool> {
             }
             let (mut opts, out) = options(&run)?;
             opts.progress = false;
+            opts.tuning = tuning;
             let out = if run.out.is_none() {
                 out.with_file_name(format!(
                     "sweep-{}-{}-{}",
@@ -350,12 +365,70 @@ fn parse_error(e: &clap::Error) -> ExitCode {
     ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2))
 }
 
+/// Expands the scenario file of a `scenario` or `sweep` command line: its NAME|FILE argument (a
+/// `.toml` path, or a shipped scenario's name for `scenarios/<NAME>.toml`) becomes the file's scenario
+/// name followed by the options the file stands for ([`ScenarioSpec::to_args`]), so that the options given
+/// on the command line, which come after, take precedence; `--set` assignments change the file's values
+/// first. Returns the arguments and the file's weights and gains. Error: an unreadable or invalid file
+/// (its path, line and key), or `--set` without a file.
+fn expand_scenario_file(args: Vec<OsString>) -> Result<(Vec<OsString>, Tuning)> {
+    let text: Vec<String> = args.iter().map(|a| a.to_string_lossy().into_owned()).collect();
+    if !matches!(text.get(1).map(String::as_str), Some("scenario" | "sweep")) {
+        return Ok((args, Tuning::default()));
+    }
+    let mut sets = Vec::new();
+    let mut name = None;
+    let mut i = 2;
+    while i < text.len() {
+        let a = &text[i];
+        if a == "--set" {
+            sets.extend(text.get(i + 1).cloned());
+            i += 2;
+            continue;
+        }
+        if let Some(v) = a.strip_prefix("--set=") {
+            sets.push(v.to_string());
+        } else if name.is_none() && (a.ends_with(".toml") || Scenario::NAMES.contains(&a.as_str())) {
+            name = Some(i);
+        }
+        i += 1;
+    }
+    let Some(at) = name else {
+        if !sets.is_empty() {
+            return Err(usage(
+                "--set changes a scenario file's values: give the file (or a scenario name)",
+            ));
+        }
+        return Ok((args, Tuning::default()));
+    };
+    let file = if text[at].ends_with(".toml") {
+        PathBuf::from(&text[at])
+    } else {
+        workspace_root()
+            .join("scenarios")
+            .join(format!("{}.toml", text[at]))
+    };
+    let spec = ScenarioSpec::load(&file, &sets).map_err(|e| usage(e.to_string()))?;
+    let mut out: Vec<OsString> = args[..at].to_vec();
+    out.push(spec.scenario.clone().into());
+    out.extend(spec.to_args().into_iter().map(OsString::from));
+    out.extend(args[at + 1..].iter().cloned());
+    Ok((out, spec.tuning()))
+}
+
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    let (args, tuning) = match expand_scenario_file(std::env::args_os().collect()) {
+        Ok(x) => x,
+        Err(e) => {
+            eprintln!("error: {}", error_chain(e.as_ref()));
+            return ExitCode::from(2);
+        }
+    };
+    let cli = match Cli::try_parse_from(args) {
         Ok(cli) => cli,
         Err(e) => return parse_error(&e),
     };
-    match run(cli.command) {
+    match run(cli.command, tuning) {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::FAILURE,
         Err(e) => {

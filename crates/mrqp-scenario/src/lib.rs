@@ -3,4 +3,5 @@
 
 pub mod report;
 pub mod run;
+pub mod spec;
 pub mod synth;

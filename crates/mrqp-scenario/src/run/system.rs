@@ -104,6 +104,25 @@ pub struct Models {
     pub q_robot: Vec<f64>,
 }
 
+/// The contact surfaces of these models, the ones the scenarios' controllers use (for controllers of the
+/// same system built otherwise, e.g. in tests and benchmarks).
+impl Models {
+    /// JVRC-1's sole on `ankle_frame` (one of [`ROBOT_FEET`]): the four corners of [`jvrc1_sole`]'s rectangle.
+    pub fn robot_sole(&self, ankle_frame: &str) -> Result<ContactSurface, ScenarioError> {
+        robot_sole(ankle_frame)
+    }
+
+    /// The human's sole `name` (one of [`HUMAN_SOLES`]): the rectangle of its contact surface.
+    pub fn human_sole(&self, name: &str) -> Result<ContactSurface, ScenarioError> {
+        human_sole(self, name)
+    }
+
+    /// The grasp of every grip on the pole ([`grip_surface`]).
+    pub fn grip_surface(&self) -> Result<ContactSurface, ScenarioError> {
+        grip_surface()
+    }
+}
+
 fn frame_of(model: &Model, frame: &str) -> Result<usize, ScenarioError> {
     model
         .frame_id(frame)
@@ -289,28 +308,51 @@ pub fn grip_surface() -> Result<ContactSurface, ScenarioError> {
     )?)
 }
 
-/// Task weights and gains of the scenarios.
-#[derive(Clone, Copy, Debug)]
+/// Task weights and gains of the scenarios (the `[tasks]` and `[contacts]` tables of a scenario file).
+/// Gains are critically damped from their stiffness: `K_d = 2 √K_p`.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tuning {
     /// Human tracking weight (posture and palms), orders of magnitude above the robot's.
     pub human_weight: f64,
+    /// Human tracking stiffness `K_p` (1/s²), posture and palms.
+    pub human_stiffness: f64,
     /// Robot CoM task weight.
     pub robot_com_weight: f64,
+    /// Robot CoM task stiffness `K_p` (1/s²).
+    pub robot_com_stiffness: f64,
+    /// Robot posture task weight.
+    pub robot_posture_weight: f64,
+    /// Robot posture task stiffness `K_p` (1/s²).
+    pub robot_posture_stiffness: f64,
     /// Robot mirrored-hand weight.
     pub robot_hand_weight: f64,
+    /// Robot mirrored-hand stiffness `K_p` (1/s²).
+    pub robot_hand_stiffness: f64,
+    /// Weight `w_f` of the force regularisation `w_f ‖λ‖²` over every contact's coefficients (1/N²).
+    pub force_regularisation: f64,
     /// Time constant `τ` (s) within which the grasp forces (the robot's and the human's grips on the pole, or
     /// the hand target's) move to a new load sharing; 0 for none (each tick's forces chosen afresh). See
-    /// `GRASP_CONTACTS` and [`mrqp::ControllerBuilder::force_rate_regularisation`].
+    /// `GRASP_CONTACTS` and [`mrqp::TaskSpec::force_rate`].
     pub grasp_force_time_constant_s: f64,
+    /// Contact rows' stiffness `K_p` (1/s²) and damping `K_d` (1/s) in the kinematic runs (under physics
+    /// `K_p = 0` and `K_d` is `PHYSICS_CONTACT_DAMPING`).
+    pub contact_gains: ContactGains,
 }
 
 impl Default for Tuning {
     fn default() -> Self {
         Tuning {
             human_weight: 1e4,
+            human_stiffness: 100.0,
             robot_com_weight: 1e3,
+            robot_com_stiffness: 20.0,
+            robot_posture_weight: 1.0,
+            robot_posture_stiffness: 10.0,
             robot_hand_weight: 1e2,
+            robot_hand_stiffness: 50.0,
+            force_regularisation: FORCE_REGULARISATION,
             grasp_force_time_constant_s: GRASP_FORCE_TIME_CONSTANT_S,
+            contact_gains: CONTACT_GAINS,
         }
     }
 }
@@ -366,7 +408,7 @@ fn robot_part(
         "robot_com",
         robot,
         c0,
-        gains(20.0)?,
+        gains(t.robot_com_stiffness)?,
         t.robot_com_weight,
     ));
     let q0 = m.q_robot.clone();
@@ -375,8 +417,8 @@ fn robot_part(
         robot,
         q0,
         true,
-        gains(10.0)?,
-        1.0,
+        gains(t.robot_posture_stiffness)?,
+        t.robot_posture_weight,
     ));
     b.add_joint_limit_dampers(robot);
     let mut feet = Vec::with_capacity(2);
@@ -403,7 +445,14 @@ fn robot_part(
         ("robot_left_hand", "robot_left_grip"),
     ];
     for (palm, (hand, grip)) in ROBOT_PALMS.iter().zip(names) {
-        let task = TaskSpec::mirrored_hand(hand, robot, *palm, true, gains(50.0)?, t.robot_hand_weight);
+        let task = TaskSpec::mirrored_hand(
+            hand,
+            robot,
+            *palm,
+            true,
+            gains(t.robot_hand_stiffness)?,
+            t.robot_hand_weight,
+        );
         hands.push(b.add_task(task));
         let kind = ContactKind::bilateral(2000.0)?;
         let contact = ContactSpec::between(grip, (robot, palm), (pole, POLE), grip_surface()?, kind);
@@ -425,7 +474,7 @@ pub fn human_part(
         human,
         q0.to_vec(),
         false,
-        gains(100.0)?,
+        gains(t.human_stiffness)?,
         t.human_weight,
     );
     let posture = b.add_task(posture);
@@ -441,7 +490,14 @@ pub fn human_part(
     }
     let mut palms = Vec::with_capacity(2);
     for (palm, name) in HUMAN_PALMS.iter().zip(["human_right_hand", "human_left_hand"]) {
-        let task = TaskSpec::frame_pose(name, human, *palm, Se3::IDENTITY, gains(100.0)?, t.human_weight);
+        let task = TaskSpec::frame_pose(
+            name,
+            human,
+            *palm,
+            Se3::IDENTITY,
+            gains(t.human_stiffness)?,
+            t.human_weight,
+        );
         palms.push(b.add_task(task));
     }
     Ok(HumanTasks {
@@ -566,10 +622,10 @@ fn common(b: &mut ControllerBuilder, grasps: &[ContactId], dt: f64, t: &Tuning) 
             "grasp force time constant {tau} s: give a finite value >= 0 (0 for none)"
         )));
     }
-    b.add_task(TaskSpec::force_regularisation("forces", FORCE_REGULARISATION));
-    b.contact_gains(CONTACT_GAINS);
+    b.add_task(TaskSpec::force_regularisation("forces", t.force_regularisation));
+    b.contact_gains(t.contact_gains);
     if tau > 0.0 {
-        let w = FORCE_REGULARISATION * tau / dt;
+        let w = t.force_regularisation * tau / dt;
         b.add_task(TaskSpec::force_rate("grasp_force_rate", grasps, w));
     }
     Ok(())
@@ -629,7 +685,7 @@ pub fn controller_builder(
                 let stage_tasks = human_part(&mut stage, stage_human, m, q_human0, t)?;
                 let stage_pole = stage.add_entity(EntitySpec::object(POLE, m.pole.clone()));
                 human_grips(&mut stage, stage_human, stage_pole)?;
-                stage.contact_gains(CONTACT_GAINS);
+                stage.contact_gains(t.contact_gains);
                 b.cascade(human, stage);
                 Some(stage_tasks)
             } else {

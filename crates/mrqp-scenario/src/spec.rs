@@ -1,0 +1,547 @@
+//! [`ScenarioSpec`]: a scenario as a file (TOML). The two paper scenarios ship as
+//! `scenarios/balance-assist.toml` and `scenarios/pole-placement.toml`; a copy with another subject, other
+//! weights or gains, another take or rate runs without recompiling.
+//!
+//! ```toml
+//! scenario = "balance-assist"         # the experiment: its phases, metrics and plots
+//! method = "single"                   # or "cascaded" (paper, section III-B)
+//! rate_hz = 200.0
+//! # mocap = "my-take.mvnx"            # relative to this file; default: the scenario's shipped take
+//! # duration_s = 5.0                  # default: the whole take
+//! [robot]
+//! model = "jvrc1"                     # from the model cache (`cargo xtask models`)
+//! [human]
+//! mass_kg = 70.0                      # height_m: default the take's own (1.75 for the shipped takes)
+//! sex = "male"
+//! [simulator]
+//! engine = "kinematic"                # or "mujoco", with control = "torque" | "position"
+//! [tasks]
+//! human = { weight = 1e4, stiffness = 100.0 }
+//! robot_com = { weight = 1e3, stiffness = 20.0 }
+//! ```
+//!
+//! Every key is optional except `scenario`; a missing one takes the value of the command line's default
+//! (and of [`Tuning::default`]). Unknown keys are errors. `--set key=value` (a dotted key, a TOML value)
+//! changes one value before the file is read. Every error names the file, the line and the key, and says
+//! what is accepted.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::report::Range;
+use crate::run::Tuning;
+
+/// What is wrong with a scenario file (or a `--set` override): where, which key, and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{origin}{}: {message}", line.map(|l| format!(":{l}")).unwrap_or_default())]
+pub struct SpecError {
+    /// The file (or `--set`).
+    pub origin: String,
+    /// 1-based line, when known.
+    pub line: Option<usize>,
+    /// What is wrong (with the key).
+    pub message: String,
+}
+
+/// A task's weight and stiffness `K_p` (1/s²; the damping is critical, `2 √K_p`).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TaskTuning {
+    /// Task weight.
+    pub weight: Option<f64>,
+    /// Stiffness `K_p` (1/s²).
+    pub stiffness: Option<f64>,
+}
+
+/// The `[tasks]` table: each task's weight and gains.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TasksSpec {
+    /// The human's posture and palm tracking.
+    pub human: Option<TaskTuning>,
+    /// The robot's CoM.
+    pub robot_com: Option<TaskTuning>,
+    /// The robot's posture.
+    pub robot_posture: Option<TaskTuning>,
+    /// The robot's mirrored hands.
+    pub robot_hands: Option<TaskTuning>,
+    /// The force regularisation `w ‖λ‖²` (weight only, 1/N²).
+    pub forces: Option<TaskTuning>,
+}
+
+/// The `[contacts]` table.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ContactsSpec {
+    /// Stiffness `K_p` (1/s²) of the contacts' kinematic rows (kinematic runs).
+    pub stiffness: Option<f64>,
+    /// Damping `K_d` (1/s) of the contacts' kinematic rows (kinematic runs).
+    pub damping: Option<f64>,
+    /// Time constant (s) of the grasp forces' new load sharing; 0 for none.
+    pub grasp_force_time_constant_s: Option<f64>,
+}
+
+/// The `[robot]` table.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// A model of the cache by name (`jvrc1`).
+    pub model: Option<String>,
+    /// Or a URDF file (relative to the scenario file).
+    pub urdf: Option<PathBuf>,
+}
+
+/// The `[human]` table: the generated subject.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct HumanSpec {
+    /// Stature (m); default the take's own.
+    pub height_m: Option<f64>,
+    /// Mass (kg).
+    pub mass_kg: Option<f64>,
+    /// `"male"` or `"female"` (the mass distribution).
+    pub sex: Option<String>,
+}
+
+/// The `[simulator]` table.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SimulatorSpec {
+    /// `"kinematic"` or `"mujoco"`.
+    pub engine: Option<String>,
+    /// MuJoCo: `"torque"` or `"position"`.
+    pub control: Option<String>,
+    /// MuJoCo: the human `"torque"`-driven or `"kinematic"`.
+    pub human: Option<String>,
+    /// MuJoCo time step (s).
+    pub step_s: Option<f64>,
+}
+
+/// A scenario file (see the [module docs](self)).
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioSpec {
+    /// The experiment: `"balance-assist"` or `"pole-placement"`.
+    pub scenario: String,
+    /// `"single"` or `"cascaded"`.
+    pub method: Option<String>,
+    /// Control rate (Hz).
+    pub rate_hz: Option<f64>,
+    /// The take (MVNX), relative to the file.
+    pub mocap: Option<PathBuf>,
+    /// Stop after this much of the take (s).
+    pub duration_s: Option<f64>,
+    /// Scale of the take's motion about its first frame.
+    pub lean_scale: Option<f64>,
+    /// `"moment-rule"` or `"fixed"`.
+    pub com_target: Option<String>,
+    /// The robot.
+    #[serde(default)]
+    pub robot: RobotSpec,
+    /// The human subject.
+    #[serde(default)]
+    pub human: HumanSpec,
+    /// The closed loop.
+    #[serde(default)]
+    pub simulator: SimulatorSpec,
+    /// Task weights and gains.
+    #[serde(default)]
+    pub tasks: TasksSpec,
+    /// Contact gains and the grasp forces' time constant.
+    #[serde(default)]
+    pub contacts: ContactsSpec,
+    /// The folder of the file (relative paths are resolved against it).
+    #[serde(skip)]
+    pub base_dir: PathBuf,
+}
+
+/// The scenarios' accepted values (the command line's: rates, durations and the human tables' ranges).
+const RATE_HZ: Range = Range::closed(10.0, 10_000.0, "Hz");
+const DURATION_S: Range = Range::above(0.0, 3600.0, "s");
+const HEIGHT_M: Range = Range::closed(mrqp_human::HEIGHT_RANGE_M.0, mrqp_human::HEIGHT_RANGE_M.1, "m");
+const MASS_KG: Range = Range::closed(mrqp_human::MASS_RANGE_KG.0, mrqp_human::MASS_RANGE_KG.1, "kg");
+const LEAN_SCALE: Range = Range::closed(0.0, 10.0, "");
+const PHYSICS_STEP_S: Range = Range::above(0.0, 0.002, "s");
+/// Weights, stiffnesses, dampings: non-negative and finite.
+const NON_NEGATIVE: Range = Range::closed(0.0, f64::MAX, "");
+
+/// The 1-based line where `key` (dotted) is set in `text`: its `[table]` or `table = {` and the key on a
+/// line inside it; `None` when not found (a key set by `--set`, or a default).
+fn line_of(text: &str, key: &str) -> Option<usize> {
+    let parts: Vec<&str> = key.split('.').collect();
+    let (last, tables) = parts.split_last()?;
+    let mut table: Vec<String> = Vec::new();
+    for (i, raw) in text.lines().enumerate() {
+        let line = raw.split('#').next().unwrap_or("").trim();
+        if let Some(h) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
+            table = h.split('.').map(|s| s.trim().to_string()).collect();
+            continue;
+        }
+        let Some((k, rest)) = line.split_once('=') else {
+            continue;
+        };
+        let k = k.trim();
+        let here: Vec<&str> = table.iter().map(String::as_str).collect();
+        if here == tables && k == *last {
+            return Some(i + 1);
+        }
+        // An inline table `name = { last = ... }` inside `tables[..n-1]`.
+        if let Some((inline, outer)) = tables.split_last()
+            && here == outer
+            && k == *inline
+            && rest.contains(&format!("{last} ="))
+        {
+            return Some(i + 1);
+        }
+    }
+    None
+}
+
+/// Applies `key=value` (a dotted key, a TOML value or a bare string) to `table`.
+fn set(table: &mut toml::Table, assignment: &str) -> Result<(), SpecError> {
+    let err = |message: String| SpecError {
+        origin: format!("--set {assignment}"),
+        line: None,
+        message,
+    };
+    let (key, value) = assignment
+        .split_once('=')
+        .ok_or_else(|| err("give key=value, e.g. --set human.mass_kg=80".into()))?;
+    let (key, text) = (key.trim(), value.trim());
+    let value = match toml::from_str::<toml::Table>(&format!("v = {text}")) {
+        Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(text.to_string())),
+        Err(_) => toml::Value::String(text.to_string()),
+    };
+    let parts: Vec<&str> = key.split('.').collect();
+    let Some((last, tables)) = parts.split_last() else {
+        return Err(err("empty key".into()));
+    };
+    let mut t = table;
+    for p in tables {
+        let entry = t
+            .entry(p.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        t = entry
+            .as_table_mut()
+            .ok_or_else(|| err(format!("`{p}` is not a table")))?;
+    }
+    t.insert(last.to_string(), value);
+    Ok(())
+}
+
+impl ScenarioSpec {
+    /// Reads the file at `path`, applies the `--set` assignments, checks every value.
+    pub fn load(path: &Path, sets: &[String]) -> Result<Self, SpecError> {
+        let text = std::fs::read_to_string(path).map_err(|e| SpecError {
+            origin: path.display().to_string(),
+            line: None,
+            message: format!("cannot read the scenario file: {e}"),
+        })?;
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Self::parse(&text, &path.display().to_string(), base, sets)
+    }
+
+    /// Parses `text` (from `origin`, for the messages; relative paths against `base_dir`), applies the
+    /// `--set` assignments, checks every value.
+    pub fn parse(text: &str, origin: &str, base_dir: PathBuf, sets: &[String]) -> Result<Self, SpecError> {
+        let at = |e: &toml::de::Error| {
+            let line = e
+                .span()
+                .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
+            (line, e.message().to_string())
+        };
+        let mut table: toml::Table = toml::from_str(text).map_err(|e| {
+            let (line, message) = at(&e);
+            SpecError {
+                origin: origin.to_string(),
+                line,
+                message: format!("not valid TOML: {message}"),
+            }
+        })?;
+        for s in sets {
+            set(&mut table, s)?;
+        }
+        let mut spec = ScenarioSpec::deserialize(toml::Value::Table(table)).map_err(|e| {
+            let key = e.message().to_string();
+            SpecError {
+                origin: origin.to_string(),
+                line: None,
+                message: format!("{key} (see scenarios/*.toml for the keys and their values)"),
+            }
+        })?;
+        spec.base_dir = base_dir;
+        spec.check().map_err(|(key, message)| {
+            let set = sets
+                .iter()
+                .rev()
+                .find(|s| s.split('=').next().map(str::trim) == Some(key.as_str()));
+            SpecError {
+                origin: set.map_or_else(|| origin.to_string(), |s| format!("--set {s}")),
+                line: if set.is_some() { None } else { line_of(text, &key) },
+                message: format!("`{key}` {message}"),
+            }
+        })?;
+        Ok(spec)
+    }
+
+    /// Every value in its range, every name one of its choices: `Err((key, what is accepted))`.
+    fn check(&self) -> Result<(), (String, String)> {
+        let one_of = |key: &str, v: &Option<String>, choices: &[&str]| match v {
+            Some(v) if !choices.contains(&v.as_str()) => Err((
+                key.to_string(),
+                format!("is \"{v}\"; give one of {}", choices.join(", ")),
+            )),
+            _ => Ok(()),
+        };
+        let range = |key: &str, v: Option<f64>, r: &Range| match v {
+            Some(x) if !r.contains(x) => Err((key.to_string(), format!("must be in {r}, got {x}"))),
+            _ => Ok(()),
+        };
+        let scenario = Some(self.scenario.clone());
+        one_of("scenario", &scenario, &["balance-assist", "pole-placement"])?;
+        one_of("method", &self.method, &["single", "cascaded"])?;
+        one_of("com_target", &self.com_target, &["moment-rule", "fixed"])?;
+        one_of("human.sex", &self.human.sex, &["male", "female"])?;
+        one_of(
+            "simulator.engine",
+            &self.simulator.engine,
+            &["kinematic", "mujoco"],
+        )?;
+        one_of(
+            "simulator.control",
+            &self.simulator.control,
+            &["torque", "position"],
+        )?;
+        one_of("simulator.human", &self.simulator.human, &["torque", "kinematic"])?;
+        one_of("robot.model", &self.robot.model, &["jvrc1"])?;
+        range("rate_hz", self.rate_hz, &RATE_HZ)?;
+        range("duration_s", self.duration_s, &DURATION_S)?;
+        range("lean_scale", self.lean_scale, &LEAN_SCALE)?;
+        range("human.height_m", self.human.height_m, &HEIGHT_M)?;
+        range("human.mass_kg", self.human.mass_kg, &MASS_KG)?;
+        range("simulator.step_s", self.simulator.step_s, &PHYSICS_STEP_S)?;
+        let t = &self.tasks;
+        for (name, task) in [
+            ("human", t.human),
+            ("robot_com", t.robot_com),
+            ("robot_posture", t.robot_posture),
+            ("robot_hands", t.robot_hands),
+            ("forces", t.forces),
+        ] {
+            if let Some(task) = task {
+                range(&format!("tasks.{name}.weight"), task.weight, &NON_NEGATIVE)?;
+                range(&format!("tasks.{name}.stiffness"), task.stiffness, &NON_NEGATIVE)?;
+            }
+        }
+        let c = &self.contacts;
+        range("contacts.stiffness", c.stiffness, &NON_NEGATIVE)?;
+        range("contacts.damping", c.damping, &NON_NEGATIVE)?;
+        range(
+            "contacts.grasp_force_time_constant_s",
+            c.grasp_force_time_constant_s,
+            &NON_NEGATIVE,
+        )?;
+        if self.robot.model.is_some() && self.robot.urdf.is_some() {
+            return Err((
+                "robot.urdf".into(),
+                "and robot.model are both set; give one".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The weights and gains: the file's where given, [`Tuning::default`]'s otherwise.
+    pub fn tuning(&self) -> Tuning {
+        let mut t = Tuning::default();
+        let pick = |slot: &mut f64, v: Option<f64>| {
+            if let Some(v) = v {
+                *slot = v;
+            }
+        };
+        let tasks = &self.tasks;
+        if let Some(x) = tasks.human {
+            pick(&mut t.human_weight, x.weight);
+            pick(&mut t.human_stiffness, x.stiffness);
+        }
+        if let Some(x) = tasks.robot_com {
+            pick(&mut t.robot_com_weight, x.weight);
+            pick(&mut t.robot_com_stiffness, x.stiffness);
+        }
+        if let Some(x) = tasks.robot_posture {
+            pick(&mut t.robot_posture_weight, x.weight);
+            pick(&mut t.robot_posture_stiffness, x.stiffness);
+        }
+        if let Some(x) = tasks.robot_hands {
+            pick(&mut t.robot_hand_weight, x.weight);
+            pick(&mut t.robot_hand_stiffness, x.stiffness);
+        }
+        if let Some(x) = tasks.forces {
+            pick(&mut t.force_regularisation, x.weight);
+        }
+        pick(&mut t.contact_gains.stiffness, self.contacts.stiffness);
+        pick(&mut t.contact_gains.damping, self.contacts.damping);
+        pick(
+            &mut t.grasp_force_time_constant_s,
+            self.contacts.grasp_force_time_constant_s,
+        );
+        t
+    }
+
+    /// The command-line options this file stands for (`--method single --rate 200 ...`), in the command
+    /// line's syntax; options given after them on the command line take precedence.
+    pub fn to_args(&self) -> Vec<String> {
+        let mut a = Vec::new();
+        let mut push = |flag: &str, v: String| {
+            a.push(format!("--{flag}"));
+            a.push(v);
+        };
+        let path = |p: &PathBuf| {
+            let p = self.base_dir.join(p);
+            std::fs::canonicalize(&p).unwrap_or(p).display().to_string()
+        };
+        if let Some(v) = &self.method {
+            push("method", v.clone());
+        }
+        if let Some(v) = self.rate_hz {
+            push("rate", v.to_string());
+        }
+        if let Some(v) = &self.mocap {
+            push("mocap", path(v));
+        }
+        if let Some(v) = self.duration_s {
+            push("duration", v.to_string());
+        }
+        if let Some(v) = self.lean_scale {
+            push("lean-scale", v.to_string());
+        }
+        if let Some(v) = &self.com_target {
+            push("com-target", v.clone());
+        }
+        if let Some(v) = &self.robot.urdf {
+            push("robot-urdf", path(v));
+        }
+        if let Some(v) = self.human.height_m {
+            push("height", v.to_string());
+        }
+        if let Some(v) = self.human.mass_kg {
+            push("mass", v.to_string());
+        }
+        if let Some(v) = &self.human.sex {
+            push("sex", v.clone());
+        }
+        if let Some(v) = &self.simulator.engine {
+            push("sim", v.clone());
+        }
+        if let Some(v) = &self.simulator.control {
+            push("control", v.clone());
+        }
+        if let Some(v) = &self.simulator.human {
+            push("human", v.clone());
+        }
+        if let Some(v) = self.simulator.step_s {
+            push("physics-step", v.to_string());
+        }
+        a
+    }
+}
+
+impl fmt::Display for ScenarioSpec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} {}", self.scenario, self.to_args().join(" "))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)]
+
+    use super::*;
+
+    fn parse(text: &str, sets: &[&str]) -> Result<ScenarioSpec, SpecError> {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        ScenarioSpec::parse(text, "test.toml", PathBuf::from("/base"), &sets)
+    }
+
+    #[test]
+    fn the_shipped_files_parse_and_stand_for_the_defaults() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+        for name in ["balance-assist", "pole-placement"] {
+            let spec = ScenarioSpec::load(&root.join(format!("{name}.toml")), &[]).unwrap();
+            assert_eq!(spec.scenario, name);
+            assert_eq!(
+                spec.tuning(),
+                Tuning::default(),
+                "{name}: the file's weights are the defaults"
+            );
+        }
+    }
+
+    #[test]
+    fn errors_name_the_file_line_and_key() {
+        let text = "scenario = \"balance-assist\"\nrate_hz = 200.0\n[human]\nmass_kg = 500.0\n";
+        let e = parse(text, &[]).unwrap_err();
+        assert_eq!((e.origin.as_str(), e.line), ("test.toml", Some(4)));
+        assert!(
+            e.to_string()
+                .starts_with("test.toml:4: `human.mass_kg` must be in ["),
+            "{e}"
+        );
+        let text = "scenario = \"balance-assist\"\n[tasks]\nrobot_com = { weight = -1.0 }\n";
+        let e = parse(text, &[]).unwrap_err();
+        assert_eq!(e.line, Some(3), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("test.toml:3: `tasks.robot_com.weight` must be in"),
+            "{e}"
+        );
+        let e = parse("scenario = \"balance-assist\"\nrate = 200\n", &[]).unwrap_err();
+        assert!(e.message.contains("rate"), "an unknown key is named: {e}");
+        let e = parse("scenario = \"squat\"\n", &[]).unwrap_err();
+        assert!(e.message.contains("balance-assist, pole-placement"), "{e}");
+        let e = parse("scenario = \"balance-assist\"\nrate_hz = = 3\n", &[]).unwrap_err();
+        assert_eq!(e.line, Some(2), "a syntax error has its line: {e}");
+    }
+
+    #[test]
+    fn set_overrides_change_one_value_and_are_checked() {
+        let text = "scenario = \"balance-assist\"\n[human]\nmass_kg = 70.0\n";
+        let spec = parse(
+            text,
+            &[
+                "human.mass_kg=80",
+                "tasks.robot_com.weight=500",
+                "method=cascaded",
+            ],
+        )
+        .unwrap();
+        assert_eq!(spec.human.mass_kg, Some(80.0));
+        assert_eq!(spec.tuning().robot_com_weight, 500.0);
+        assert_eq!(spec.method.as_deref(), Some("cascaded"));
+        assert!(spec.to_args().windows(2).any(|w| w == ["--mass", "80"]));
+        let e = parse(text, &["rate_hz=1e9"]).unwrap_err();
+        assert!(
+            e.to_string().contains("`rate_hz` must be in [10, 10000] Hz"),
+            "{e}"
+        );
+        assert!(parse(text, &["no-equals-sign"]).is_err());
+    }
+
+    #[test]
+    fn relative_paths_are_the_file_s() {
+        let spec = parse("scenario = \"pole-placement\"\nmocap = \"takes/a.mvnx\"\n", &[]).unwrap();
+        assert!(
+            spec.to_args()
+                .windows(2)
+                .any(|w| w == ["--mocap", "/base/takes/a.mvnx"])
+        );
+        assert!(
+            parse(
+                "scenario = \"pole-placement\"\n[robot]\nmodel = \"jvrc1\"\nurdf = \"x.urdf\"\n",
+                &[]
+            )
+            .is_err()
+        );
+    }
+}
