@@ -9,7 +9,7 @@ repeats of the time per call, in microseconds. Prints JSON on stdout:
     {"pinocchio": "4.1.0", "python": "3.11.7", "model": "jvrc1", "nq": 51, "nv": 50,
      "repeat": 31, "number": 500, "results_us": {"rnea/jvrc1": 8.4, ...}}
 
-The keys of `results_us` are the criterion benchmark ids of `crates/mrqp-dynamics/benches/algorithms.rs`.
+The keys of `results_us` are the criterion benchmark ids of `crates/mrqp-urdf/benches/algorithms.rs`.
 Times include the binding's per-call overhead (about 0.1-1 us over C++).
 
     python3 tools/bench/pinocchio_timing.py --urdf ~/.cache/mrqp/models/jvrc1/jvrc1.urdf [--quick]
