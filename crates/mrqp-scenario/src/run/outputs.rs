@@ -421,6 +421,109 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
             s.notes.push(format!("{who} stopped early: {e}"));
         }
     }
+    // The 3D replay of the runs (replay.html, crates/mrqp-replay); if it cannot be written, the summary says why.
+    if let Err(e) = write_replay(opts, out_dir, &runs, &s) {
+        s.notes.push(format!("replay.html not written: {e}"));
+    }
     report::write_summary(out_dir.join("summary.json"), &s)?;
     Ok(Outcome { summary: s, runs })
+}
+
+/// Writes `<out_dir>/replay.html` from the runs' logs (named as [`run_scenario`] names them); the models are
+/// built again from `opts` (the take is read again for the human).
+fn write_replay(
+    opts: &RunOptions,
+    out_dir: &Path,
+    runs: &[RunResult],
+    summary: &Summary,
+) -> Result<(), String> {
+    use super::{HUMAN, HUMAN_PALMS, POLE, ROBOT, ROBOT_PALMS};
+    use mrqp_replay::{ArrowAt, ContactArrow, Entity, Ghost, Look, ReplayInput, RunInput};
+    let (_, human) = super::read_take(opts).map_err(|e| e.to_string())?;
+    let m = super::load_models(&opts.robot_urdf, human).map_err(|e| e.to_string())?;
+    let arrow = |contact: &str, entity: &str, at: ArrowAt| ContactArrow {
+        contact: contact.to_string(),
+        entity: entity.to_string(),
+        at,
+    };
+    let at = |frame: &str| ArrowAt::Frame(frame.to_string());
+    let label = |r: &RunResult| match (r.method, r.physics.as_ref().map(|p| p.policy)) {
+        (_, Some(RobotPolicy::HoldPosture)) => "robot holding its first posture (control)",
+        (Method::Single, _) => "single MRQP",
+        (Method::Cascaded, _) => "cascaded QP-MRQP",
+        (Method::HandTarget, _) => "human as a hand target only",
+    };
+    let title = format!("{}: {}", opts.scenario, runs.first().map_or("", label));
+    let subtitle = format!(
+        "{}, {} Hz control",
+        opts.physics
+            .as_ref()
+            .map_or("kinematic integration".to_string(), |p| format!(
+                "{}, {} control",
+                p.name,
+                p.control.name()
+            )),
+        opts.rate_hz
+    );
+    let runs = runs
+        .iter()
+        .enumerate()
+        .map(|(i, r)| RunInput {
+            label: label(r).to_string(),
+            log: out_dir.join(match (i, r.physics.as_ref().map(|p| p.policy)) {
+                (0, _) => "log.csv".to_string(),
+                (_, Some(RobotPolicy::HoldPosture)) => "log_hold_posture.csv".to_string(),
+                _ => format!("log_{}.csv", r.method.name()),
+            }),
+            supports: vec![
+                (ROBOT.to_string(), r.robot_polygon.clone()),
+                (HUMAN.to_string(), r.human_polygon.clone()),
+            ],
+            stopped: r.stopped.as_ref().map(|e| e.to_string()),
+        })
+        .collect();
+    let input = ReplayInput {
+        title,
+        subtitle,
+        entities: vec![
+            Entity {
+                name: ROBOT,
+                model: &m.robot,
+                look: Look::Urdf(&opts.robot_urdf),
+            },
+            Entity {
+                name: HUMAN,
+                model: &m.human,
+                look: Look::Human(&m.human_model),
+            },
+            Entity {
+                name: POLE,
+                model: &m.pole,
+                look: Look::Cylinder,
+            },
+        ],
+        ghosts: vec![Ghost {
+            prefix: "human_ref",
+            of: HUMAN,
+            label: "motion capture reference",
+        }],
+        contacts: vec![
+            arrow("robot_left_foot", ROBOT, ArrowAt::Floor),
+            arrow("robot_right_foot", ROBOT, ArrowAt::Floor),
+            arrow("human_right_foot", HUMAN, ArrowAt::Floor),
+            arrow("human_left_foot", HUMAN, ArrowAt::Floor),
+            arrow("robot_right_grip", ROBOT, at(ROBOT_PALMS[0])),
+            arrow("robot_left_grip", ROBOT, at(ROBOT_PALMS[1])),
+            arrow("human_right_grip", HUMAN, at(HUMAN_PALMS[0])),
+            arrow("human_left_grip", HUMAN, at(HUMAN_PALMS[1])),
+            arrow("human_hand_target", POLE, at(POLE)),
+        ],
+        runs,
+        summary: serde_json::to_value(summary).ok(),
+        web_dir: None,
+        display_rate_hz: mrqp_replay::DISPLAY_RATE_HZ,
+    };
+    mrqp_replay::write(&out_dir.join("replay.html"), &input)
+        .map(|_| ())
+        .map_err(|e| e.to_string())
 }
