@@ -25,6 +25,8 @@ Environment:
 pub const RETARGET_RATE_HZ: Range = Range::above(0.0, 10_000.0, "Hz");
 /// Human stature: the generator's anthropometric tables ([`mrqp_human::HEIGHT_RANGE_M`]).
 pub const HEIGHT_M: Range = Range::closed(mrqp_human::HEIGHT_RANGE_M.0, mrqp_human::HEIGHT_RANGE_M.1, "m");
+/// Time allowed for each step of `replay-check` (s).
+pub const REPLAY_TIMEOUT_S: Range = Range::closed(1.0, 3600.0, "s");
 /// Human body mass: the generator's range ([`mrqp_human::MASS_RANGE_KG`]).
 pub const MASS_KG: Range = Range::closed(mrqp_human::MASS_RANGE_KG.0, mrqp_human::MASS_RANGE_KG.1, "kg");
 
@@ -173,6 +175,27 @@ pub enum Command {
         /// The URDF to write.
         #[arg(long, value_name = "FILE.urdf")]
         out: PathBuf,
+    },
+    /// Open DIR/replay.html in headless Chromium and check it against the logs beside it.
+    ///
+    /// Fails (exit 1) on a console error, a page that does not get ready, a drawn link pose, CoM marker or
+    /// force arrow farther than the tolerance from the logs (log.csv and the comparison runs'), or a blank
+    /// screenshot. Writes replay-grasp.png, replay-lean.png, replay-end.png and replay-check.json into DIR
+    /// (or --out). Chromium: --chromium, else $MRQP_CHROMIUM, else chromium on the PATH.
+    #[command(after_help = AFTER_HELP)]
+    ReplayCheck {
+        /// A scenario's output folder (replay.html, log.csv, ...).
+        #[arg(value_name = "DIR")]
+        dir: PathBuf,
+        /// Where the screenshots and replay-check.json go (default: DIR).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// The Chromium binary.
+        #[arg(long, value_name = "FILE")]
+        chromium: Option<PathBuf>,
+        /// Seconds allowed for the page to get ready, and for each step, in [1, 3600].
+        #[arg(long, value_name = "S", default_value_t = 120.0, value_parser = |s: &str| REPLAY_TIMEOUT_S.parse(s))]
+        timeout: f64,
     },
     /// Print a shell completion script for `cargo xtask` (the `xtask` binary).
     #[command(after_help = AFTER_HELP)]

@@ -13,6 +13,7 @@ mod human;
 mod mocap;
 mod models;
 mod mujoco;
+mod replay;
 mod synth;
 mod web;
 
@@ -188,6 +189,17 @@ fn run(cmd: cli::Command, verbose: bool) -> Result<ExitCode> {
         } => {
             human::run(height, mass, sex.into(), from_mvnx.as_deref(), &out)?;
         }
+        C::ReplayCheck {
+            dir,
+            out,
+            chromium,
+            timeout,
+        } => replay::run(&replay::Options {
+            out,
+            chromium,
+            timeout_s: timeout,
+            ..replay::Options::new(dir)
+        })?,
         C::Completions { shell } => {
             clap_complete::generate(shell, &mut cli::Cli::command(), "xtask", &mut std::io::stdout());
         }

@@ -1,0 +1,1220 @@
+//! `cargo xtask replay-check DIR`: opens `DIR/replay.html` in headless Chromium and checks it against the
+//! logs beside it.
+//!
+//! Chromium is driven through its DevTools protocol over `--remote-debugging-pipe` (file descriptors 3 and
+//! 4, set up by `sh`: no WebSocket, no driver to install). The check fails when:
+//! - the page reports an error or an exception, or the browser's console gets an error (warnings are
+//!   counted and listed, not fatal);
+//! - `window.mrqpReplay.ready` does not resolve in time;
+//! - at chosen times (the grasp, the human's largest lean, the end, and between), for every run of the page
+//!   whose log is in `DIR`, a drawn link is farther than the tolerance from the forward kinematics of the
+//!   configuration `log.csv` holds for that tick (the robot from the URDF the page carries, the human from
+//!   the URDF of its generated model the page carries), the pole from the log's `pole_*` columns, a CoM
+//!   marker from the log's `*_com_*` columns, or a force arrow from the log's contact wrench;
+//! - a screenshot (grasp, largest lean, end; the paper's view) is blank: fewer than 2 % of the 3D view's
+//!   pixels differ from the background or fewer than 64 distinct colours, or, at the largest lean, no red
+//!   force arrow.
+//!
+//! It writes the screenshots (`replay-grasp.png`, `replay-lean.png`, `replay-end.png`) and
+//! `replay-check.json` (every figure measured) into `DIR` (or `--out`).
+
+use std::collections::BTreeMap;
+use std::io::{BufRead, BufReader, Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, bail};
+use mrqp_dynamics::spatial::{Quat, Vec3};
+use mrqp_dynamics::{
+    Data, FrameKind, Model, RootJoint, forward_kinematics, frame_placement, update_frame_placements,
+};
+use serde_json::{Value, json};
+
+/// Tolerances of the pose comparison: position (m), rotation (rad), force (N).
+pub const POSITION_TOL_M: f64 = 2e-4;
+/// Rotation tolerance (rad).
+pub const ROTATION_TOL_RAD: f64 = 2e-3;
+/// Force tolerance (N).
+pub const FORCE_TOL_N: f64 = 0.05;
+
+/// Options of the check.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// The run folder (`replay.html`, `log.csv`, ...).
+    pub dir: PathBuf,
+    /// Where the screenshots and `replay-check.json` go (default: `dir`).
+    pub out: Option<PathBuf>,
+    /// The Chromium binary (default: `$MRQP_CHROMIUM`, else `chromium`, `chromium-browser`, `google-chrome`
+    /// on the PATH).
+    pub chromium: Option<PathBuf>,
+    /// Seconds allowed for the page to get ready, and for each step.
+    pub timeout_s: f64,
+    /// Seconds of playback to measure the frame rate over (0: not measured).
+    pub fps_seconds: f64,
+}
+
+impl Options {
+    /// Defaults for a run folder.
+    pub fn new(dir: impl Into<PathBuf>) -> Self {
+        Options {
+            dir: dir.into(),
+            out: None,
+            chromium: None,
+            timeout_s: 120.0,
+            fps_seconds: 2.0,
+        }
+    }
+}
+
+/// What the check measured.
+#[derive(Debug, Default)]
+pub struct Report {
+    /// Failures, in words (empty: the check passed).
+    pub failures: Vec<String>,
+    /// Console warnings of the page.
+    pub warnings: Vec<String>,
+    /// Seconds until `ready`.
+    pub load_s: f64,
+    /// Frames per second while playing (headless, software rendering).
+    pub fps: f64,
+    /// Mean time a played frame spends in the page's script, 3D render aside (ms).
+    pub frame_update_ms: f64,
+    /// Largest position error of a drawn link (m), rotation error (rad), force error (N).
+    pub max_position_error_m: f64,
+    /// Largest rotation error (rad).
+    pub max_rotation_error_rad: f64,
+    /// Largest force error (N).
+    pub max_force_error_n: f64,
+    /// Poses compared.
+    pub poses_checked: usize,
+    /// Screenshots written.
+    pub screenshots: Vec<PathBuf>,
+    /// The page's size (bytes).
+    pub page_bytes: u64,
+    /// Wall time of the whole check (s).
+    pub wall_s: f64,
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Chromium over the DevTools pipe
+
+struct Browser {
+    child: Child,
+    tx: ChildStdin,
+    rx: Receiver<Value>,
+    next_id: u64,
+    session: Option<String>,
+    events: Vec<Value>,
+    timeout: Duration,
+    profile: PathBuf,
+}
+
+fn find_chromium(explicit: Option<&Path>) -> Result<PathBuf> {
+    if let Some(p) = explicit {
+        return Ok(p.to_path_buf());
+    }
+    if let Some(p) = std::env::var_os("MRQP_CHROMIUM").filter(|p| !p.is_empty()) {
+        return Ok(PathBuf::from(p));
+    }
+    let path = std::env::var_os("PATH").unwrap_or_default();
+    for name in [
+        "chromium",
+        "chromium-browser",
+        "google-chrome",
+        "google-chrome-stable",
+    ] {
+        for dir in std::env::split_paths(&path) {
+            let p = dir.join(name);
+            if p.is_file() {
+                return Ok(p);
+            }
+        }
+    }
+    bail!(
+        "no Chromium found (looked for chromium, chromium-browser, google-chrome on the PATH); install Debian's \
+         `chromium` package (apt-get install chromium) or set MRQP_CHROMIUM"
+    )
+}
+
+impl Browser {
+    fn launch(chromium: &Path, timeout: Duration) -> Result<Browser> {
+        // A fresh profile per launch (removed when the browser is dropped).
+        static LAUNCHES: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let n = LAUNCHES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let profile = std::env::temp_dir().join(format!("mrqp-chromium-{}-{n}", std::process::id()));
+        std::fs::create_dir_all(&profile).with_context(|| format!("creating {}", profile.display()))?;
+        let mut cmd = Command::new("sh");
+        // fd 3: what Chromium reads (our pipe into its stdin); fd 4: what it writes (its stdout pipe).
+        cmd.arg("-c")
+            .arg(r#"exec "$0" "$@" 3<&0 4>&1 0</dev/null 1>/dev/null"#)
+            .arg(chromium)
+            .args([
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--use-angle=swiftshader",
+                "--enable-unsafe-swiftshader",
+                "--disable-quic",
+                "--no-first-run",
+                "--no-default-browser-check",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--disable-sync",
+                "--disable-extensions",
+                "--mute-audio",
+                "--hide-scrollbars",
+                "--remote-debugging-pipe",
+            ])
+            .arg(format!("--user-data-dir={}", profile.display()))
+            .arg("about:blank")
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null());
+        let mut child = cmd
+            .spawn()
+            .with_context(|| format!("starting {}", chromium.display()))?;
+        let tx = child.stdin.take().context("Chromium's input pipe")?;
+        let out = child.stdout.take().context("Chromium's output pipe")?;
+        let (send, rx) = channel();
+        std::thread::spawn(move || {
+            let mut r = BufReader::new(out);
+            loop {
+                let mut buf = Vec::new();
+                match r.read_until(0, &mut buf) {
+                    Ok(0) | Err(_) => break,
+                    Ok(_) => {
+                        if buf.last() == Some(&0) {
+                            buf.pop();
+                        }
+                        if let Ok(v) = serde_json::from_slice::<Value>(&buf)
+                            && send.send(v).is_err()
+                        {
+                            break;
+                        }
+                    }
+                }
+            }
+        });
+        Ok(Browser {
+            child,
+            tx,
+            rx,
+            next_id: 0,
+            session: None,
+            events: Vec::new(),
+            timeout,
+            profile,
+        })
+    }
+
+    fn send(&mut self, method: &str, params: Value, session: bool) -> Result<u64> {
+        self.next_id += 1;
+        let mut msg = json!({"id": self.next_id, "method": method, "params": params});
+        if session && let Some(s) = &self.session {
+            msg["sessionId"] = json!(s);
+        }
+        let mut bytes = serde_json::to_vec(&msg)?;
+        bytes.push(0);
+        self.tx
+            .write_all(&bytes)
+            .and_then(|_| self.tx.flush())
+            .with_context(|| format!("sending {method} to Chromium (did it exit?)"))?;
+        Ok(self.next_id)
+    }
+
+    fn wait_for(&mut self, pred: impl Fn(&Value) -> bool, what: &str, timeout: Duration) -> Result<Value> {
+        let end = Instant::now() + timeout;
+        loop {
+            let left = end.saturating_duration_since(Instant::now());
+            match self.rx.recv_timeout(left) {
+                Ok(v) => {
+                    if pred(&v) {
+                        return Ok(v);
+                    }
+                    if v.get("method").is_some() {
+                        self.events.push(v);
+                    }
+                }
+                Err(RecvTimeoutError::Timeout) => {
+                    bail!("Chromium: no {what} within {:.0} s", timeout.as_secs_f64())
+                }
+                Err(RecvTimeoutError::Disconnected) => bail!("Chromium exited while waiting for {what}"),
+            }
+        }
+    }
+
+    fn call(&mut self, method: &str, params: Value) -> Result<Value> {
+        let id = self.send(method, params, true)?;
+        let v = self.wait_for(|v| v["id"] == json!(id), method, self.timeout)?;
+        if let Some(e) = v.get("error") {
+            bail!("Chromium: {method} failed: {e}");
+        }
+        Ok(v["result"].clone())
+    }
+
+    /// Evaluates `expr` in the page (awaiting a promise); returns its JSON value.
+    fn eval(&mut self, expr: &str) -> Result<Value> {
+        let r = self.call(
+            "Runtime.evaluate",
+            json!({"expression": expr, "awaitPromise": true, "returnByValue": true}),
+        )?;
+        if let Some(ex) = r.get("exceptionDetails") {
+            let text = ex["exception"]["description"]
+                .as_str()
+                .or(ex["text"].as_str())
+                .unwrap_or("?")
+                .to_string();
+            bail!(
+                "the page threw while evaluating `{}`: {text}",
+                expr.chars().take(60).collect::<String>()
+            );
+        }
+        Ok(r["result"]["value"].clone())
+    }
+
+    /// A JSON value computed in the page by `expr` (which must give a string of JSON).
+    fn eval_json(&mut self, expr: &str) -> Result<Value> {
+        let s = self.eval(&format!("Promise.resolve({expr}).then(v => JSON.stringify(v))"))?;
+        let s = s.as_str().context("the page returned no JSON")?;
+        serde_json::from_str(s).context("the page's JSON")
+    }
+
+    fn open(&mut self, url: &str, width: u32, height: u32) -> Result<()> {
+        let id = self.send("Target.createTarget", json!({"url": "about:blank"}), false)?;
+        let v = self.wait_for(|v| v["id"] == json!(id), "a new tab", self.timeout)?;
+        let target = v["result"]["targetId"].clone();
+        let id = self.send(
+            "Target.attachToTarget",
+            json!({"targetId": target, "flatten": true}),
+            false,
+        )?;
+        let v = self.wait_for(|v| v["id"] == json!(id), "the tab's session", self.timeout)?;
+        self.session = v["result"]["sessionId"].as_str().map(str::to_string);
+        for d in ["Page.enable", "Runtime.enable", "Log.enable"] {
+            self.call(d, json!({}))?;
+        }
+        self.call(
+            "Emulation.setDeviceMetricsOverride",
+            json!({"width": width, "height": height, "deviceScaleFactor": 1, "mobile": false}),
+        )?;
+        self.call("Page.navigate", json!({"url": url}))?;
+        let t = self.timeout;
+        self.wait_for(|v| v["method"] == "Page.loadEventFired", "page load", t)?;
+        Ok(())
+    }
+
+    fn screenshot(&mut self) -> Result<Vec<u8>> {
+        let r = self.call("Page.captureScreenshot", json!({"format": "png"}))?;
+        base64_decode(r["data"].as_str().context("no screenshot data")?).context("screenshot base64")
+    }
+
+    /// Console errors, exceptions and warnings seen so far.
+    fn console(&mut self) -> (Vec<String>, Vec<String>) {
+        while let Ok(v) = self.rx.try_recv() {
+            if v.get("method").is_some() {
+                self.events.push(v);
+            }
+        }
+        let (mut errors, mut warnings) = (Vec::new(), Vec::new());
+        for e in &self.events {
+            let p = &e["params"];
+            match e["method"].as_str().unwrap_or("") {
+                "Runtime.exceptionThrown" => errors.push(format!(
+                    "exception: {}",
+                    p["exceptionDetails"]["exception"]["description"]
+                        .as_str()
+                        .or(p["exceptionDetails"]["text"].as_str())
+                        .unwrap_or("?")
+                )),
+                "Runtime.consoleAPICalled" => {
+                    let text: Vec<String> = p["args"]
+                        .as_array()
+                        .into_iter()
+                        .flatten()
+                        .map(|a| {
+                            a["value"]
+                                .as_str()
+                                .map_or_else(|| a["description"].to_string(), str::to_string)
+                        })
+                        .collect();
+                    match p["type"].as_str().unwrap_or("") {
+                        "error" | "assert" => errors.push(format!("console.error: {}", text.join(" "))),
+                        "warning" => warnings.push(format!("console.warn: {}", text.join(" "))),
+                        _ => {}
+                    }
+                }
+                "Log.entryAdded" => {
+                    let text = format!(
+                        "{}: {}",
+                        p["entry"]["source"].as_str().unwrap_or("?"),
+                        p["entry"]["text"].as_str().unwrap_or("")
+                    );
+                    match p["entry"]["level"].as_str().unwrap_or("") {
+                        "error" => errors.push(text),
+                        "warning" => warnings.push(text),
+                        _ => {}
+                    }
+                }
+                _ => {}
+            }
+        }
+        (errors, warnings)
+    }
+}
+
+impl Drop for Browser {
+    fn drop(&mut self) {
+        let _ = self.send("Browser.close", json!({}), false);
+        let end = Instant::now() + Duration::from_secs(3);
+        let mut exited = false;
+        while Instant::now() < end {
+            if let Ok(Some(_)) = self.child.try_wait() {
+                exited = true;
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        if !exited {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+        let _ = std::fs::remove_dir_all(&self.profile);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// The page's files and the logs
+
+/// Standard base64 (padding and ASCII whitespace allowed); `None` for another character.
+pub fn base64_decode(text: &str) -> Option<Vec<u8>> {
+    let mut out = Vec::with_capacity(text.len() / 4 * 3);
+    let (mut acc, mut bits) = (0u32, 0u32);
+    for b in text.bytes() {
+        let v = match b {
+            b'A'..=b'Z' => b - b'A',
+            b'a'..=b'z' => b - b'a' + 26,
+            b'0'..=b'9' => b - b'0' + 52,
+            b'+' => 62,
+            b'/' => 63,
+            b'=' | b' ' | b'\n' | b'\r' | b'\t' => continue,
+            _ => return None,
+        };
+        acc = (acc << 6) | u32::from(v);
+        bits += 6;
+        if bits >= 8 {
+            bits -= 8;
+            out.push((acc >> bits) as u8);
+            acc &= (1 << bits) - 1;
+        }
+    }
+    Some(out)
+}
+
+/// The inlined files of a page: name → (bytes, inflated).
+fn page_assets(html: &str) -> Result<BTreeMap<String, Vec<u8>>> {
+    let mut out = BTreeMap::new();
+    for part in html
+        .split("<script type=\"application/octet-stream\" data-asset=\"")
+        .skip(1)
+    {
+        let name = part.split('"').next().unwrap_or("").to_string();
+        let head_end = part.find('>').context("an asset tag without end")?;
+        let head = &part[..head_end];
+        let body = &part[head_end + 1..part.find("</script>").context("an asset without </script>")?];
+        let raw = base64_decode(body).with_context(|| format!("asset {name}: not base64"))?;
+        let bytes = if head.contains("data-gzip=\"true\"") {
+            let mut v = Vec::new();
+            flate2::read::GzDecoder::new(raw.as_slice())
+                .read_to_end(&mut v)
+                .with_context(|| format!("asset {name}: not gzip"))?;
+            v
+        } else {
+            raw
+        };
+        out.insert(name, bytes);
+    }
+    Ok(out)
+}
+
+fn page_meta(html: &str) -> Result<Value> {
+    let start = html
+        .find("<script type=\"application/json\" id=\"mrqp-meta\">")
+        .context("the page has no mrqp-meta block: not a replay written by mrqp-replay")?;
+    let rest = &html[start..];
+    let body =
+        &rest[rest.find('>').unwrap_or(0) + 1..rest.find("</script>").context("mrqp-meta not closed")?];
+    serde_json::from_str(body).context("the page's mrqp-meta is not JSON")
+}
+
+/// A log read for checking: complete lines only, rows with the header's cell count.
+struct Columns {
+    index: BTreeMap<String, usize>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl Columns {
+    fn read(path: &Path) -> Result<Columns> {
+        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let mut lines: Vec<&str> = text.split('\n').collect();
+        // The last piece is empty for a complete file, a partial line otherwise: left out either way.
+        lines.pop();
+        let header: Vec<&str> = lines
+            .first()
+            .context("the log has no header")?
+            .split(',')
+            .collect();
+        let index = header
+            .iter()
+            .enumerate()
+            .map(|(i, h)| (h.trim().to_string(), i))
+            .collect();
+        let rows = lines[1..]
+            .iter()
+            .map(|l| {
+                l.split(',')
+                    .map(|c| c.parse::<f64>().unwrap_or(f64::NAN))
+                    .collect::<Vec<f64>>()
+            })
+            .filter(|r| r.len() == header.len())
+            .collect();
+        Ok(Columns { index, rows })
+    }
+    fn get(&self, row: usize, name: &str) -> Option<f64> {
+        self.index
+            .get(name)
+            .and_then(|&i| self.rows.get(row).map(|r| r[i]))
+    }
+    fn row_at(&self, t: f64) -> Option<usize> {
+        let i = *self.index.get("time_s")?;
+        self.rows
+            .iter()
+            .enumerate()
+            .min_by(|a, b| (a.1[i] - t).abs().total_cmp(&(b.1[i] - t).abs()))
+            .filter(|(_, r)| (r[i] - t).abs() < 1e-5)
+            .map(|(k, _)| k)
+    }
+    fn q(&self, row: usize, prefix: &str, nq: usize) -> Option<Vec<f64>> {
+        (0..nq)
+            .map(|i| self.get(row, &format!("{prefix}_q{i}")))
+            .collect()
+    }
+}
+
+fn rot_error(a: &[f64], b: &[f64]) -> f64 {
+    let d = (a[3] * b[3] + a[4] * b[4] + a[5] * b[5] + a[6] * b[6])
+        .abs()
+        .min(1.0);
+    2.0 * d.acos()
+}
+
+fn pos_error(a: &[f64], b: &[f64]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+fn as_f64s(v: &Value) -> Option<Vec<f64>> {
+    v.as_array()?.iter().map(Value::as_f64).collect()
+}
+
+/// The 3D view's share of non-background pixels, its distinct colours (quantised to 5 bits a channel), and
+/// its red (force arrow) pixels, in the rectangle `(x, y, w, h)` of a PNG screenshot.
+pub fn pixel_stats(png_bytes: &[u8], rect: (u32, u32, u32, u32)) -> Result<(f64, usize, usize)> {
+    let dec = png::Decoder::new(std::io::Cursor::new(png_bytes));
+    let mut reader = dec.read_info().context("screenshot PNG")?;
+    let mut buf = vec![0u8; reader.output_buffer_size().context("screenshot size")?];
+    let info = reader.next_frame(&mut buf).context("screenshot pixels")?;
+    let ch = match info.color_type {
+        png::ColorType::Rgba => 4,
+        png::ColorType::Rgb => 3,
+        c => bail!("screenshot colour type {c:?}"),
+    };
+    let (x0, y0) = (rect.0.min(info.width), rect.1.min(info.height));
+    let (x1, y1) = (
+        (rect.0 + rect.2).min(info.width),
+        (rect.1 + rect.3).min(info.height),
+    );
+    let mut colours = std::collections::HashSet::new();
+    let (mut n, mut other, mut red) = (0usize, 0usize, 0usize);
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let i = (y as usize * info.width as usize + x as usize) * ch;
+            let (r, g, b) = (buf[i], buf[i + 1], buf[i + 2]);
+            n += 1;
+            if r < 245 || g < 245 || b < 245 {
+                other += 1;
+            }
+            if r > 140 && g < 90 && b < 90 && r as i32 - g as i32 > 80 {
+                red += 1;
+            }
+            colours.insert((r >> 3, g >> 3, b >> 3));
+        }
+    }
+    Ok((other as f64 / n.max(1) as f64, colours.len(), red))
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// The check
+
+struct Kin {
+    model: Model,
+    data: Data,
+}
+
+impl Kin {
+    fn from_urdf(text: &str) -> Result<Kin> {
+        let spec = mrqp_urdf::parse_str(text, RootJoint::FreeFlyer)
+            .context("the page's URDF")?
+            .spec;
+        let model = Model::compile(&spec).context("compiling the page's URDF")?;
+        let data = Data::new(&model);
+        Ok(Kin { model, data })
+    }
+    fn poses(&mut self, q: &[f64], links: &[String]) -> Result<Vec<Option<[f64; 7]>>> {
+        forward_kinematics(&self.model, &mut self.data, q)?;
+        update_frame_placements(&self.model, &mut self.data);
+        Ok(links
+            .iter()
+            .map(|l| {
+                let f = self.model.frame_id_of_kind(l, FrameKind::Body)?;
+                let x = frame_placement(&self.model, &self.data, f).ok()?;
+                let r = Quat::from_rotation(&x.rotation);
+                let p: Vec3 = x.translation;
+                Some([p.x, p.y, p.z, r.x, r.y, r.z, r.w])
+            })
+            .collect())
+    }
+}
+
+/// Compares what the page draws at its current time with the logs; returns the failures.
+fn compare(
+    b: &mut Browser,
+    meta: &Value,
+    kins: &mut BTreeMap<String, Kin>,
+    logs: &BTreeMap<usize, Columns>,
+    t: f64,
+    report: &mut Report,
+) -> Result<Vec<String>> {
+    let mut fails = Vec::new();
+    let poses = b.eval_json("mrqpReplay.drawnPoses()")?;
+    let arrows = b.eval_json("mrqpReplay.drawnArrows()")?;
+    let models = meta["models"].as_array().cloned().unwrap_or_default();
+    let robot = models
+        .first()
+        .and_then(|m| m["name"].as_str())
+        .unwrap_or("")
+        .to_string();
+    for (i, run) in meta["runs"].as_array().into_iter().flatten().enumerate() {
+        let Some(log) = logs.get(&i) else { continue };
+        if !poses[i]["visible"].as_bool().unwrap_or(false) {
+            continue;
+        }
+        let label = run["label"].as_str().unwrap_or("?");
+        let times = b.eval_json(&format!("mrqpReplay.frameTimes({i})"))?;
+        let times = as_f64s(&times).unwrap_or_default();
+        let Some(&tf) = times.iter().rfind(|x| **x <= t + 1e-9) else {
+            continue;
+        };
+        let Some(row) = log.row_at(tf) else {
+            fails.push(format!(
+                "{label}: the page shows t = {tf:.6} s, which is not a tick of {}",
+                run["log"]
+            ));
+            continue;
+        };
+        for e in run["entities"].as_array().into_iter().flatten() {
+            let name = e["name"].as_str().unwrap_or("");
+            let model_name = e["model"].as_str().unwrap_or("");
+            let m = models
+                .iter()
+                .find(|m| m["name"] == model_name)
+                .cloned()
+                .unwrap_or(Value::Null);
+            let links: Vec<String> = m["links"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .filter_map(|l| l.as_str().map(str::to_string))
+                .collect();
+            let drawn = &poses[i]["entities"][name]["links"];
+            // The expected poses: FK of the logged q, or the pole's own columns.
+            let expected: Vec<Option<[f64; 7]>> = if m["look"] == "cylinder" {
+                let q = log.q(row, name, 7);
+                links
+                    .iter()
+                    .map(|_| q.as_ref().map(|q| [q[0], q[1], q[2], q[3], q[4], q[5], q[6]]))
+                    .collect()
+            } else {
+                let Some(k) = kins.get_mut(model_name) else {
+                    continue;
+                };
+                let Some(q) = log.q(row, name, k.model.nq) else {
+                    continue;
+                };
+                if !q.iter().all(|x| x.is_finite()) {
+                    continue;
+                }
+                k.poses(&q, &links)?
+            };
+            for (l, want) in links.iter().zip(&expected) {
+                let got = as_f64s(&drawn[l]);
+                match (want, got) {
+                    (Some(w), Some(g)) if g.len() == 7 => {
+                        let (dp, dr) = (pos_error(w, &g), rot_error(w, &g));
+                        report.poses_checked += 1;
+                        report.max_position_error_m = report.max_position_error_m.max(dp);
+                        report.max_rotation_error_rad = report.max_rotation_error_rad.max(dr);
+                        if dp > POSITION_TOL_M || dr > ROTATION_TOL_RAD {
+                            fails.push(format!(
+                                "{label}: {name} link {l} at t = {tf:.3} s is drawn {dp:.4} m and {:.4} rad from \
+                                 the pose of {} (tick {})",
+                                dr,
+                                run["log"].as_str().unwrap_or("the log"),
+                                row
+                            ));
+                        }
+                    }
+                    (Some(_), _) => {
+                        fails.push(format!("{label}: {name} link {l} at t = {tf:.3} s is not drawn"))
+                    }
+                    (None, _) => {}
+                }
+            }
+            // Independent log columns: the pole's centre, the CoMs.
+            if m["look"] == "cylinder"
+                && let (Some(g), Some(px)) = (as_f64s(&drawn[&links[0]]), log.get(row, "pole_x_m"))
+            {
+                let w = [
+                    px,
+                    log.get(row, "pole_y_m").unwrap_or(f64::NAN),
+                    log.get(row, "pole_z_m").unwrap_or(f64::NAN),
+                ];
+                let d = pos_error(&w, &g);
+                report.max_position_error_m = report.max_position_error_m.max(d);
+                if d.is_nan() || d > POSITION_TOL_M {
+                    fails.push(format!(
+                        "{label}: the pole at t = {tf:.3} s is drawn {d:.4} m from pole_x/y/z_m"
+                    ));
+                }
+            }
+            let com_prefix = if name == robot { "robot_com" } else { "human_com" };
+            if let Some(g) = as_f64s(&poses[i]["entities"][name]["com"])
+                && let Some(w) = ["x", "y", "z"]
+                    .iter()
+                    .map(|a| log.get(row, &format!("{com_prefix}_{a}_m")))
+                    .collect::<Option<Vec<f64>>>()
+            {
+                let d = pos_error(&w, &g);
+                report.max_position_error_m = report.max_position_error_m.max(d);
+                if d.is_nan() || d > POSITION_TOL_M {
+                    fails.push(format!(
+                        "{label}: the {name} CoM marker at t = {tf:.3} s is {d:.4} m from {com_prefix}_*"
+                    ));
+                }
+            }
+        }
+        for a in run["arrows"].as_array().into_iter().flatten() {
+            let c = a["contact"].as_str().unwrap_or("");
+            let drawn = &arrows[i]["arrows"][c];
+            if drawn.is_null() {
+                fails.push(format!("{label}: contact {c} has no arrow in the page"));
+                continue;
+            }
+            let Some(w) = ["fx_n", "fy_n", "fz_n", "nx_nm", "ny_nm", "nz_nm"]
+                .iter()
+                .map(|s| log.get(row, &format!("{c}_{s}")))
+                .collect::<Option<Vec<f64>>>()
+            else {
+                continue;
+            };
+            let scale = drawn["m_per_n"].as_f64().unwrap_or(f64::NAN);
+            let norm = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+            let visible = drawn["visible"].as_bool().unwrap_or(false);
+            if norm * scale > 0.006 && !visible {
+                fails.push(format!(
+                    "{label}: contact {c} at t = {tf:.3} s carries {norm:.1} N but has no arrow"
+                ));
+                continue;
+            }
+            if !visible {
+                continue;
+            }
+            let f = as_f64s(&drawn["force"]).unwrap_or_default();
+            let df = pos_error(&w, &f);
+            report.max_force_error_n = report.max_force_error_n.max(df);
+            if df > FORCE_TOL_N + 1e-3 * norm {
+                fails.push(format!(
+                    "{label}: the arrow of {c} at t = {tf:.3} s stands for a force {df:.3} N from the log's"
+                ));
+            }
+            if a["floor"].as_bool().unwrap_or(false) && w[2].abs() > 1e-6 {
+                let p = [-w[4] / w[2], w[3] / w[2], 0.0];
+                let s = as_f64s(&drawn["start"]).unwrap_or_default();
+                let d = pos_error(&p, &s);
+                if d > POSITION_TOL_M {
+                    fails.push(format!(
+                        "{label}: the arrow of {c} at t = {tf:.3} s starts {d:.4} m from the logged CoP"
+                    ));
+                }
+            }
+        }
+    }
+    Ok(fails)
+}
+
+/// Runs the check; a failing check is an `Ok` report with failures (the caller decides).
+pub fn check(opts: &Options) -> Result<Report> {
+    let start = Instant::now();
+    let dir = &opts.dir;
+    let page = dir.join("replay.html");
+    let html = std::fs::read_to_string(&page).with_context(|| {
+        format!(
+            "reading {} (is {} a scenario's output folder?)",
+            page.display(),
+            dir.display()
+        )
+    })?;
+    let out = opts.out.clone().unwrap_or_else(|| dir.clone());
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let mut report = Report {
+        page_bytes: html.len() as u64,
+        ..Report::default()
+    };
+    let meta = page_meta(&html)?;
+    let assets = page_assets(&html)?;
+    let mut kins = BTreeMap::new();
+    for m in meta["models"].as_array().into_iter().flatten() {
+        if let Some(u) = m["urdf"].as_str() {
+            let text = assets.get(u).with_context(|| format!("the page has no {u}"))?;
+            kins.insert(
+                m["name"].as_str().unwrap_or("").to_string(),
+                Kin::from_urdf(&String::from_utf8_lossy(text))?,
+            );
+        }
+    }
+    let mut logs = BTreeMap::new();
+    for (i, r) in meta["runs"].as_array().into_iter().flatten().enumerate() {
+        let p = dir.join(r["log"].as_str().unwrap_or("log.csv"));
+        if p.is_file() {
+            logs.insert(i, Columns::read(&p)?);
+        }
+    }
+    let main = logs
+        .get(&0)
+        .context("the main run's log is not beside the page")?;
+
+    let chromium = find_chromium(opts.chromium.as_deref())?;
+    let timeout = Duration::from_secs_f64(opts.timeout_s.max(1.0));
+    let mut b = Browser::launch(&chromium, timeout)?;
+    let url = format!(
+        "file://{}",
+        std::fs::canonicalize(&page).unwrap_or(page.clone()).display()
+    );
+    b.open(&url, 1400, 860)?;
+    if let Err(e) = b.eval("mrqpReplay.ready.then(() => true)") {
+        let (errors, _) = b.console();
+        bail!(
+            "the page did not get ready: {e:#}; console: {}",
+            errors.join(" | ")
+        );
+    }
+    report.load_s = start.elapsed().as_secs_f64();
+
+    // The times: the grasp, the human's largest lean (smallest CoM margin), the end, and three between.
+    let times = as_f64s(&b.eval_json("mrqpReplay.frameTimes(0)")?).unwrap_or_default();
+    if times.is_empty() {
+        report.failures.push("the main run has no frame".into());
+    }
+    let (t0, t1) = (
+        times.first().copied().unwrap_or(0.0),
+        times.last().copied().unwrap_or(0.0),
+    );
+    let grasp = meta["runs"][0]["grasp_time"].as_f64().unwrap_or(t0);
+    let lean = main.index.get("human_com_margin_m").and_then(|&m| {
+        let ti = main.index["time_s"];
+        main.rows
+            .iter()
+            .filter(|r| r[m].is_finite())
+            .min_by(|a, b| a[m].total_cmp(&b[m]))
+            .map(|r| r[ti])
+    });
+    let lean = lean.unwrap_or(0.5 * (t0 + t1));
+    let snap = |t: f64| {
+        times
+            .iter()
+            .copied()
+            .min_by(|a, b| (a - t).abs().total_cmp(&(b - t).abs()))
+            .unwrap_or(t)
+    };
+    let mut checks = vec![snap(grasp), snap(lean), t1];
+    for f in [0.2, 0.5, 0.8] {
+        checks.push(snap(t0 + f * (t1 - t0)));
+    }
+    // Every run visible, so that the comparison runs are checked too.
+    let n_runs = meta["runs"].as_array().map_or(0, Vec::len);
+    for i in 0..n_runs {
+        b.eval(&format!("mrqpReplay.setRunVisible({i}, true)"))?;
+    }
+    for &t in &checks {
+        b.eval(&format!("mrqpReplay.seek({t})"))?;
+        let f = compare(&mut b, &meta, &mut kins, &logs, t, &mut report)?;
+        report.failures.extend(f);
+    }
+    for i in 1..n_runs {
+        b.eval(&format!("mrqpReplay.setRunVisible({i}, false)"))?;
+    }
+
+    // Screenshots in the paper's view.
+    let rect = b.eval_json(
+        "(() => { const r = document.getElementById('view').getBoundingClientRect(); return [r.x, r.y, r.width, r.height]; })()",
+    )?;
+    let r = as_f64s(&rect).unwrap_or_else(|| vec![0.0, 0.0, 1400.0, 860.0]);
+    let rect = (r[0] as u32, r[1] as u32, r[2] as u32, r[3] as u32);
+    b.eval("mrqpReplay.setView('paper')")?;
+    for (name, t) in [("grasp", snap(grasp)), ("lean", snap(lean)), ("end", t1)] {
+        b.eval(&format!("mrqpReplay.seek({t})"))?;
+        let png = b.screenshot()?;
+        let path = out.join(format!("replay-{name}.png"));
+        std::fs::write(&path, &png).with_context(|| format!("writing {}", path.display()))?;
+        let (share, colours, red) = pixel_stats(&png, rect)?;
+        if share < 0.02 || colours < 64 {
+            report.failures.push(format!(
+                "screenshot at the {name} (t = {t:.2} s) looks blank: {:.1} % of the view drawn, {colours} colours",
+                100.0 * share
+            ));
+        }
+        if name == "lean" && red < 30 {
+            report.failures.push(format!(
+                "screenshot at the largest lean (t = {t:.2} s) shows no red force arrow ({red} red pixels)"
+            ));
+        }
+        report.screenshots.push(path);
+    }
+    let mut fps = Value::Null;
+    if opts.fps_seconds > 0.0 {
+        fps = b.eval_json(&format!("mrqpReplay.measureFps({})", opts.fps_seconds))?;
+        report.fps = fps["fps"].as_f64().unwrap_or(f64::NAN);
+        report.frame_update_ms = fps["update_ms"].as_f64().unwrap_or(f64::NAN);
+    }
+    let (errors, warnings) = b.console();
+    for e in errors {
+        report.failures.push(format!("console: {e}"));
+    }
+    report.warnings = warnings;
+    drop(b);
+    report.wall_s = start.elapsed().as_secs_f64();
+    let json = json!({
+        "page": page.display().to_string(),
+        "page_bytes": report.page_bytes,
+        "passed": report.failures.is_empty(),
+        "failures": report.failures,
+        "console_warnings": report.warnings,
+        "load_s": report.load_s,
+        "playback_headless_software_gl": fps,
+        "poses_checked": report.poses_checked,
+        "max_position_error_m": report.max_position_error_m,
+        "max_rotation_error_rad": report.max_rotation_error_rad,
+        "max_force_error_n": report.max_force_error_n,
+        "checked_times_s": checks,
+        "screenshots": report.screenshots.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+        "wall_s": report.wall_s,
+    });
+    let path = out.join("replay-check.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&json)? + "\n")
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(report)
+}
+
+/// `cargo xtask replay-check DIR`: prints the report; fails when the check does.
+pub fn run(opts: &Options) -> Result<()> {
+    let r = check(opts)?;
+    println!(
+        "replay-check {}: {} poses compared (worst {:.1e} m, {:.1e} rad, forces {:.1e} N); ready in {:.1} s; \
+         {:.1} frames/s (headless, software rendering; {:.2} ms a frame in the page's script); page {:.2} MB; \
+         {} console warnings; {:.1} s",
+        opts.dir.display(),
+        r.poses_checked,
+        r.max_position_error_m,
+        r.max_rotation_error_rad,
+        r.max_force_error_n,
+        r.load_s,
+        r.fps,
+        r.frame_update_ms,
+        r.page_bytes as f64 / 1e6,
+        r.warnings.len(),
+        r.wall_s
+    );
+    for s in &r.screenshots {
+        println!("  screenshot {}", s.display());
+    }
+    if !r.failures.is_empty() {
+        for f in r.failures.iter().take(20) {
+            println!("  FAIL {f}");
+        }
+        bail!("replay-check failed: {} problem(s) (see above)", r.failures.len());
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn png_of(w: u32, h: u32, px: impl Fn(u32, u32) -> [u8; 3]) -> Vec<u8> {
+        let mut out = Vec::new();
+        {
+            let mut e = png::Encoder::new(&mut out, w, h);
+            e.set_color(png::ColorType::Rgb);
+            e.set_depth(png::BitDepth::Eight);
+            let mut wr = e.write_header().unwrap();
+            let mut data = Vec::with_capacity((w * h * 3) as usize);
+            for y in 0..h {
+                for x in 0..w {
+                    data.extend(px(x, y));
+                }
+            }
+            wr.write_image_data(&data).unwrap();
+        }
+        out
+    }
+
+    #[test]
+    fn pixel_stats_tell_a_blank_view_from_a_drawn_one_and_see_red() {
+        let blank = png_of(64, 48, |_, _| [255, 255, 255]);
+        let (share, colours, red) = pixel_stats(&blank, (0, 0, 64, 48)).unwrap();
+        assert_eq!((share, colours, red), (0.0, 1, 0));
+        let drawn = png_of(64, 48, |x, y| {
+            if x < 8 && y < 8 {
+                [214, 39, 40]
+            } else {
+                [(x * 4) as u8, (y * 5) as u8, 128]
+            }
+        });
+        let (share, colours, red) = pixel_stats(&drawn, (0, 0, 64, 48)).unwrap();
+        assert!(
+            share > 0.9 && colours > 64 && red == 64,
+            "{share} {colours} {red}"
+        );
+        // Only the rectangle counts.
+        let (share, _, red) = pixel_stats(&drawn, (60, 40, 100, 100)).unwrap();
+        assert!(share > 0.9 && red == 0);
+        assert!(pixel_stats(b"not a png", (0, 0, 1, 1)).is_err());
+    }
+
+    #[test]
+    fn page_parts_are_read_back_and_a_non_replay_is_refused() {
+        let html = "<script type=\"application/octet-stream\" data-asset=\"a/b\" data-kind=\"text\" \
+                    data-mime=\"x\" data-gzip=\"false\">aGVsbG8=</script>\n<script type=\"application/json\" \
+                    id=\"mrqp-meta\">{\"runs\": []}</script>";
+        assert_eq!(page_assets(html).unwrap()["a/b"], b"hello");
+        assert_eq!(page_meta(html).unwrap()["runs"], json!([]));
+        assert!(format!("{:#}", page_meta("<html></html>").unwrap_err()).contains("not a replay"));
+        assert_eq!(base64_decode("Zm9v YmFy\n").unwrap(), b"foobar");
+        assert!(base64_decode("Zm9v*").is_none());
+    }
+
+    #[test]
+    fn a_log_for_checking_keeps_complete_rows_only() {
+        let dir = std::env::temp_dir().join(format!("mrqp-replay-cols-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("log.csv");
+        std::fs::write(&p, "time_s,x_q0\n0,1\n0.005,2\n0.01,3\n0.015,4").unwrap();
+        let c = Columns::read(&p).unwrap();
+        assert_eq!(c.rows.len(), 3);
+        assert_eq!(c.row_at(0.010000001), Some(2));
+        assert_eq!(c.row_at(0.5), None);
+        assert_eq!(c.q(1, "x", 1), Some(vec![2.0]));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    // ------------------------------------------------------------------------------------------------------
+    // In the browser (Chromium and the model cache with three.js: `cargo xtask models`).
+
+    use mrqp_scenario::run::{ComTarget, Method, RunOptions, Tuning, run_scenario};
+
+    fn options(seconds: f64) -> RunOptions {
+        let root = crate::workspace_root();
+        RunOptions {
+            scenario: "balance-assist".into(),
+            method: Method::Single,
+            rate_hz: 200.0,
+            robot_urdf: mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
+            mocap: root.join("fixtures/mocap/balance-assist.mvnx"),
+            height_m: Some(1.75),
+            mass_kg: 70.0,
+            sex: mrqp_human::Sex::Male,
+            max_motion_s: Some(seconds),
+            progress: false,
+            tuning: Tuning::default(),
+            physics: None,
+            lean_scale: 1.0,
+            com_target: ComTarget::MomentRule,
+        }
+    }
+
+    fn copy_dir(from: &Path, to: &Path) {
+        std::fs::create_dir_all(to).unwrap();
+        for e in std::fs::read_dir(from).unwrap().flatten() {
+            if e.path().is_file() {
+                std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+            }
+        }
+    }
+
+    /// The page of `dir` with every drawn link of the main run's robot moved `dx` along x: adds `dx` to the
+    /// first delta of each x channel (the page's data are delta-coded, so every frame moves).
+    fn offset_robot(dir: &Path, dx: f64) {
+        use flate2::{Compression, write::GzEncoder};
+        let path = dir.join("replay.html");
+        let html = std::fs::read_to_string(&path).unwrap();
+        let meta = page_meta(&html).unwrap();
+        let run = &meta["runs"][0];
+        let robot = &run["entities"][0];
+        assert_eq!(robot["name"], "jvrc1");
+        let key = format!("data-asset=\"{}\"", run["data"].as_str().unwrap());
+        let start = html.find(&key).unwrap();
+        let body_start = start + html[start..].find('>').unwrap() + 1;
+        let body_end = body_start + html[body_start..].find("</script>").unwrap();
+        let mut bytes = Vec::new();
+        flate2::read::GzDecoder::new(base64_decode(&html[body_start..body_end]).unwrap().as_slice())
+            .read_to_end(&mut bytes)
+            .unwrap();
+        let n = run["frames"].as_u64().unwrap() as usize;
+        let first = robot["ch"].as_u64().unwrap() as usize;
+        for l in 0..robot["links"].as_u64().unwrap() as usize {
+            let c = first + 7 * l;
+            let scale = run["scales"][c].as_f64().unwrap();
+            let i = c * n * 4;
+            let d = i32::from_le_bytes(bytes[i..i + 4].try_into().unwrap()) + (dx / scale).round() as i32;
+            bytes[i..i + 4].copy_from_slice(&d.to_le_bytes());
+        }
+        let mut e = GzEncoder::new(Vec::new(), Compression::default());
+        e.write_all(&bytes).unwrap();
+        let b64 = crate::web::base64_encode(&e.finish().unwrap());
+        let out = format!("{}{}{}", &html[..body_start], b64, &html[body_end..]);
+        std::fs::write(&path, out).unwrap();
+    }
+
+    #[test]
+    #[ignore = "needs Chromium and `cargo xtask models` (three.js); CI runs it: cargo test -p xtask -- --ignored"]
+    fn a_scenario_replay_passes_and_the_same_page_with_the_robot_moved_fails() {
+        let dir = tempfile::tempdir().unwrap();
+        let good = dir.path().join("good");
+        let out = run_scenario(&options(1.0), &good).unwrap();
+        assert!(
+            good.join("replay.html").is_file(),
+            "no replay.html; notes: {:?}",
+            out.summary.notes
+        );
+        let mut o = Options::new(&good);
+        o.fps_seconds = 0.5;
+        let r = check(&o).unwrap();
+        assert!(r.failures.is_empty(), "{:#?}", r.failures);
+        assert!(r.poses_checked > 500, "{}", r.poses_checked);
+        assert!(
+            r.max_position_error_m < 1e-4 && r.max_force_error_n < 0.01,
+            "{r:?}"
+        );
+        assert_eq!(r.screenshots.len(), 3);
+        assert!(r.screenshots.iter().all(|p| p.is_file()));
+
+        // Negative control: the robot drawn 3 cm off.
+        let bad = dir.path().join("bad");
+        copy_dir(&good, &bad);
+        offset_robot(&bad, 0.03);
+        let mut o = Options::new(&bad);
+        o.fps_seconds = 0.0;
+        let r = check(&o).unwrap();
+        assert!(!r.failures.is_empty(), "a robot drawn 3 cm off passed the check");
+        assert!(
+            r.failures
+                .iter()
+                .any(|f| f.contains("jvrc1 link") && f.contains("0.0300 m")),
+            "{:#?}",
+            r.failures
+        );
+        assert!(
+            r.failures.iter().all(|f| f.contains("jvrc1")),
+            "only the robot is off: {:#?}",
+            r.failures
+        );
+    }
+
+    #[test]
+    #[ignore = "needs Chromium and `cargo xtask models` (three.js); CI runs it: cargo test -p xtask -- --ignored"]
+    fn a_replay_of_a_partial_log_opens_and_shows_what_was_logged() {
+        use mrqp_replay::{ArrowAt, ContactArrow, Entity, Look, ReplayInput, RunInput};
+        let dir = tempfile::tempdir().unwrap();
+        let opts = options(1.0);
+        run_scenario(&opts, dir.path()).unwrap();
+        // The run killed while writing: log.csv cut in the middle of a line, two thirds in.
+        let log = dir.path().join("log.csv");
+        let text = std::fs::read_to_string(&log).unwrap();
+        let cut = text.len() * 2 / 3;
+        std::fs::write(&log, &text[..cut]).unwrap();
+        let rows = text[..cut].matches('\n').count() - 1;
+        std::fs::remove_file(dir.path().join("replay.html")).unwrap();
+
+        let clip = mrqp_mocap::mvnx::read_clip(&opts.mocap).unwrap();
+        let params =
+            mrqp_mocap::retarget::params_for_subject(clip.subject(), opts.height_m, opts.mass_kg, opts.sex)
+                .unwrap();
+        let m = mrqp_scenario::run::load_models(&opts.robot_urdf, mrqp_human::build_human(&params).unwrap())
+            .unwrap();
+        let input = ReplayInput {
+            title: "partial".into(),
+            subtitle: String::new(),
+            entities: vec![
+                Entity {
+                    name: "jvrc1",
+                    model: &m.robot,
+                    look: Look::Urdf(&opts.robot_urdf),
+                },
+                Entity {
+                    name: "human",
+                    model: &m.human,
+                    look: Look::Human(&m.human_model),
+                },
+                Entity {
+                    name: "pole",
+                    model: &m.pole,
+                    look: Look::Cylinder,
+                },
+            ],
+            ghosts: vec![],
+            contacts: vec![ContactArrow {
+                contact: "robot_left_foot".into(),
+                entity: "jvrc1".into(),
+                at: ArrowAt::Floor,
+            }],
+            runs: vec![RunInput {
+                label: "stopped".into(),
+                log: log.clone(),
+                supports: vec![],
+                stopped: Some("killed".into()),
+            }],
+            summary: None,
+            web_dir: None,
+            display_rate_hz: mrqp_replay::DISPLAY_RATE_HZ,
+        };
+        let w = mrqp_replay::write(&dir.path().join("replay.html"), &input).unwrap();
+        assert!(
+            w.warnings.iter().any(|x| x.contains("incomplete")),
+            "{:?}",
+            w.warnings
+        );
+        let mut o = Options::new(dir.path());
+        o.fps_seconds = 0.0;
+        let r = check(&o).unwrap();
+        assert!(r.failures.is_empty(), "{:#?}", r.failures);
+        // The page ends at the last complete tick.
+        let meta = page_meta(&std::fs::read_to_string(dir.path().join("replay.html")).unwrap()).unwrap();
+        assert_eq!(meta["runs"][0]["ticks"].as_u64().unwrap() as usize, rows);
+        let last = Columns::read(&log).unwrap();
+        let t_last = last.rows.last().unwrap()[last.index["time_s"]];
+        let checked = std::fs::read_to_string(dir.path().join("replay-check.json")).unwrap();
+        let checked: Value = serde_json::from_str(&checked).unwrap();
+        let times = as_f64s(&checked["checked_times_s"]).unwrap();
+        assert!((times[2] - t_last).abs() < 1e-5, "{times:?} {t_last}");
+    }
+}
