@@ -1,6 +1,7 @@
 //! `Controller::step` on JVRC-1 standing on two feet (CoM, posture, force regularisation, dynamics,
-//! contacts, joint-limit dampers; active-set backend, warm-started), and on the three-entity problem of
-//! the paper (JVRC-1, the generated human, the pole; feet and hand contacts), with per-stage medians.
+//! contacts, joint-limit dampers; active-set backend, warm-started). The three-entity problem of the paper
+//! (`step/three_entity`, `step/three_entity_torque_variables`) is mrqp-scenario's bench, on the scenarios'
+//! system.
 //!
 //! `MRQP_BENCH_QUICK=1` shortens the run (50 ms warm-up, 200 ms measurement, 10 samples).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -30,60 +31,7 @@ fn step(c: &mut Criterion) {
             assert!(!out.fallback);
         })
     });
-
-    // JVRC-1, the generated human and the pole: 4 feet and 4 hand contacts, warm-started.
-    let s = common::three::system();
-    let mut three = common::three::three_entity_builder(&s, 0.005)
-        .builder
-        .build()
-        .unwrap();
-    let (vr, vh, vp) = (vec![0.0; s.robot.nv], vec![0.0; s.human.nv], vec![0.0; 6]);
-    let states = [
-        EntityInput::new(&s.q_robot, &vr),
-        EntityInput::new(&s.q_human, &vh),
-        EntityInput::new(&s.q_pole, &vp),
-    ];
-    three.step(&states).unwrap();
-    g.bench_function("three_entity", |b| {
-        b.iter(|| {
-            let out = three.step(&states).unwrap();
-            assert!(!out.fallback);
-        })
-    });
-    // The same problem with the actuated torques as QP variables (228 -> 338 variables).
-    let mut t = common::three::three_entity_builder(&s, 0.005);
-    t.builder.torques_as_variables();
-    let mut with_torques = t.builder.build().unwrap();
-    with_torques.step(&states).unwrap();
-    g.bench_function("three_entity_torque_variables", |b| {
-        b.iter(|| {
-            let out = with_torques.step(&states).unwrap();
-            assert!(!out.fallback);
-        })
-    });
-    // Per stage, from the step's own timers (median over a run of steps).
-    let mut stages: Vec<[f64; 6]> = Vec::new();
-    for _ in 0..200 {
-        let t = three.step(&states).unwrap().timings;
-        stages.push([
-            t.first_stage.as_secs_f64(),
-            t.dynamics.as_secs_f64(),
-            t.rows.as_secs_f64(),
-            t.assembly.as_secs_f64(),
-            t.solve.as_secs_f64(),
-            t.output.as_secs_f64(),
-        ]);
-    }
     g.finish();
-    let names = ["first_stage", "dynamics", "rows", "assembly", "solve", "output"];
-    for (k, name) in names.iter().enumerate() {
-        let mut v: Vec<f64> = stages.iter().map(|s| s[k]).collect();
-        v.sort_by(f64::total_cmp);
-        println!(
-            "step/three_entity stage {name}: median {:.1} us",
-            v[v.len() / 2] * 1e6
-        );
-    }
 }
 
 criterion_group!(benches, step);

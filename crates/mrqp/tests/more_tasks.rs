@@ -1,18 +1,24 @@
-//! The frame orientation, relative pose and momentum tasks through the builder, each in a closed loop.
+//! The frame orientation and momentum tasks through the builder on JVRC-1 standing, each in a closed loop
+//! (the relative pose task, between the robot and the pole, is in mrqp-scenario's three-entity tests).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
 
-use common::three::*;
 use common::*;
-use mrqp::dynamics::{Data, ccrba};
+use mrqp::dynamics::{Data, ccrba, forward_kinematics, frame_placement, update_frame_placements};
 use mrqp::spatial::log3;
-use mrqp::{
-    ControllerBuilder, ControllerError, EntityInput, EntitySpec, Gains, Mat3, Se3, Task, TaskSpec, Vec3,
-};
+use mrqp::{EntityInput, Gains, Mat3, Model, Se3, Task, TaskSpec};
 use mrqp_sim::Simulator;
 
 const DT: f64 = 0.005;
+
+/// World placement of `frame` at `q`.
+fn placement(model: &Model, q: &[f64], frame: &str) -> Se3 {
+    let mut data = Data::new(model);
+    forward_kinematics(model, &mut data, q).unwrap();
+    update_frame_placements(model, &mut data);
+    frame_placement(model, &data, model.frame_id(frame).unwrap()).unwrap()
+}
 
 /// Runs `c` from `entities` at rest for `seconds`, returning the final states' q and v.
 fn closed_loop(
@@ -59,72 +65,6 @@ fn the_orientation_task_turns_the_wrist() {
     println!("orientation error {err:.2e} rad (from 0.3)");
     assert!(err < 3e-3, "orientation error {err}");
     assert_eq!(c.task_mut(wrist).unwrap().rows().nrows(), 3);
-}
-
-#[test]
-fn the_relative_pose_task_brings_the_free_pole_to_the_held_hand() {
-    let s = system();
-    // The pole's frame 20 cm below the right wrist, axes aligned with it.
-    let b_from_a = Se3::from_translation(Vec3::new(0.0, 0.0, -0.2));
-    let mut b = ControllerBuilder::new(DT);
-    b.kinematic_only();
-    let robot = b.add_entity(EntitySpec::robot(ROBOT, s.robot.clone()));
-    let pole = b.add_entity(EntitySpec::object(POLE, s.pole.clone()));
-    b.add_task(TaskSpec::posture(
-        "posture",
-        robot,
-        s.q_robot.clone(),
-        false,
-        Gains::critically_damped(10.0).unwrap(),
-        1.0,
-    ));
-    let in_hand = b.add_task(TaskSpec::relative_pose(
-        "pole_in_hand",
-        (pole, POLE),
-        (robot, "r_wrist"),
-        b_from_a,
-        Gains::critically_damped(50.0).unwrap(),
-        100.0,
-    ));
-    let mut c = b.build().unwrap();
-    let error = |qr: &[f64], qp: &[f64]| {
-        let want = placement(&s.robot, qr, "r_wrist") * b_from_a;
-        let have = placement(&s.pole, qp, POLE);
-        (have.translation - want.translation).norm()
-            + log3(&(have.rotation * want.rotation.transpose())).norm()
-    };
-    let e0 = error(&s.q_robot, &s.q_pole);
-    let mut sim = at_rest(&[(ROBOT, &s.robot, &s.q_robot), (POLE, &s.pole, &s.q_pole)]);
-    let end = closed_loop(&mut c, &mut sim, 2.0);
-    let e1 = error(&end[0].0, &end[1].0);
-    let hand_moved = (placement(&s.robot, &end[0].0, "r_wrist").translation
-        - placement(&s.robot, &s.q_robot, "r_wrist").translation)
-        .norm();
-    let pole_moved = (Vec3::new(end[1].0[0], end[1].0[1], end[1].0[2])
-        - Vec3::new(s.q_pole[0], s.q_pole[1], s.q_pole[2]))
-    .norm();
-    println!("relative pose error {e0:.3} -> {e1:.2e}; hand moved {hand_moved:.3} m, pole {pole_moved:.3} m");
-    assert!(e1 < 1e-3 * e0, "relative pose error {e0} -> {e1}");
-    // The rows span both blocks; the free pole (no other task) takes the whole correction and the robot,
-    // held by its posture task, keeps its hand.
-    assert!(
-        pole_moved > 0.05 && hand_moved < 1e-3,
-        "pole {pole_moved}, hand {hand_moved}"
-    );
-    assert_eq!(c.task_mut(in_hand).unwrap().rows().nrows(), 6);
-
-    let mut b = ControllerBuilder::new(DT);
-    let robot = b.add_entity(EntitySpec::robot(ROBOT, s.robot.clone()));
-    b.add_task(TaskSpec::relative_pose(
-        "bad",
-        (robot, "r_wrist"),
-        (robot, "no_frame"),
-        b_from_a,
-        Gains::critically_damped(1.0).unwrap(),
-        1.0,
-    ));
-    let e = b.build().err().unwrap();
-    assert!(matches!(e, ControllerError::UnknownFrame { .. }), "{e}");
 }
 
 #[test]

@@ -5,11 +5,11 @@
 mod common;
 
 use common::*;
-use mrqp::dynamics::{Data, rnea_with_external_forces};
+use mrqp::dynamics::{Data, InertialSpec, ModelSpec, rnea_with_external_forces};
 use mrqp::spatial::Force;
 use mrqp::{
     ActiveSetSettings, BackendChoice, ClarabelSettings, ContactKind, ContactSpec, ControllerBuilder,
-    ControllerError, EntityInput, EntitySpec, Gains, Se3, SolveStatus, TaskSpec, Vec3,
+    ControllerError, EntityInput, EntitySpec, Gains, Model, Se3, SolveStatus, TaskSpec, Vec3,
 };
 use mrqp_sim::{EntityState, KinematicIntegrator, Simulator};
 
@@ -288,7 +288,9 @@ fn unknown_frames_and_foreign_entities_are_typed_errors() {
     );
     // An entity of another builder (index 0, like this builder's robot) is refused, not taken for the robot.
     let mut other = ControllerBuilder::new(0.005);
-    let pole = other.add_entity(EntitySpec::object("pole", common::three::pole_model()));
+    let body = InertialSpec::solid_cylinder_y(5.0, 0.02, 1.0);
+    let pole_model = Model::compile(&ModelSpec::rigid_body("pole", "pole", body)).unwrap();
+    let pole = other.add_entity(EntitySpec::object("pole", std::sync::Arc::new(pole_model)));
     let mut st = standing_builder(&model, &q0, target, 0.005);
     assert_eq!(pole.index(), st.robot.index());
     st.builder.add_task(TaskSpec::com(

@@ -179,8 +179,6 @@ pub fn standing_controller(dt: f64) -> (Arc<Model>, Vec<f64>, Controller) {
     let c = standing_builder(&model, &q0, target, dt).builder.build().unwrap();
     (model, q0, c)
 }
-pub mod three;
-
 /// A kinematic integrator over `(name, model, q)` entities, all at rest.
 pub fn at_rest(entities: &[(&str, &Arc<Model>, &[f64])]) -> mrqp_sim::KinematicIntegrator {
     let list = entities

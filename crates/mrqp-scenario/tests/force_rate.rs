@@ -1,5 +1,5 @@
-//! The force-rate regularisation (`TaskSpec::force_rate`) on the three-entity
-//! system (JVRC-1 and the human holding a pole): left out of the first step, a grasp made at run time takes
+//! The force-rate regularisation (`TaskSpec::force_rate`) on the scenarios' three-entity system (JVRC-1
+//! and the human holding a pole; `tests/common`): left out of the first step, a grasp made at run time takes
 //! its load within the time constant `τ = Δt w / w_f`, the equations of motion of the pole hold exactly at
 //! every step, and an abrupt change of the human's momentum goes to its feet rather than through the pole
 //! into the robot's hands.
@@ -7,12 +7,13 @@
 
 mod common;
 
-use common::three::*;
+use common::*;
 use mrqp::{ContactId, Controller, EntityInput, ForceRegularisationTask, StepOutput, TaskId, TaskSpec, Vec3};
+use mrqp_scenario::run::POLE_MASS;
 
 const DT: f64 = 0.005;
 /// The force regularisation of `three_entity_builder` (1/N²).
-const W_F: f64 = 1e-5;
+const W_F: f64 = FORCE_REGULARISATION;
 
 /// A controller of the three-entity system and the handles of its builder.
 struct Setup {

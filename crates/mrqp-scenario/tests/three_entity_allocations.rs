@@ -1,13 +1,12 @@
-//! The three-entity step (JVRC-1, human, pole; feet and hand contacts) allocates nothing after the first
-//! step, including contact changes at run time, collision-avoidance rows (robot hand and chest vs the
-//! human's torso, always active) and the grasps' force-rate regularisation (counting global allocator; a
-//! single test in this binary).
+//! The three-entity step (the scenarios' JVRC-1, human and pole, `tests/common`; feet and hand contacts)
+//! allocates nothing after the first step, including contact changes at run time, collision-avoidance rows
+//! (robot palm and chest vs the human's torso, always active) and the grasps' force-rate regularisation
+//! (mrqp-test-support's counting global allocator; a single test in this binary).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
 
-use common::ROBOT;
-use common::three::*;
+use common::*;
 use mrqp::{EntityInput, Geometry, Se3, TaskSpec, Vec3};
 use mrqp_sim::{KinematicIntegrator, Simulator};
 
@@ -24,20 +23,20 @@ fn three_entity_step_allocates_nothing_after_the_first() {
         damping: 0.0,
         damping_offset: 0.05,
     };
-    let sphere = Geometry::sphere(0.05, Se3::from_translation(Vec3::new(0.0, 0.0, -0.09))).unwrap();
+    let sphere = Geometry::sphere(0.05, Se3::IDENTITY).unwrap();
     let capsule = Geometry::capsule(Vec3::ZERO, Vec3::new(0.0, 0.0, 0.2), 0.12, Se3::IDENTITY).unwrap();
     let cuboid = Geometry::cuboid(Vec3::new(0.1, 0.14, 0.12), Se3::IDENTITY).unwrap();
     let mut t = three_entity_builder(&s, dt);
     let (robot, human, grasps) = (t.robot.robot, t.human.human, t.grasps());
     let b = &mut t.builder;
-    let hand = b.add_collision_geometry(robot, "r_wrist", "hand", sphere);
+    let hand = b.add_collision_geometry(robot, ROBOT_PALMS[0], "hand", sphere);
     let chest = b.add_collision_geometry(robot, "WAIST_R_S", "chest", cuboid);
     let torso = b.add_collision_geometry(human, "T8", "torso", capsule);
     b.add_collision_avoidance("hand_torso", hand, torso, far);
     b.add_collision_avoidance("chest_torso", chest, torso, far);
     b.add_task(TaskSpec::force_rate("grasp_rate", &grasps, 1e-3));
     let mut c = t.builder.build().unwrap();
-    let mut sim = common::at_rest(&[
+    let mut sim = at_rest(&[
         (ROBOT, &s.robot, &s.q_robot),
         (HUMAN, &s.human, &s.q_human),
         (POLE, &s.pole, &s.q_pole),

@@ -1,46 +1,44 @@
-//! The three-entity system of the paper: JVRC-1, the generated human (1.75 m, 70 kg) facing it, and a 5 kg
-//! pole held by both (feet on the ground, hands on the pole).
+//! The three-entity system of the scenarios (`mrqp_scenario::run`) for the controller's tests and benchmark:
+//! JVRC-1 with its palm frames in its standing configuration (bent knees, CoM above the soles), the
+//! generated human (1.75 m, 70 kg) standing in its standing configuration 1 m in front of the robot and
+//! facing it, and the 5 kg pole, its centre the mean of the four palms. Models, frames, the robot's standing
+//! configuration, the contact surfaces (JVRC-1's soles, the human's soles, the grasp) and the robot's task
+//! gains and weights ([`Tuning`]'s defaults) are the scenario's; the tasks are the tests' own (a robot that
+//! stands and holds, a human that keeps its posture with the weight the test gives), and so are the grasps'
+//! force bound and the pole's placement.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test helpers outside #[test] functions
 #![allow(dead_code)]
 
 use std::sync::Arc;
 
-use mrqp::dynamics::{
-    Data, InertialSpec, ModelSpec, center_of_mass, frame_placement, update_frame_placements,
-};
+use mrqp::dynamics::{Data, center_of_mass, frame_placement, update_frame_placements};
 use mrqp::{
-    ComTask, ContactGains, ContactId, ContactKind, ContactSpec, ContactSurface, ControllerBuilder, EntityId,
-    EntitySpec, ForceRegularisationTask, FramePoseTask, Gains, Model, PostureTask, Se3, TaskId, TaskSpec,
-    Vec3,
+    ComTask, ContactId, ContactKind, ContactSpec, ContactSurface, ControllerBuilder, EntityId, EntitySpec,
+    ForceRegularisationTask, FramePoseTask, Gains, Model, PostureTask, Se3, TaskId, TaskSpec, Vec3,
 };
 use mrqp_human::{HumanParams, Sex, build_human, standing_configuration};
+pub use mrqp_scenario::run::{
+    FORCE_REGULARISATION, HUMAN, HUMAN_PALMS, HUMAN_SOLES, MU, Models, POLE, ROBOT, ROBOT_FEET, ROBOT_PALMS,
+    Tuning,
+};
 
-use super::{FEET, MU, ROBOT, sole_surface, standing};
-
-pub const HUMAN: &str = "human";
-pub const POLE: &str = "pole";
-pub const POLE_MASS: f64 = 5.0;
-pub const ROBOT_HANDS: [&str; 2] = ["r_wrist", "l_wrist"];
-pub const HUMAN_HANDS: [&str; 2] = ["RightPalm", "LeftPalm"];
-pub const HUMAN_FEET: [&str; 2] = ["RightSole", "LeftSole"];
 /// Where the human stands: facing the robot (yaw π), 1 m in front of it.
 pub const HUMAN_X: f64 = 1.0;
 
+/// The models (the scenario's) and the initial configurations.
 pub struct System {
+    /// The scenario's models (their contact surfaces).
+    pub models: Models,
     pub robot: Arc<Model>,
     pub human: Arc<Model>,
     pub pole: Arc<Model>,
-    pub human_model: mrqp_human::HumanModel,
+    /// The scenario's standing configuration of JVRC-1.
     pub q_robot: Vec<f64>,
     pub q_human: Vec<f64>,
     pub q_pole: Vec<f64>,
 }
 
-pub fn pole_model() -> Arc<Model> {
-    let spec = ModelSpec::rigid_body(POLE, POLE, InertialSpec::solid_cylinder_y(POLE_MASS, 0.02, 1.0));
-    Arc::new(Model::compile(&spec).unwrap())
-}
-
+/// World placement of `frame` at `q`.
 pub fn placement(model: &Model, q: &[f64], frame: &str) -> Se3 {
     let mut data = Data::new(model);
     center_of_mass(model, &mut data, q, None, None).unwrap();
@@ -48,52 +46,39 @@ pub fn placement(model: &Model, q: &[f64], frame: &str) -> Se3 {
     frame_placement(model, &data, model.frame_id(frame).unwrap()).unwrap()
 }
 
-/// The three models and their initial configurations; the pole's centre is the mean of the four hands.
+/// The scenario's models with the robot standing, the human [`HUMAN_X`] in front of it and the pole's
+/// centre at the mean of the four palms (world axes).
 pub fn system() -> System {
-    let robot = super::jvrc1();
-    let q_robot = standing(&robot);
+    let urdf = mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}"));
     let human_model = build_human(&HumanParams::new(1.75, 70.0, Sex::Male)).unwrap();
-    let human = Arc::new(Model::compile(&human_model.spec).unwrap());
-    let mut q_human = standing_configuration(&human_model);
+    let models = mrqp_scenario::run::load_models(&urdf, human_model).unwrap();
+    let mut q_human = standing_configuration(&models.human_model);
     q_human[0] = HUMAN_X;
     // Yaw π: quaternion (x, y, z, w) = (0, 0, 1, 0).
     q_human[3..7].copy_from_slice(&[0.0, 0.0, 1.0, 0.0]);
-    let pole = pole_model();
     let mut centre = Vec3::ZERO;
-    for h in ROBOT_HANDS {
-        centre += placement(&robot, &q_robot, h).translation * 0.25;
+    for h in ROBOT_PALMS {
+        centre += placement(&models.robot, &models.q_robot, h).translation * 0.25;
     }
-    for h in HUMAN_HANDS {
-        centre += placement(&human, &q_human, h).translation * 0.25;
+    for h in HUMAN_PALMS {
+        centre += placement(&models.human, &q_human, h).translation * 0.25;
     }
     let q_pole = vec![centre.x, centre.y, centre.z, 0.0, 0.0, 0.0, 1.0];
     System {
-        robot,
-        human,
-        pole,
-        human_model,
-        q_robot,
+        robot: models.robot.clone(),
+        human: models.human.clone(),
+        pole: models.pole.clone(),
+        q_robot: models.q_robot.clone(),
+        models,
         q_human,
         q_pole,
     }
 }
 
-/// A grasp surface: three points around the frame origin (a full wrench with 9 coefficients).
-pub fn grip_surface() -> ContactSurface {
-    ContactSurface::from_points_in_link(
-        Se3::IDENTITY,
-        vec![
-            Vec3::new(0.03, 0.0, 0.0),
-            Vec3::new(-0.015, 0.026, 0.0),
-            Vec3::new(-0.015, -0.026, 0.0),
-        ],
-    )
-    .unwrap()
-}
-
-pub fn human_sole(h: &mrqp_human::HumanModel, name: &str) -> ContactSurface {
-    let c = h.contact(name).unwrap();
-    ContactSurface::rectangle(c.half_extent_x, c.half_extent_y, Se3::IDENTITY).unwrap()
+/// The scenario's grasp surface: three points around the palm frame's origin (a full wrench, 9
+/// coefficients).
+pub fn grip_surface(s: &System) -> ContactSurface {
+    s.models.grip_surface().unwrap()
 }
 
 /// The robot's part of a builder: the entity, its tasks and its feet.
@@ -102,7 +87,7 @@ pub struct RobotPart {
     pub robot: EntityId,
     pub com: TaskId<ComTask>,
     pub posture: TaskId<PostureTask>,
-    /// Left foot, right foot (the frames of [`FEET`], in that order).
+    /// Left foot, right foot (the frames of [`ROBOT_FEET`], in that order).
     pub feet: [ContactId; 2],
 }
 
@@ -111,7 +96,7 @@ pub struct RobotPart {
 pub struct HumanPart {
     pub human: EntityId,
     pub posture: TaskId<PostureTask>,
-    /// The soles of [`HUMAN_FEET`], in that order.
+    /// The soles of [`HUMAN_SOLES`], in that order.
     pub feet: [ContactId; 2],
 }
 
@@ -122,7 +107,7 @@ pub struct RobotPole {
     pub pole: EntityId,
     pub pole_pose: TaskId<FramePoseTask>,
     pub forces: TaskId<ForceRegularisationTask>,
-    /// The grasps of [`ROBOT_HANDS`] on the pole, in that order.
+    /// The grasps of [`ROBOT_PALMS`] on the pole, in that order.
     pub hands: [ContactId; 2],
 }
 
@@ -133,9 +118,9 @@ pub struct Three {
     pub human: HumanPart,
     pub pole: EntityId,
     pub forces: TaskId<ForceRegularisationTask>,
-    /// The grasps of [`ROBOT_HANDS`] on the pole, in that order.
+    /// The grasps of [`ROBOT_PALMS`] on the pole, in that order.
     pub robot_hands: [ContactId; 2],
-    /// The grasps of [`HUMAN_HANDS`] on the pole, in that order.
+    /// The grasps of [`HUMAN_PALMS`] on the pole, in that order.
     pub human_hands: [ContactId; 2],
 }
 
@@ -155,6 +140,7 @@ impl Three {
 /// The grasps of `entity`'s `hands` on the pole (bilateral, |λ| ≤ 1000), named `{prefix}_{i}`.
 fn grasps(
     b: &mut ControllerBuilder,
+    s: &System,
     prefix: &str,
     entity: EntityId,
     hands: [&str; 2],
@@ -165,13 +151,13 @@ fn grasps(
             format!("{prefix}_{i}"),
             (entity, hands[i]),
             (pole, POLE),
-            grip_surface(),
+            grip_surface(s),
             ContactKind::bilateral(1000.0).unwrap(),
         ))
     })
 }
 
-/// Robot and pole only: the robot stands and holds the pole with both hands where it is (a pose task on the
+/// Robot and pole only: the robot stands and holds the pole with both palms where it is (a pose task on the
 /// pole, K_p 50, weight 100).
 pub fn robot_pole_builder(s: &System, dt: f64) -> RobotPole {
     let pole_pose = placement(&s.pole, &s.q_pole, POLE);
@@ -186,8 +172,8 @@ pub fn robot_pole_builder(s: &System, dt: f64) -> RobotPole {
         Gains::critically_damped(50.0).unwrap(),
         100.0,
     ));
-    let forces = b.add_task(TaskSpec::force_regularisation("forces", 1e-5));
-    let hands = grasps(&mut b, "robot_hand", robot.robot, ROBOT_HANDS, pole);
+    let forces = b.add_task(TaskSpec::force_regularisation("forces", FORCE_REGULARISATION));
+    let hands = grasps(&mut b, s, "robot_hand", robot.robot, ROBOT_PALMS, pole);
     RobotPole {
         builder: b,
         robot,
@@ -198,37 +184,36 @@ pub fn robot_pole_builder(s: &System, dt: f64) -> RobotPole {
     }
 }
 
-/// Adds the robot to `b`: standing where it is (CoM K_p 20, weight 1000; posture K_p 10, weight 1, joints
-/// only), joint-limit dampers, contact gains K_p 100, K_d 20, both feet on the ground.
+/// Adds the robot to `b`: standing where it is with the scenario's CoM and posture gains and weights (CoM
+/// K_p 20, weight 1000; posture K_p 10, weight 1, joints only), joint-limit dampers, the scenario's contact
+/// gains (K_p 100, K_d 20), both soles on the ground (unilateral, μ, 4 generators per corner).
 pub fn robot_part(b: &mut ControllerBuilder, s: &System) -> RobotPart {
+    let t = Tuning::default();
     let c = center_of_mass(&s.robot, &mut Data::new(&s.robot), &s.q_robot, None, None).unwrap();
     let robot = b.add_entity(EntitySpec::robot(ROBOT, s.robot.clone()));
     let com = b.add_task(TaskSpec::com(
         "robot_com",
         robot,
         c,
-        Gains::critically_damped(20.0).unwrap(),
-        1000.0,
+        Gains::critically_damped(t.robot_com_stiffness).unwrap(),
+        t.robot_com_weight,
     ));
     let posture = b.add_task(TaskSpec::posture(
         "robot_posture",
         robot,
         s.q_robot.clone(),
         true,
-        Gains::critically_damped(10.0).unwrap(),
-        1.0,
+        Gains::critically_damped(t.robot_posture_stiffness).unwrap(),
+        t.robot_posture_weight,
     ));
     b.add_joint_limit_dampers(robot);
-    b.contact_gains(ContactGains {
-        stiffness: 100.0,
-        damping: 20.0,
-    });
-    let feet = [("left_foot", FEET[0]), ("right_foot", FEET[1])].map(|(name, frame)| {
+    b.contact_gains(t.contact_gains);
+    let feet = [("left_foot", ROBOT_FEET[0]), ("right_foot", ROBOT_FEET[1])].map(|(name, frame)| {
         b.add_contact(ContactSpec::with_environment(
             name,
             robot,
             frame,
-            sole_surface(),
+            s.models.robot_sole(frame).unwrap(),
             ContactKind::unilateral(MU, 4).unwrap(),
         ))
     });
@@ -240,7 +225,7 @@ pub fn robot_part(b: &mut ControllerBuilder, s: &System) -> RobotPart {
     }
 }
 
-/// Adds the human to `b`: feet on the ground, posture tracking (weight `w`, free-flyer included).
+/// Adds the human to `b`: soles on the ground, posture tracking (K_p 50, weight `w`, free-flyer included).
 pub fn human_part(b: &mut ControllerBuilder, s: &System, target: &[f64], w: f64) -> HumanPart {
     let human = b.add_entity(EntitySpec::robot(HUMAN, s.human.clone()));
     let posture = b.add_task(TaskSpec::posture(
@@ -255,23 +240,24 @@ pub fn human_part(b: &mut ControllerBuilder, s: &System, target: &[f64], w: f64)
         b.add_contact(ContactSpec::with_environment(
             format!("human_foot_{i}"),
             human,
-            HUMAN_FEET[i],
-            human_sole(&s.human_model, HUMAN_FEET[i]),
+            HUMAN_SOLES[i],
+            s.models.human_sole(HUMAN_SOLES[i]).unwrap(),
             ContactKind::unilateral(MU, 4).unwrap(),
         ))
     });
     HumanPart { human, posture, feet }
 }
 
-/// The whole system: robot, human (posture tracking weight 1e3, above the robot's tasks), pole.
+/// The whole system: robot, human (posture tracking weight 1e3, above the robot's tasks), pole held by the
+/// four palms.
 pub fn three_entity_builder(s: &System, dt: f64) -> Three {
     let mut b = ControllerBuilder::new(dt);
     let robot = robot_part(&mut b, s);
     let human = human_part(&mut b, s, &s.q_human, 1e3);
     let pole = b.add_entity(EntitySpec::object(POLE, s.pole.clone()));
-    let forces = b.add_task(TaskSpec::force_regularisation("forces", 1e-5));
-    let robot_hands = grasps(&mut b, "robot_hand", robot.robot, ROBOT_HANDS, pole);
-    let human_hands = grasps(&mut b, "human_hand", human.human, HUMAN_HANDS, pole);
+    let forces = b.add_task(TaskSpec::force_regularisation("forces", FORCE_REGULARISATION));
+    let robot_hands = grasps(&mut b, s, "robot_hand", robot.robot, ROBOT_PALMS, pole);
+    let human_hands = grasps(&mut b, s, "human_hand", human.human, HUMAN_PALMS, pole);
     Three {
         builder: b,
         robot,
@@ -281,4 +267,19 @@ pub fn three_entity_builder(s: &System, dt: f64) -> Three {
         robot_hands,
         human_hands,
     }
+}
+
+/// A kinematic integrator over `(name, model, q)` entities, all at rest.
+pub fn at_rest(entities: &[(&str, &Arc<Model>, &[f64])]) -> mrqp_sim::KinematicIntegrator {
+    let list = entities
+        .iter()
+        .map(|(name, model, q)| {
+            let state = mrqp_sim::EntityState {
+                q: q.to_vec(),
+                v: vec![0.0; model.nv],
+            };
+            (name.to_string(), Arc::clone(model), state)
+        })
+        .collect();
+    mrqp_sim::KinematicIntegrator::new(list).unwrap()
 }

@@ -1,12 +1,12 @@
-//! Collision avoidance: the robot's right hand is driven into the human's torso (and, for self-collision,
-//! into its own chest); a collision velocity damper keeps the geometries apart. Distances are recomputed
-//! independently of the controller, from the integrated states, with `mrqp_collision::distance`.
+//! Collision avoidance on the scenarios' robot and human (`tests/common`): the robot's right palm is driven
+//! into the human's torso (and, for self-collision, into its own chest); a collision velocity damper keeps
+//! the geometries apart. Distances are recomputed independently of the controller, from the integrated
+//! states, with `mrqp_collision::distance`.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
 
-use common::ROBOT;
-use common::three::*;
+use common::*;
 use mrqp::{
     ControllerBuilder, ControllerError, DamperParams, EntityId, EntityInput, EntitySpec, Gains, Geometry,
     GeometryId, Se3, TaskSpec, Vec3,
@@ -17,12 +17,13 @@ use mrqp_sim::Simulator;
 const DT: f64 = 0.005;
 /// The human stands close enough for the robot's hand to reach its torso.
 const HUMAN_AT: f64 = 0.6;
-const HAND: &str = "r_wrist";
+/// The robot's right palm.
+const HAND: &str = ROBOT_PALMS[0];
 const TORSO: &str = "T8";
 const ROBOT_CHEST: &str = "WAIST_R_S";
 
 fn hand_sphere() -> Geometry {
-    Geometry::sphere(0.05, Se3::from_translation(Vec3::new(0.0, 0.0, -0.09))).unwrap()
+    Geometry::sphere(0.05, Se3::IDENTITY).unwrap()
 }
 
 fn torso_capsule() -> Geometry {
@@ -65,11 +66,17 @@ struct Reaching {
     torso: GeometryId,
 }
 
-/// Robot and human on their feet; the robot's right hand is pulled (K_p 100, weight 1e3) to `target`.
+/// Robot and human on their feet; the robot's right palm is pulled (K_p 100, weight 1e3) to `target`.
+///
+/// The human keeps its posture with the scenarios' human tracking weight (`Tuning::human_weight`, 1e4), an
+/// order of magnitude above the reach. The collision row constrains the two entities' relative motion, not
+/// which of them yields: with the human's posture weighted like the reach (1e3), the QP moves the human back
+/// from the blocked palm (no contact force between them: the human's own torques do it) until it falls
+/// over (its CoM from 1.01 m to 0.07 m high within 2 s), and the palm never comes back to the bound.
 fn reaching(s: &System, target: Vec3) -> Reaching {
     let mut b = ControllerBuilder::new(DT);
     let robot = robot_part(&mut b, s).robot;
-    let human = human_part(&mut b, s, &s.q_human, 1e3).human;
+    let human = human_part(&mut b, s, &s.q_human, Tuning::default().human_weight).human;
     b.add_task(TaskSpec::frame_position(
         "reach",
         robot,
@@ -78,7 +85,7 @@ fn reaching(s: &System, target: Vec3) -> Reaching {
         Gains::critically_damped(100.0).unwrap(),
         1e3,
     ));
-    b.add_task(TaskSpec::force_regularisation("forces", 1e-5));
+    b.add_task(TaskSpec::force_regularisation("forces", FORCE_REGULARISATION));
     let hand = b.add_collision_geometry(robot, HAND, "hand", hand_sphere());
     let chest = b.add_collision_geometry(robot, ROBOT_CHEST, "chest", chest_box());
     let torso = b.add_collision_geometry(human, TORSO, "torso", torso_capsule());
@@ -104,7 +111,7 @@ struct Run {
 
 fn run(s: &System, b: ControllerBuilder, seconds: f64) -> Run {
     let mut c = b.build().unwrap();
-    let mut sim = common::at_rest(&[(ROBOT, &s.robot, &s.q_robot), (HUMAN, &s.human, &s.q_human)]);
+    let mut sim = at_rest(&[(ROBOT, &s.robot, &s.q_robot), (HUMAN, &s.human, &s.q_human)]);
     let mut r = Run {
         hand_torso: Vec::new(),
         hand_chest: Vec::new(),

@@ -1,19 +1,21 @@
-//! The multi-robot QP with entity-entity contacts: JVRC-1, the generated human and a 5 kg pole. Physics is
-//! checked independently of the solver (RNEA with the reported wrenches, both sides of every shared
-//! contact), then closed loops (the robot carries the pole; the three entities balance), run-time contact
-//! changes, the cascaded reconstruction and its failure status, and build-time errors.
+//! The multi-robot QP with entity-entity contacts on the scenarios' three-entity system (JVRC-1, the
+//! generated human and the 5 kg pole; `tests/common`). Physics is checked independently of the solver
+//! (RNEA with the reported wrenches, both sides of every shared contact), then closed loops (the robot
+//! carries the pole; the three entities balance; a relative pose task brings the free pole to the robot's
+//! palm), run-time contact changes, the cascaded reconstruction and its failure status, and build-time
+//! errors.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
 
-use common::three::*;
-use common::{FEET, ROBOT};
+use common::*;
 use mrqp::dynamics::{Data, forward_kinematics, rnea_with_external_forces};
-use mrqp::spatial::Force;
+use mrqp::spatial::{Force, log3};
 use mrqp::{
-    ContactGains, ContactId, ContactKind, ContactSpec, Controller, ControllerBuilder, ControllerError,
-    EntityId, EntityInput, EntitySpec, Gains, Model, StepOutput, TaskSpec, Vec3,
+    ContactId, ContactKind, ContactSpec, Controller, ControllerBuilder, ControllerError, EntityId,
+    EntityInput, EntitySpec, Gains, Model, Se3, StepOutput, Task, TaskSpec, Vec3,
 };
+use mrqp_scenario::run::POLE_MASS;
 use mrqp_sim::{EntityState, KinematicIntegrator, Simulator};
 
 /// A contact's sides: (contact, entity A, frame A, optional (entity B, frame B)).
@@ -71,14 +73,14 @@ fn physics_residual(
 fn sides_three(t: &Three) -> Vec<Sides> {
     let (robot, human, pole) = (t.robot.robot, t.human.human, t.pole);
     vec![
-        (t.robot.feet[0], robot, FEET[0], None),
-        (t.robot.feet[1], robot, FEET[1], None),
-        (t.human.feet[0], human, HUMAN_FEET[0], None),
-        (t.human.feet[1], human, HUMAN_FEET[1], None),
-        (t.robot_hands[0], robot, ROBOT_HANDS[0], Some((pole, POLE))),
-        (t.robot_hands[1], robot, ROBOT_HANDS[1], Some((pole, POLE))),
-        (t.human_hands[0], human, HUMAN_HANDS[0], Some((pole, POLE))),
-        (t.human_hands[1], human, HUMAN_HANDS[1], Some((pole, POLE))),
+        (t.robot.feet[0], robot, ROBOT_FEET[0], None),
+        (t.robot.feet[1], robot, ROBOT_FEET[1], None),
+        (t.human.feet[0], human, HUMAN_SOLES[0], None),
+        (t.human.feet[1], human, HUMAN_SOLES[1], None),
+        (t.robot_hands[0], robot, ROBOT_PALMS[0], Some((pole, POLE))),
+        (t.robot_hands[1], robot, ROBOT_PALMS[1], Some((pole, POLE))),
+        (t.human_hands[0], human, HUMAN_PALMS[0], Some((pole, POLE))),
+        (t.human_hands[1], human, HUMAN_PALMS[1], Some((pole, POLE))),
     ]
 }
 
@@ -284,6 +286,84 @@ fn robot_human_and_pole_balance_together() {
 }
 
 #[test]
+fn the_relative_pose_task_brings_the_free_pole_to_the_held_hand() {
+    let s = system();
+    let dt = 0.005;
+    let palm = ROBOT_PALMS[0];
+    // The pole's frame 20 cm below the right palm, axes aligned with it.
+    let b_from_a = Se3::from_translation(Vec3::new(0.0, 0.0, -0.2));
+    let mut b = ControllerBuilder::new(dt);
+    b.kinematic_only();
+    let robot = b.add_entity(EntitySpec::robot(ROBOT, s.robot.clone()));
+    let pole = b.add_entity(EntitySpec::object(POLE, s.pole.clone()));
+    b.add_task(TaskSpec::posture(
+        "posture",
+        robot,
+        s.q_robot.clone(),
+        false,
+        Gains::critically_damped(10.0).unwrap(),
+        1.0,
+    ));
+    let in_hand = b.add_task(TaskSpec::relative_pose(
+        "pole_in_hand",
+        (pole, POLE),
+        (robot, palm),
+        b_from_a,
+        Gains::critically_damped(50.0).unwrap(),
+        100.0,
+    ));
+    let mut c = b.build().unwrap();
+    let error = |qr: &[f64], qp: &[f64]| {
+        let want = placement(&s.robot, qr, palm) * b_from_a;
+        let have = placement(&s.pole, qp, POLE);
+        (have.translation - want.translation).norm()
+            + log3(&(have.rotation * want.rotation.transpose())).norm()
+    };
+    let e0 = error(&s.q_robot, &s.q_pole);
+    // 2 s from rest.
+    let mut end = Vec::new();
+    closed_loop(
+        &mut c,
+        vec![
+            (ROBOT.into(), s.robot.clone(), s.q_robot.clone()),
+            (POLE.into(), s.pole.clone(), s.q_pole.clone()),
+        ],
+        dt,
+        400,
+        |_, _, _, st| end = st.iter().map(|e| e.q.clone()).collect(),
+    );
+    let e1 = error(&end[0], &end[1]);
+    let hand_moved = (placement(&s.robot, &end[0], palm).translation
+        - placement(&s.robot, &s.q_robot, palm).translation)
+        .norm();
+    let pole_moved = (Vec3::new(end[1][0], end[1][1], end[1][2])
+        - Vec3::new(s.q_pole[0], s.q_pole[1], s.q_pole[2]))
+    .norm();
+    println!("relative pose error {e0:.3} -> {e1:.2e}; hand moved {hand_moved:.3} m, pole {pole_moved:.3} m");
+    assert!(e1 < 1e-3 * e0, "relative pose error {e0} -> {e1}");
+    // The rows span both blocks; the free pole (no other task) takes the whole correction and the robot,
+    // held by its posture task, keeps its hand.
+    assert!(
+        pole_moved > 0.05 && hand_moved < 1e-3,
+        "pole {pole_moved}, hand {hand_moved}"
+    );
+    assert_eq!(c.task_mut(in_hand).unwrap().rows().nrows(), 6);
+
+    let mut b = ControllerBuilder::new(dt);
+    let robot = b.add_entity(EntitySpec::robot(ROBOT, s.robot.clone()));
+    b.add_task(TaskSpec::relative_pose(
+        "bad",
+        (robot, palm),
+        (robot, "no_frame"),
+        b_from_a,
+        Gains::critically_damped(1.0).unwrap(),
+        1.0,
+    ));
+    let e = b.build().err().unwrap();
+    assert!(matches!(e, ControllerError::UnknownFrame { .. }), "{e}");
+}
+
+#[test]
 fn a_grasp_is_made_and_a_support_broken_at_run_time_without_rebuilding() {
     let s = system();
     let dt = 0.005;
@@ -293,7 +373,7 @@ fn a_grasp_is_made_and_a_support_broken_at_run_time_without_rebuilding() {
         "stand",
         rp.pole,
         POLE,
-        grip_surface(),
+        grip_surface(&s),
         ContactKind::bilateral(1000.0).unwrap(),
     ));
     let mut c = rp.builder.build().unwrap();
@@ -351,10 +431,7 @@ fn the_cascade_imposes_the_first_stage_accelerations_and_reports_infeasible_refe
         let mut b = ControllerBuilder::new(dt);
         b.kinematic_only();
         let human = human_part(&mut b, &s, target, 1.0).human;
-        b.contact_gains(ContactGains {
-            stiffness: 100.0,
-            damping: 20.0,
-        });
+        b.contact_gains(Tuning::default().contact_gains);
         b.add_task(TaskSpec::posture(
             "human_squat",
             human,
@@ -435,9 +512,9 @@ fn bad_entity_contacts_are_typed_errors() {
     let mut bad_frame = robot_pole_builder(&s, 0.005);
     bad_frame.builder.add_contact(ContactSpec::between(
         "bad",
-        (bad_frame.robot.robot, ROBOT_HANDS[0]),
+        (bad_frame.robot.robot, ROBOT_PALMS[0]),
         (bad_frame.pole, "no_such_frame"),
-        grip_surface(),
+        grip_surface(&s),
         ContactKind::bilateral(100.0).unwrap(),
     ));
     assert!(matches!(
@@ -447,9 +524,9 @@ fn bad_entity_contacts_are_typed_errors() {
     let mut same = robot_pole_builder(&s, 0.005);
     same.builder.add_contact(ContactSpec::between(
         "self",
-        (same.robot.robot, ROBOT_HANDS[0]),
-        (same.robot.robot, ROBOT_HANDS[1]),
-        grip_surface(),
+        (same.robot.robot, ROBOT_PALMS[0]),
+        (same.robot.robot, ROBOT_PALMS[1]),
+        grip_surface(&s),
         ContactKind::bilateral(100.0).unwrap(),
     ));
     assert!(matches!(
@@ -464,9 +541,9 @@ fn bad_entity_contacts_are_typed_errors() {
     assert_eq!(ghost.index(), unknown.pole.index());
     unknown.builder.add_contact(ContactSpec::between(
         "ghost",
-        (unknown.robot.robot, ROBOT_HANDS[0]),
+        (unknown.robot.robot, ROBOT_PALMS[0]),
         (ghost, POLE),
-        grip_surface(),
+        grip_surface(&s),
         ContactKind::bilateral(100.0).unwrap(),
     ));
     assert_eq!(
