@@ -259,7 +259,8 @@ fn contact_and_collision_rows() {
         velocity: Motion::ZERO,
         placement: Se3::IDENTITY,
     };
-    s.update_surface(&sa, SurfaceOther::Anchor(Se3::IDENTITY), true).unwrap();
+    s.update_surface(&sa, SurfaceOther::Anchor(Se3::IDENTITY), true)
+        .unwrap();
     assert!(s.update_point(&a, None).is_err());
 }
 
