@@ -19,7 +19,7 @@ mod web;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::process::{Command, ExitCode};
+use std::process::{Command, ExitCode, Stdio};
 
 use anyhow::{Context, Result, bail};
 use clap::{CommandFactory, Parser};
@@ -70,28 +70,63 @@ fn build_progress_args() -> Vec<String> {
     ]
 }
 
-/// `cargo xtask test`: fetch the models, then `cargo test --workspace ARGS`.
+/// `cargo xtask test`: fetch the models, then `cargo test --workspace --release ARGS`.
+///
+/// The release profile is the one `cargo xtask scenario` builds `mrqp` and xtask with, and `cargo bench`
+/// with: the tests reuse those dependencies instead of building all of them again with another profile.
 fn test(root: &Path, cargo_args: &[String], listing: Listing) -> Result<()> {
     models::run(root, None, listing)?;
     let mujoco_dir = mujoco::link_dir(root, &mujoco::library(root)?);
     let cargo = cargo();
-    println!("test: cargo test --workspace {}", cargo_args.join(" "));
+    println!("test: cargo test --workspace --release {}", cargo_args.join(" "));
     let status = Command::new(&cargo)
-        .args(["test", "--workspace"])
+        .args(["test", "--workspace", "--release"])
         .args(cargo_args)
         .envs(mujoco::env(&mujoco_dir))
         .current_dir(root)
         .status()
         .with_context(|| format!("running `{cargo} test`"))?;
     if !status.success() {
-        bail!("`cargo test --workspace` failed ({status}); its output above names what failed");
+        bail!("`cargo test --workspace --release` failed ({status}); its output above names what failed");
     }
     Ok(())
 }
 
-/// `cargo xtask scenario|sweep ARGS`: fetch JVRC-1 and MuJoCo, then run the `mrqp` command
-/// (crates/mrqp-cli) with `ARGS` as given, `--robot-urdf` from the model cache and MuJoCo's library folder
-/// in its environment. Returns the command's exit code (0, 1 or 2; see `mrqp --help`).
+/// Builds the `mrqp` command (release) and returns its executable.
+///
+/// Built together with xtask (`-p xtask -p mrqp-cli`), so that cargo resolves the features of their shared
+/// dependencies once, the way it does for xtask itself and for `cargo xtask test`: the dependencies the
+/// `cargo xtask` alias compiled are reused, not compiled again with other features (xtask/Cargo.toml,
+/// "Feature unification").
+fn build_mrqp(root: &Path, env: &[(&'static str, String)]) -> Result<PathBuf> {
+    let cargo = cargo();
+    let out = Command::new(&cargo)
+        .arg("build")
+        .args(build_progress_args())
+        .args(["--release", "-p", "xtask", "-p", "mrqp-cli", "--bin", "mrqp"])
+        .arg("--message-format=json-render-diagnostics")
+        .envs(env.iter().cloned())
+        .current_dir(root)
+        .stderr(Stdio::inherit())
+        .output()
+        .with_context(|| format!("running `{cargo} build -p mrqp-cli`"))?;
+    if !out.status.success() {
+        bail!(
+            "building the mrqp command failed ({}); cargo's messages above say why",
+            out.status
+        );
+    }
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .filter(|m| m["reason"] == "compiler-artifact" && m["target"]["name"] == "mrqp")
+        .find_map(|m| m["executable"].as_str().map(PathBuf::from))
+        .context("cargo built mrqp-cli but named no `mrqp` executable")
+}
+
+/// `cargo xtask scenario|sweep ARGS`: fetch JVRC-1 and MuJoCo, build the `mrqp` command (crates/mrqp-cli)
+/// and run it with `ARGS` as given, `--robot-urdf` from the model cache and MuJoCo's library folder in its
+/// environment. Returns the command's exit code (0, 1 or 2; see `mrqp --help`).
 fn mrqp(command: &str, args: &[String], listing: Listing) -> Result<ExitCode> {
     let root = workspace_root();
     // The models come first even for `--help`: building `mrqp` needs MuJoCo's library. With everything
@@ -111,22 +146,16 @@ fn mrqp(command: &str, args: &[String], listing: Listing) -> Result<ExitCode> {
         forwarded.push(robot_urdf.display().to_string());
     }
     let env = mujoco::env(&mujoco::link_dir(&root, &mujoco::library(&root)?));
-    let cargo = cargo();
+    let exe = build_mrqp(&root, &env)?;
     if listing == Listing::Verbose {
-        println!(
-            "{command}: cargo run --release -p mrqp-cli --bin mrqp -- {}",
-            forwarded.join(" ")
-        );
+        println!("{command}: {} {}", exe.display(), forwarded.join(" "));
     }
-    let status = Command::new(&cargo)
-        .arg("run")
-        .args(build_progress_args())
-        .args(["--release", "-p", "mrqp-cli", "--bin", "mrqp", "--"])
+    let status = Command::new(&exe)
         .args(&forwarded)
         .envs(env)
         .current_dir(&root)
         .status()
-        .with_context(|| format!("running `{cargo} run -p mrqp-cli`"))?;
+        .with_context(|| format!("running {}", exe.display()))?;
     Ok(match status.code() {
         Some(0) => ExitCode::SUCCESS,
         Some(2) => ExitCode::from(2),
