@@ -17,7 +17,6 @@ mod replay;
 mod synth;
 mod web;
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode, Stdio};
 
@@ -47,15 +46,11 @@ fn cargo() -> String {
     std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string())
 }
 
-/// Cargo's flags for a build started by xtask whose progress shows and whose steady state prints nothing.
-///
-/// On a terminal: `--quiet` with cargo's progress bar forced on (cargo hides it under `--quiet`
-/// otherwise; the bar is erased when the build ends, so a build with nothing to do prints nothing). Off a
-/// terminal (CI logs, files): no flags, so that cargo's own lines (`Compiling ...`) show the progress.
+/// Cargo's flags for a build started by xtask whose progress shows and whose steady state prints nothing,
+/// as the `cargo xtask` alias does (.cargo/config.toml): `--quiet` with cargo's progress bar forced on
+/// (cargo hides it under `--quiet` otherwise). A build with nothing to do prints nothing; on a terminal the
+/// bar is erased when the build ends (in a log it stays as one line of `\r`-separated updates).
 fn build_progress_args() -> Vec<String> {
-    if !std::io::stderr().is_terminal() {
-        return Vec::new();
-    }
     let width = std::env::var("COLUMNS")
         .ok()
         .and_then(|c| c.parse::<u32>().ok())
