@@ -65,9 +65,9 @@ pub enum Command {
     },
     /// `models`, then every test of the workspace in the release profile.
     ///
-    /// Runs `cargo test --workspace --release ARGS...`: the release profile, so that the tests reuse the
-    /// build of `cargo xtask scenario` (and of the benches) instead of building everything again. Fails
-    /// (exit 1) when cargo test does.
+    /// Runs `cargo test --workspace --release ARGS...` (without `--workspace` when ARGS choose packages with
+    /// `-p`): the release profile, so that the tests reuse the build of `cargo xtask scenario` (and of the
+    /// benches) instead of building everything again. Fails (exit 1) when cargo test does.
     #[command(after_help = AFTER_HELP)]
     Test {
         /// Arguments for `cargo test` (e.g. `-p mrqp-spatial -- --nocapture`).

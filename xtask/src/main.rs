@@ -73,18 +73,38 @@ fn test(root: &Path, cargo_args: &[String], listing: Listing) -> Result<()> {
     models::run(root, None, listing)?;
     let mujoco_dir = mujoco::link_dir(root, &mujoco::library(root)?);
     let cargo = cargo();
-    println!("test: cargo test --workspace --release {}", cargo_args.join(" "));
+    let args = test_args(cargo_args);
+    println!("test: cargo {}", args.join(" "));
     let status = Command::new(&cargo)
-        .args(["test", "--workspace", "--release"])
-        .args(cargo_args)
+        .args(&args)
         .envs(mujoco::env(&mujoco_dir))
         .current_dir(root)
         .status()
         .with_context(|| format!("running `{cargo} test`"))?;
     if !status.success() {
-        bail!("`cargo test --workspace --release` failed ({status}); its output above names what failed");
+        bail!(
+            "`cargo {}` failed ({status}); its output above names what failed",
+            args.join(" ")
+        );
     }
     Ok(())
+}
+
+/// `cargo test --release` with `cargo_args`, and `--workspace` unless they choose packages (`-p`,
+/// `--package`; cargo would otherwise ignore them and test everything). What follows `--` goes to the test
+/// binaries and is not looked at.
+fn test_args(cargo_args: &[String]) -> Vec<String> {
+    let ours: Vec<&String> = cargo_args.iter().take_while(|a| *a != "--").collect();
+    let chooses = ours.iter().any(|a| {
+        *a == "--workspace" || *a == "--package" || a.starts_with("--package=") || a.starts_with("-p")
+    });
+    let mut args = vec!["test".to_string()];
+    if !chooses {
+        args.push("--workspace".to_string());
+    }
+    args.push("--release".to_string());
+    args.extend(cargo_args.iter().cloned());
+    args
 }
 
 /// Builds the `mrqp` command (release) and returns its executable.
@@ -264,5 +284,31 @@ fn main() -> ExitCode {
             eprintln!("error: {}", error_chain(e.as_ref()));
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::test_args;
+
+    fn args(a: &[&str]) -> Vec<String> {
+        test_args(&a.iter().map(|s| s.to_string()).collect::<Vec<_>>())
+    }
+
+    #[test]
+    fn the_test_command_tests_the_workspace_unless_packages_are_chosen() {
+        assert_eq!(args(&[]), ["test", "--workspace", "--release"]);
+        assert_eq!(
+            args(&["--", "-p"]),
+            ["test", "--workspace", "--release", "--", "-p"],
+            "after `--`: the test binaries' arguments"
+        );
+        assert_eq!(
+            args(&["-p", "mrqp-spatial"]),
+            ["test", "--release", "-p", "mrqp-spatial"]
+        );
+        assert_eq!(args(&["-pmrqp-spatial"]), ["test", "--release", "-pmrqp-spatial"]);
+        assert_eq!(args(&["--package=xtask", "--", "--nocapture"])[1], "--release");
+        assert_eq!(args(&["--workspace"]), ["test", "--release", "--workspace"]);
     }
 }
