@@ -2,7 +2,7 @@
 //!
 //! Usually started by `cargo xtask scenario ...` / `cargo xtask sweep ...`, which fetch JVRC-1 and MuJoCo
 //! first and pass `--robot-urdf`. Exit codes ([`EXIT_CODES`]): 0 done, 1 the run failed or stopped early
-//! (what it had is written), 2 a usage error. Every numeric option is bounded ([`Range`]); an error is
+//! (what it had is written), 2 a usage error. Every numeric option is bounded ([`mrqp_scenario::report::Range`], the ranges of [`mrqp_scenario::spec`]); an error is
 //! printed once, on one line, with its causes ([`error_chain`]).
 //!
 //! A scenario is a file ([`ScenarioSpec`], TOML): `mrqp scenario scenarios/balance-assist.toml`, or a
@@ -16,7 +16,7 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::{CommandFactory, Parser, Subcommand, ValueEnum};
-use mrqp_scenario::report::{Range, error_chain};
+use mrqp_scenario::report::error_chain;
 use mrqp_scenario::run::{ComTarget, ControlMode, HumanDrive, Method, RunOptions, Tuning, run_scenario};
 use mrqp_scenario::spec::ScenarioSpec;
 
@@ -24,23 +24,7 @@ use mrqp_scenario::spec::ScenarioSpec;
 const EXIT_CODES: &str = "Exit status: 0 done; 1 the run failed or stopped early (the outputs it had are \
                           written); 2 a usage error (an unknown option, a value out of its range).";
 
-/// Control rate: at 10 Hz a tick (0.1 s) is already a third of a standing humanoid's falling time
-/// constant (√(h/g) ≈ 0.3 s), so slower loops cannot balance; 10 kHz is ten times the 1 kHz goal.
-const RATE_HZ: Range = Range::closed(10.0, 10_000.0, "Hz");
-/// Duration cut: positive; an hour is far beyond any take (the shipped ones last about 12 s) and its log at
-/// 1 kHz would already hold 3.6 million rows.
-const DURATION_S: Range = Range::above(0.0, 3600.0, "s");
-/// Human stature: the generator's anthropometric tables ([`mrqp_human::HEIGHT_RANGE_M`]).
-const HEIGHT_M: Range = Range::closed(mrqp_human::HEIGHT_RANGE_M.0, mrqp_human::HEIGHT_RANGE_M.1, "m");
-/// Human mass: the generator's range ([`mrqp_human::MASS_RANGE_KG`]).
-const MASS_KG: Range = Range::closed(mrqp_human::MASS_RANGE_KG.0, mrqp_human::MASS_RANGE_KG.1, "kg");
-/// Physics step: MuJoCo's contacts of these models stay stable up to 2 ms (ADR 0011); it must also divide
-/// the control period (checked after parsing).
-const PHYSICS_STEP_S: Range = Range::above(0.0, 0.002, "s");
-/// Scale of the take's motion about its first frame: 0 holds the first frame; at 10 the recorded lean
-/// (the CoM 4.5 cm out of the support) becomes 45 cm, beyond any foothold, so larger scales only measure
-/// the inverse kinematics failing.
-const LEAN_SCALE: Range = Range::closed(0.0, 10.0, "");
+use mrqp_scenario::spec::{DURATION_S, HEIGHT_M, LEAN_SCALE, MASS_KG, PHYSICS_STEP_S, RATE_HZ};
 
 #[derive(Parser)]
 #[command(

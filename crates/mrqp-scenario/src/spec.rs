@@ -157,13 +157,24 @@ pub struct ScenarioSpec {
     pub base_dir: PathBuf,
 }
 
-/// The scenarios' accepted values (the command line's: rates, durations and the human tables' ranges).
-const RATE_HZ: Range = Range::closed(10.0, 10_000.0, "Hz");
-const DURATION_S: Range = Range::above(0.0, 3600.0, "s");
-const HEIGHT_M: Range = Range::closed(mrqp_human::HEIGHT_RANGE_M.0, mrqp_human::HEIGHT_RANGE_M.1, "m");
-const MASS_KG: Range = Range::closed(mrqp_human::MASS_RANGE_KG.0, mrqp_human::MASS_RANGE_KG.1, "kg");
-const LEAN_SCALE: Range = Range::closed(0.0, 10.0, "");
-const PHYSICS_STEP_S: Range = Range::above(0.0, 0.002, "s");
+/// The accepted values of the scenarios' numbers, in the files and on the command lines.
+/// Control rate: at 10 Hz a tick (0.1 s) is already a third of a standing humanoid's falling time
+/// constant (√(h/g) ≈ 0.3 s), so slower loops cannot balance; 10 kHz is ten times the 1 kHz goal.
+pub const RATE_HZ: Range = Range::closed(10.0, 10_000.0, "Hz");
+/// Duration cut: positive; an hour is far beyond any take (the shipped ones last about 12 s) and its log at
+/// 1 kHz would already hold 3.6 million rows.
+pub const DURATION_S: Range = Range::above(0.0, 3600.0, "s");
+/// Human stature: the generator's anthropometric tables ([`mrqp_human::HEIGHT_RANGE_M`]).
+pub const HEIGHT_M: Range = Range::closed(mrqp_human::HEIGHT_RANGE_M.0, mrqp_human::HEIGHT_RANGE_M.1, "m");
+/// Human mass: the generator's range ([`mrqp_human::MASS_RANGE_KG`]).
+pub const MASS_KG: Range = Range::closed(mrqp_human::MASS_RANGE_KG.0, mrqp_human::MASS_RANGE_KG.1, "kg");
+/// Physics step: MuJoCo's contacts of these models stay stable up to 2 ms (ADR 0011); it must also divide
+/// the control period (checked after parsing).
+pub const PHYSICS_STEP_S: Range = Range::above(0.0, 0.002, "s");
+/// Scale of the take's motion about its first frame: 0 holds the first frame; at 10 the recorded lean
+/// (the CoM 4.5 cm out of the support) becomes 45 cm, beyond any foothold, so larger scales only measure
+/// the inverse kinematics failing.
+pub const LEAN_SCALE: Range = Range::closed(0.0, 10.0, "");
 /// Weights, stiffnesses, dampings: non-negative and finite.
 const NON_NEGATIVE: Range = Range::closed(0.0, f64::MAX, "");
 
