@@ -389,7 +389,7 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
     let mut log = match log_path {
         Some(p) => Some(CsvLog::create(
             p,
-            &log_header(&c, &ctrl_entities, opts.physics.is_some()),
+            &log_header(&c, &ctrl_entities, opts.physics.is_some(), m.human.nq),
         )?),
         None => None,
     };
@@ -578,6 +578,7 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
                     &ctrl_states,
                     out,
                     opts.physics.is_some(),
+                    &rk.q,
                 )?;
             }
             if let Err(e) = stepped {
@@ -787,7 +788,12 @@ const PHYSICS_COLUMNS: [&str; 21] = [
     "physics_step_us",
 ];
 
-fn log_header(c: &Controller, entities: &[(String, Arc<Model>)], physics: bool) -> Vec<String> {
+fn log_header(
+    c: &Controller,
+    entities: &[(String, Arc<Model>)],
+    physics: bool,
+    reference_nq: usize,
+) -> Vec<String> {
     let mut h: Vec<String> = [
         "time_s",
         "grasp",
@@ -827,6 +833,8 @@ fn log_header(c: &Controller, entities: &[(String, Arc<Model>)], physics: bool) 
     if physics {
         h.extend(PHYSICS_COLUMNS.iter().map(|s| s.to_string()));
     }
+    // The motion capture's reference human of the tick (placed, lean-scaled): the replay's ghost.
+    h.extend((0..reference_nq).map(|i| format!("human_ref_q{i}")));
     h
 }
 
@@ -838,6 +846,7 @@ fn write_row(
     states: &[EntityState],
     out: &mrqp::StepOutput,
     physics: bool,
+    reference_q: &[f64],
 ) -> Result<(), ScenarioError> {
     log.push_f64(r.t)
         .push_u64(u64::from(r.grasp))
@@ -901,6 +910,7 @@ fn write_row(
         .push_f64s(&p.qp_grip_force[1])
         .push_f64(p.physics_step_us);
     }
+    log.push_f64s(reference_q);
     log.end_row()?;
     Ok(())
 }
