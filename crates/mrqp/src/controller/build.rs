@@ -239,7 +239,7 @@ fn build(b: &ControllerBuilder) -> Result<Controller, ControllerError> {
     };
     backend.setup(assembler.dims())?;
 
-    let output = initial_output(b, &layout, &contacts, &tasks, &collisions);
+    let output = initial_output(b, &layout, &contacts, &tasks);
     Ok(Controller {
         tag: b.tag,
         layout,
@@ -264,7 +264,6 @@ fn initial_output(
     layout: &VariableLayout,
     contacts: &[ContactRt],
     tasks: &[super::tasks::TaskRt],
-    _collisions: &collision::Collisions,
 ) -> StepOutput {
     StepOutput {
         status: SolveStatus::InvalidInput,
