@@ -52,6 +52,7 @@ pub mod info;
 pub mod mvn;
 pub mod mvnx;
 pub mod retarget;
+pub mod stream;
 #[cfg(feature = "testing")]
 pub mod testing;
 
