@@ -508,10 +508,15 @@ impl<R: BufRead> BvhReader<R> {
             Some(rest) => rest.to_string(),
             None => return Err(self.syntax(format!("expected `Time:`, found `{}`", short_token(&t)))),
         };
+        // The rate (1 / frame time) and every time stamp (index · frame time, ms) must be finite too: a
+        // denormal frame time has an infinite rate, a huge one overflows the later time stamps.
+        let frames = self.declared_frames.max(1) as f64;
         self.frame_time = time
             .parse::<f64>()
             .ok()
-            .filter(|t| t.is_finite() && *t > 0.0)
+            .filter(|t| {
+                t.is_finite() && *t > 0.0 && (1.0 / t).is_finite() && (frames * t * 1000.0).is_finite()
+            })
             .ok_or_else(|| self.syntax(format!("bad frame time `{}`", short_token(&time))))?;
         if !self.tokens.is_empty() {
             return Err(self.syntax("motion data on the `Frame Time:` line"));
