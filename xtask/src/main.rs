@@ -139,26 +139,19 @@ fn build_mrqp(root: &Path, env: &[(&'static str, String)]) -> Result<PathBuf> {
         .context("cargo built mrqp-cli but named no `mrqp` executable")
 }
 
-/// `cargo xtask scenario|sweep ARGS`: fetch JVRC-1 and MuJoCo, build the `mrqp` command (crates/mrqp-cli)
-/// and run it with `ARGS` as given, `--robot-urdf` from the model cache and MuJoCo's library folder in its
-/// environment. Returns the command's exit code (0, 1 or 2; see `mrqp --help`).
+/// `cargo xtask scenario|sweep ARGS`: fetch the robot models and MuJoCo, build the `mrqp` command
+/// (crates/mrqp-cli) and run it with `ARGS` as given, `--model-cache` (where `--robot NAME` finds its URDF)
+/// and MuJoCo's library folder in its environment. Returns the command's exit code (0, 1 or 2; see `mrqp --help`).
 fn mrqp(command: &str, args: &[String], listing: Listing) -> Result<ExitCode> {
     let root = workspace_root();
     // The models come first even for `--help`: building `mrqp` needs MuJoCo's library. With everything
     // cached this step prints nothing, so that `mrqp` is the first to speak (and to refuse bad arguments).
     let cache = models::run(&root, None, listing)?;
-    let robot_urdf = cache.join("jvrc1").join("jvrc1.urdf");
-    if !robot_urdf.is_file() {
-        bail!(
-            "JVRC-1 not found at {}; run `cargo xtask models`",
-            robot_urdf.display()
-        );
-    }
     let mut forwarded = vec![command.to_string()];
     forwarded.extend(args.iter().cloned());
     if !args.iter().any(|a| a == "--help" || a == "-h") {
-        forwarded.push("--robot-urdf".to_string());
-        forwarded.push(robot_urdf.display().to_string());
+        forwarded.push("--model-cache".to_string());
+        forwarded.push(cache.display().to_string());
     }
     let env = mujoco::env(&mujoco::link_dir(&root, &mujoco::library(&root)?));
     let exe = build_mrqp(&root, &env)?;

@@ -1,7 +1,9 @@
 //! `mrqp`: the paper's scenarios in closed loop (kinematic or under MuJoCo) and the lean sweep.
 //!
-//! Usually started by `cargo xtask scenario ...` / `cargo xtask sweep ...`, which fetch JVRC-1 and MuJoCo
-//! first and pass `--robot-urdf`. Exit codes ([`EXIT_CODES`]): 0 done, 1 the run failed or stopped early
+//! Usually started by `cargo xtask scenario ...` / `cargo xtask sweep ...`, which fetch the robot models and
+//! MuJoCo first and pass `--model-cache`; `--robot NAME` picks a robot of the cache (JVRC-1 by default) and
+//! `--robot-urdf FILE` any URDF whose robot the scenarios know ([`mrqp_scenario::run::robot::PROFILES`]).
+//! Exit codes ([`EXIT_CODES`]): 0 done, 1 the run failed or stopped early
 //! (what it had is written), 2 a usage error. Every numeric option is bounded ([`mrqp_scenario::report::Range`], the ranges of [`mrqp_scenario::spec`]); an error is
 //! printed once, on one line, with its causes ([`error_chain`]).
 //!
@@ -11,13 +13,14 @@
 //! `--set key=value` changes one of the file's values.
 
 use std::ffi::OsString;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::Result;
+use anyhow::{Context, Result, bail};
 use clap::{CommandFactory, Parser, Subcommand, ValueEnum};
 use mrqp_scenario::report::error_chain;
 use mrqp_scenario::run::{ComTarget, ControlMode, HumanDrive, Method, RunOptions, Tuning, run_scenario};
+use mrqp_scenario::run::robot::{JVRC1, RobotProfile};
 use mrqp_scenario::spec::ScenarioSpec;
 
 /// The exit codes, as `--help` states them.
@@ -151,9 +154,15 @@ struct RunArgs {
     /// Stop after this much of the take (s), in (0, 3600].
     #[arg(long, value_name = "S", allow_negative_numbers = true, value_parser = |s: &str| DURATION_S.parse(s))]
     duration: Option<f64>,
-    /// JVRC-1's URDF (passed by `cargo xtask`, from the model cache).
+    /// The robot, from the model cache (its feet, soles, palms and standing pose are known for these).
+    #[arg(long, value_name = "NAME", default_value = "jvrc1", value_parser = robot_name)]
+    robot: String,
+    /// The robot's URDF instead of the cache's (its `<robot name>` must be one of `--robot`'s).
     #[arg(long, value_name = "FILE")]
-    robot_urdf: PathBuf,
+    robot_urdf: Option<PathBuf>,
+    /// The model cache (passed by `cargo xtask`; default `$MRQP_MODEL_CACHE`, else ~/.cache/mrqp/models).
+    #[arg(long, value_name = "DIR")]
+    model_cache: Option<PathBuf>,
     /// The simulator closing the loop.
     #[arg(long, value_enum, default_value = "kinematic")]
     sim: SimArg,
@@ -223,9 +232,47 @@ fn workspace_root() -> PathBuf {
         .map_or(here.clone(), |p| p.to_path_buf())
 }
 
+/// `--robot`'s values: the names of the robot profiles.
+fn robot_name(s: &str) -> Result<String, String> {
+    match RobotProfile::for_model(s) {
+        Some(p) => Ok(p.name.to_string()),
+        None => Err(format!("no robot `{s}`; give one of {}", RobotProfile::known())),
+    }
+}
+
+/// The URDF of the cache's model `name`: `<cache>/index.json`'s `models.<name>.file`, as `cargo xtask models`
+/// writes it.
+fn cached_urdf(cache: Option<&Path>, name: &str) -> Result<PathBuf> {
+    let cache = match cache {
+        Some(c) => c.to_path_buf(),
+        None => match std::env::var_os("MRQP_MODEL_CACHE") {
+            Some(c) => PathBuf::from(c),
+            None => PathBuf::from(std::env::var_os("HOME").unwrap_or_default()).join(".cache/mrqp/models"),
+        },
+    };
+    let index_path = cache.join("index.json");
+    let fetch = "run `cargo xtask models` to fetch the robot models";
+    let text = std::fs::read_to_string(&index_path)
+        .with_context(|| format!("reading the model cache's index {} ({fetch})", index_path.display()))?;
+    let index: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not the model cache's index ({fetch})", index_path.display()))?;
+    let file = index["models"][name]["file"]
+        .as_str()
+        .with_context(|| format!("{} lists no model `{name}` ({fetch})", index_path.display()))?;
+    let urdf = cache.join(file);
+    if !urdf.is_file() {
+        bail!("{} is missing ({fetch})", urdf.display());
+    }
+    Ok(urdf)
+}
+
 fn options(a: &RunArgs) -> Result<(RunOptions, PathBuf)> {
     let name = a.scenario.name();
     let root = workspace_root();
+    let robot_urdf = match &a.robot_urdf {
+        Some(f) => f.clone(),
+        None => cached_urdf(a.model_cache.as_deref(), &a.robot)?,
+    };
     let method = match a.method {
         MethodArg::Single => Method::Single,
         MethodArg::Cascaded => Method::Cascaded,
@@ -262,6 +309,9 @@ fn options(a: &RunArgs) -> Result<(RunOptions, PathBuf)> {
     }
     let physics = (a.sim == SimArg::Mujoco).then(|| mrqp_cli::mujoco_physics(control, human, a.physics_step));
     let mut dir = format!("{name}-{}-{}hz", method.name(), a.rate);
+    if a.robot != JVRC1.name {
+        dir = format!("{name}-{}-{}-{}hz", a.robot, method.name(), a.rate);
+    }
     if a.sim == SimArg::Mujoco {
         dir.push_str(&format!("-mujoco-{}", control.name()));
     }
@@ -277,7 +327,7 @@ fn options(a: &RunArgs) -> Result<(RunOptions, PathBuf)> {
             scenario: name.to_string(),
             method,
             rate_hz: a.rate,
-            robot_urdf: a.robot_urdf.clone(),
+            robot_urdf,
             mocap,
             height_m: height,
             mass_kg: a.mass,

@@ -9,7 +9,7 @@
 //! # mocap = "my-take.mvnx"            # relative to this file; default: the scenario's shipped take
 //! # duration_s = 5.0                  # default: the whole take
 //! [robot]
-//! model = "jvrc1"                     # from the model cache (`cargo xtask models`)
+//! model = "jvrc1"                     # or "talos"; from the model cache (`cargo xtask models`)
 //! [human]
 //! mass_kg = 70.0                      # height_m: default the take's own (1.75 for the shipped takes)
 //! sex = "male"
@@ -87,7 +87,7 @@ pub struct ContactsSpec {
 #[derive(Clone, Debug, Default, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
-    /// A model of the cache by name (`jvrc1`).
+    /// A model of the cache by name (`jvrc1`, `talos`: the robots of `run::robot::PROFILES`).
     pub model: Option<String>,
     /// Or a URDF file (relative to the scenario file).
     pub urdf: Option<PathBuf>,
@@ -326,7 +326,8 @@ impl ScenarioSpec {
             &["torque", "position"],
         )?;
         one_of("simulator.human", &self.simulator.human, &["torque", "kinematic"])?;
-        one_of("robot.model", &self.robot.model, &["jvrc1"])?;
+        let robots: Vec<&str> = crate::run::robot::PROFILES.iter().map(|p| p.name).collect();
+        one_of("robot.model", &self.robot.model, &robots)?;
         range("rate_hz", self.rate_hz, &RATE_HZ)?;
         range("duration_s", self.duration_s, &DURATION_S)?;
         range("lean_scale", self.lean_scale, &LEAN_SCALE)?;
@@ -429,6 +430,9 @@ impl ScenarioSpec {
         }
         if let Some(v) = &self.com_target {
             push("com-target", v.clone());
+        }
+        if let Some(v) = &self.robot.model {
+            push("robot", v.clone());
         }
         if let Some(v) = &self.robot.urdf {
             push("robot-urdf", path(v));

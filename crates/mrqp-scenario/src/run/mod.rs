@@ -24,6 +24,7 @@
 
 mod outputs;
 mod physics;
+pub mod robot;
 mod system;
 
 pub use outputs::{COP_EDGE_M, Outcome, physics_run, run_scenario};
@@ -332,7 +333,7 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
     let with_human = opts.method != Method::HandTarget;
     let mut sim: Box<dyn Simulator> = match &opts.physics {
         None => {
-            let mut entities = vec![(ROBOT.to_string(), m.robot.clone(), m.q_robot.clone())];
+            let mut entities = vec![(m.profile.name.to_string(), m.robot.clone(), m.q_robot.clone())];
             if with_human {
                 entities.push((HUMAN.to_string(), m.human.clone(), q_human0.clone()));
             }
@@ -360,7 +361,7 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
     let mut ctrl_entities = Vec::new();
     let human_entity = h.human.map(|t| t.entity);
     for (name, id) in [
-        (ROBOT, Some(h.robot)),
+        (m.profile.name, Some(h.robot)),
         (HUMAN, human_entity),
         (POLE, Some(h.pole)),
     ] {
@@ -382,7 +383,7 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
     }
     let sim_human = sim.entity_names().iter().position(|x| x == HUMAN);
     let mut reader = match &opts.physics {
-        Some(_) => Some(physics::PhysicsReader::new(sim.as_ref())?),
+        Some(_) => Some(physics::PhysicsReader::new(sim.as_ref(), m.profile.name)?),
         None => None,
     };
     let pole_index = sim_of[sim_of.len() - 1];
@@ -395,7 +396,7 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
     };
 
     // Support polygons (the feet never move).
-    let robot_polygon = SupportPolygon::from_points(&system::robot_sole_corners(&m.robot, &m.q_robot)?)?;
+    let robot_polygon = SupportPolygon::from_points(&system::robot_sole_corners(&m, &m.q_robot)?)?;
     let human_polygon = SupportPolygon::from_points(&system::human_sole_corners(&m, &q_human0)?)?;
     let p_robot = robot_polygon.centroid();
     let href = world_from_href.translation;
@@ -407,7 +408,8 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
     let robot_mass = m.robot.total_mass();
     let c_robot0 = center_of_mass(&m.robot, &mut Data::new(&m.robot), &m.q_robot, None, None)?;
 
-    let palm_ids = [m.robot.frame_id(ROBOT_PALMS[0]), m.robot.frame_id(ROBOT_PALMS[1])];
+    let palms = m.profile.palm_frames();
+    let palm_ids = [m.robot.frame_id(palms[0]), m.robot.frame_id(palms[1])];
     let hpalm_ids = [m.human.frame_id(HUMAN_PALMS[0]), m.human.frame_id(HUMAN_PALMS[1])];
 
     let reach_ticks = (REACH_S / dt).round() as usize;

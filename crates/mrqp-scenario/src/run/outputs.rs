@@ -437,10 +437,11 @@ fn write_replay(
     runs: &[RunResult],
     summary: &Summary,
 ) -> Result<(), String> {
-    use super::{HUMAN, HUMAN_PALMS, POLE, ROBOT, ROBOT_PALMS};
+    use super::{HUMAN, HUMAN_PALMS, POLE};
     use mrqp_replay::{ArrowAt, ContactArrow, Entity, Ghost, Look, ReplayInput, RunInput};
     let (_, human) = super::read_take(opts).map_err(|e| e.to_string())?;
     let m = super::load_models(&opts.robot_urdf, human).map_err(|e| e.to_string())?;
+    let (robot, palms) = (m.profile.name, m.profile.palm_frames());
     let arrow = |contact: &str, entity: &str, at: ArrowAt| ContactArrow {
         contact: contact.to_string(),
         entity: entity.to_string(),
@@ -476,7 +477,7 @@ fn write_replay(
                 _ => format!("log_{}.csv", r.method.name()),
             }),
             supports: vec![
-                (ROBOT.to_string(), r.robot_polygon.clone()),
+                (robot.to_string(), r.robot_polygon.clone()),
                 (HUMAN.to_string(), r.human_polygon.clone()),
             ],
             stopped: r.stopped.as_ref().map(|e| e.to_string()),
@@ -487,7 +488,7 @@ fn write_replay(
         subtitle,
         entities: vec![
             Entity {
-                name: ROBOT,
+                name: robot,
                 model: &m.robot,
                 look: Look::Urdf(&opts.robot_urdf),
             },
@@ -508,12 +509,12 @@ fn write_replay(
             label: "motion capture reference",
         }],
         contacts: vec![
-            arrow("robot_left_foot", ROBOT, ArrowAt::Floor),
-            arrow("robot_right_foot", ROBOT, ArrowAt::Floor),
+            arrow("robot_left_foot", robot, ArrowAt::Floor),
+            arrow("robot_right_foot", robot, ArrowAt::Floor),
             arrow("human_right_foot", HUMAN, ArrowAt::Floor),
             arrow("human_left_foot", HUMAN, ArrowAt::Floor),
-            arrow("robot_right_grip", ROBOT, at(ROBOT_PALMS[0])),
-            arrow("robot_left_grip", ROBOT, at(ROBOT_PALMS[1])),
+            arrow("robot_right_grip", robot, at(palms[0])),
+            arrow("robot_left_grip", robot, at(palms[1])),
             arrow("human_right_grip", HUMAN, at(HUMAN_PALMS[0])),
             arrow("human_left_grip", HUMAN, at(HUMAN_PALMS[1])),
             arrow("human_hand_target", POLE, at(POLE)),

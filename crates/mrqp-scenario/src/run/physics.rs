@@ -32,9 +32,7 @@ use mrqp_sim::{
 };
 
 use super::ScenarioError;
-use super::system::{
-    HUMAN, HUMAN_PALMS, HUMAN_SOLES, MU, Models, POLE, ROBOT, ROBOT_FEET, ROBOT_PALMS, jvrc1_sole,
-};
+use super::system::{HUMAN, HUMAN_PALMS, HUMAN_SOLES, MU, Models, POLE};
 
 /// Builds a physics engine for a world.
 pub type EngineFactory = Arc<dyn Fn(&World) -> Result<Box<dyn Simulator>, SimError> + Send + Sync>;
@@ -155,14 +153,16 @@ pub const ROBOT_GRIPS: [&str; 2] = ["robot_right_grip", "robot_left_grip"];
 /// The human's grips.
 pub const HUMAN_GRIPS: [&str; 2] = ["human_right_grip", "human_left_grip"];
 
-fn sole_specs_robot() -> Result<Vec<SoleSpec>, ScenarioError> {
-    ROBOT_FEET
+fn sole_specs_robot(m: &Models) -> Result<Vec<SoleSpec>, ScenarioError> {
+    let p = m.profile;
+    p.feet
         .iter()
         .map(|f| {
-            let (c, half) =
-                jvrc1_sole(f).ok_or_else(|| ScenarioError::Setup(format!("no JVRC-1 sole for frame {f}")))?;
+            let (c, half) = p
+                .sole(f)
+                .ok_or_else(|| ScenarioError::Setup(format!("no {} sole for frame {f}", p.title)))?;
             Ok(SoleSpec {
-                name: format!("{ROBOT}/{f}"),
+                name: format!("{}/{f}", p.name),
                 frame: f.to_string(),
                 frame_from_sole: Se3::from_translation(c),
                 half_x: half[0],
@@ -271,14 +271,14 @@ pub fn world(
     human_armature[..6].iter_mut().for_each(|x| *x = 0.0);
     let entities = vec![
         WorldEntity {
-            name: ROBOT.into(),
+            name: m.profile.name.into(),
             model: robot.clone(),
             initial: EntityState {
                 q: m.q_robot.clone(),
                 v: vec![0.0; robot.nv],
             },
             drive,
-            soles: sole_specs_robot()?,
+            soles: sole_specs_robot(m)?,
             body_shapes: true,
             armature,
             damping: {
@@ -324,7 +324,7 @@ pub fn world(
         });
         welds.push(Weld {
             name: ROBOT_GRIPS[i].into(),
-            a: (ROBOT.into(), ROBOT_PALMS[i].into()),
+            a: (m.profile.name.into(), m.profile.palms[i].name.into()),
             b: (POLE.into(), POLE.into()),
             active: false,
         });
@@ -393,15 +393,17 @@ pub struct PhysicsReader {
 }
 
 impl PhysicsReader {
-    /// A reader for `sim` (entities `jvrc1`, `human`, `pole`; welds named as [`ROBOT_GRIPS`]).
-    pub fn new(sim: &dyn Simulator) -> Result<Self, ScenarioError> {
+    /// A reader for `sim` (entities `robot` (the robot's entity name), `human`, `pole`; welds named as
+    /// [`ROBOT_GRIPS`]).
+    pub fn new(sim: &dyn Simulator, robot: &str) -> Result<Self, ScenarioError> {
         let idx = |n: &str| {
             sim.entity_names()
                 .iter()
                 .position(|x| x == n)
                 .ok_or_else(|| ScenarioError::Setup(format!("the simulation has no entity {n}")))
         };
-        let (robot, human, pole) = (idx(ROBOT)?, idx(HUMAN)?, idx(POLE)?);
+        let robot_name = robot;
+        let (robot, human, pole) = (idx(robot_name)?, idx(HUMAN)?, idx(POLE)?);
         let meas = sim
             .measurements()
             .ok_or_else(|| ScenarioError::Setup("the physics engine reports no measurements".into()))?;
@@ -409,7 +411,7 @@ impl PhysicsReader {
             .soles
             .iter()
             .enumerate()
-            .filter(|(_, s)| s.name.starts_with(&format!("{ROBOT}/")))
+            .filter(|(_, s)| s.name.starts_with(&format!("{robot_name}/")))
             .map(|(i, _)| i)
             .collect();
         let weld = |n: &str| {

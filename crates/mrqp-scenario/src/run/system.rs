@@ -1,5 +1,6 @@
-//! The three-entity system of the scenarios: JVRC-1 (from its registry package), the generated human, the
-//! pole; their contacts, tasks and the controller of each reconstruction method.
+//! The three-entity system of the scenarios: a humanoid robot (JVRC-1 by default, or another of
+//! [`super::robot::PROFILES`], from its registry package), the generated human, the pole; their contacts, tasks
+//! and the controller of each reconstruction method.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -16,17 +17,20 @@ use mrqp_dynamics::{
 };
 
 use super::ScenarioError;
+use super::robot::{JVRC1, RobotProfile};
 
-/// Entity names.
-pub const ROBOT: &str = "jvrc1";
+/// JVRC-1's entity name (the default robot's; another robot's entity is named after its profile,
+/// [`Models::profile`]).
+pub const ROBOT: &str = JVRC1.name;
 /// The human entity.
 pub const HUMAN: &str = "human";
 /// The pole entity.
 pub const POLE: &str = "pole";
 /// JVRC-1's ankle frames (left, right).
-pub const ROBOT_FEET: [&str; 2] = ["L_ANKLE_P_S", "R_ANKLE_P_S"];
-/// JVRC-1's palm frames added to its model (right, left), 9 cm below the wrist.
-pub const ROBOT_PALMS: [&str; 2] = ["r_palm", "l_palm"];
+pub const ROBOT_FEET: [&str; 2] = JVRC1.feet;
+/// JVRC-1's palm frames added to its model (right, left), 9 cm below the wrist (every profile names its palms
+/// so).
+pub const ROBOT_PALMS: [&str; 2] = [JVRC1.palms[0].name, JVRC1.palms[1].name];
 /// The human's palm frames (right, left).
 pub const HUMAN_PALMS: [&str; 2] = ["RightPalm", "LeftPalm"];
 /// The human's sole frames (right, left).
@@ -35,10 +39,10 @@ pub const HUMAN_SOLES: [&str; 2] = ["RightSole", "LeftSole"];
 pub const MU: f64 = 0.7;
 /// Centre of JVRC-1's sole rectangle in its ankle frame (`L_ANKLE_P_S`, `R_ANKLE_P_S`; m): the sole plane is
 /// the ankle frame's x-y plane moved to this point (no rotation). See [`jvrc1_sole`].
-pub const JVRC1_SOLE_CENTRE: [f64; 3] = [0.030310330912470818, -0.001216750591993332, -0.10773589462041855];
+pub const JVRC1_SOLE_CENTRE: [f64; 3] = JVRC1.sole_centre;
 /// Half sizes of JVRC-1's sole rectangle along the ankle frame's x and y axes (m): 0.2 m × 0.08 m.
 /// See [`jvrc1_sole`].
-pub const JVRC1_SOLE_HALF: [f64; 2] = [0.1, 0.04];
+pub const JVRC1_SOLE_HALF: [f64; 2] = JVRC1.sole_half;
 
 /// JVRC-1's sole for the ankle frame `ankle_frame` (one of [`ROBOT_FEET`]): the centre of its rectangle in
 /// that frame (m) and its half sizes along the frame's x and y axes (m); `None` for another frame.
@@ -59,10 +63,7 @@ pub const JVRC1_SOLE_HALF: [f64; 2] = [0.1, 0.04];
 /// is kept for both feet (the rectangle, y ∈ [−0.0412, 0.0388], is inside the footprint either way). Along
 /// x the rectangle, [−0.0697, 0.1303], overhangs the mesh's heel by 8 mm and stops 7 mm short of its toe.
 pub fn jvrc1_sole(ankle_frame: &str) -> Option<(Vec3, [f64; 2])> {
-    ROBOT_FEET.contains(&ankle_frame).then(|| {
-        let [x, y, z] = JVRC1_SOLE_CENTRE;
-        (Vec3::new(x, y, z), JVRC1_SOLE_HALF)
-    })
+    JVRC1.sole(ankle_frame)
 }
 /// Pole mass (kg), radius and length (m).
 pub const POLE_MASS: f64 = 5.0;
@@ -92,7 +93,9 @@ impl Method {
 
 /// The models and initial configurations.
 pub struct Models {
-    /// JVRC-1 with palm frames.
+    /// What the scenarios know of the robot (picked by its URDF's name).
+    pub profile: &'static RobotProfile,
+    /// The robot with its palm frames.
     pub robot: Arc<Model>,
     /// The generated human.
     pub human: Arc<Model>,
@@ -100,16 +103,16 @@ pub struct Models {
     pub human_model: mrqp_human::HumanModel,
     /// The pole.
     pub pole: Arc<Model>,
-    /// JVRC-1 standing (bent knees, arms down), soles on z = 0 around the origin, facing +x.
+    /// The robot standing (bent knees, arms down), soles on z = 0 around the origin, facing +x.
     pub q_robot: Vec<f64>,
 }
 
 /// The contact surfaces of these models, the ones the scenarios' controllers use (for controllers of the
 /// same system built otherwise, e.g. in tests and benchmarks).
 impl Models {
-    /// JVRC-1's sole on `ankle_frame` (one of [`ROBOT_FEET`]): the four corners of [`jvrc1_sole`]'s rectangle.
+    /// The robot's sole on `ankle_frame` (one of its profile's feet): the four corners of its rectangle.
     pub fn robot_sole(&self, ankle_frame: &str) -> Result<ContactSurface, ScenarioError> {
-        robot_sole(ankle_frame)
+        robot_sole(self.profile, ankle_frame)
     }
 
     /// The human's sole `name` (one of [`HUMAN_SOLES`]): the rectangle of its contact surface.
@@ -137,24 +140,36 @@ pub fn placement(model: &Model, data: &mut Data, q: &[f64], frame: &str) -> Resu
     Ok(frame_placement(model, data, f)?)
 }
 
-/// Loads JVRC-1 (`urdf`: its URDF from the model cache) and builds the human and the pole.
+/// Loads the robot (`urdf`: its URDF, e.g. from the model cache; its `<robot name>` picks its
+/// [`RobotProfile`]) and builds the human and the pole.
 pub fn load_models(urdf: &Path, human_model: mrqp_human::HumanModel) -> Result<Models, ScenarioError> {
     let mut spec = mrqp_urdf::load_file(urdf, RootJoint::FreeFlyer)
         .map_err(|e| ScenarioError::Setup(format!("robot model: {e}")))?
         .spec;
-    for (name, link) in [(ROBOT_PALMS[0], "R_WRIST_Y_S"), (ROBOT_PALMS[1], "L_WRIST_Y_S")] {
+    let profile = RobotProfile::for_model(&spec.name).ok_or_else(|| {
+        ScenarioError::Setup(format!(
+            "robot model {}: the scenarios know no robot named `{}` (its feet, soles, palms and standing pose); \
+             known: {}",
+            urdf.display(),
+            spec.name,
+            RobotProfile::known()
+        ))
+    })?;
+    for palm in profile.palms {
+        let [x, y, z] = palm.offset;
         spec.frames.push(FrameSpec {
-            name: name.to_string(),
-            link: link.to_string(),
-            link_from_frame: Se3::from_translation(Vec3::new(0.0, 0.0, -0.09)),
+            name: palm.name.to_string(),
+            link: palm.link.to_string(),
+            link_from_frame: Se3::from_translation(Vec3::new(x, y, z)),
         });
     }
     let robot = Arc::new(Model::compile(&spec)?);
     let human = Arc::new(Model::compile(&human_model.spec)?);
     let pole_spec = ModelSpec::rigid_body(POLE, POLE, InertialSpec::solid_cylinder_y(POLE_MASS, 0.015, 1.0));
     let pole = Arc::new(Model::compile(&pole_spec)?);
-    let q_robot = robot_standing(&robot)?;
+    let q_robot = robot_standing(&robot, profile)?;
     Ok(Models {
+        profile,
         robot,
         human,
         human_model,
@@ -171,9 +186,9 @@ fn set_joint(model: &Model, q: &mut [f64], name: &str, value: f64) -> Result<(),
     Ok(())
 }
 
-/// JVRC-1 standing: 1-DoF joints at 0 moved 5 % of their range inside their limits, knees bent (knee 0.6
-/// rad, hip pitch −0.3 − δ, ankle pitch −0.3 + δ), elbows bent 0.5 rad; the base is then moved so that the
-/// midpoint of the two sole centres ([`jvrc1_sole`]) is the origin. The leg pitch angles sum to zero, so the
+/// The robot standing ([`super::robot::StandingRecipe`]; for JVRC-1: 1-DoF joints at 0 moved 5 % of their
+/// range inside their limits, knees bent (knee 0.6 rad, hip pitch −0.3 − δ, ankle pitch −0.3 + δ), elbows bent
+/// 0.5 rad); the base is then moved so that the midpoint of the two sole centres is the origin. The leg pitch angles sum to zero, so the
 /// soles are parallel to the upright pelvis and both sole planes are z = 0.
 ///
 /// `δ` (rad) puts the CoM's ground projection above that midpoint along x, the support polygon's centre
@@ -181,7 +196,8 @@ fn set_joint(model: &Model, q: &mut [f64], name: &str, value: f64) -> Result<(),
 /// robot's CoM target starts at this CoM and moves with the hands' moment about the support centre (see
 /// the run's module docs), which assumes the standing CoM above that centre. Along y the CoM stays on the
 /// robot's sagittal plane, 1.2 mm from the soles' midpoint (the sole centres' common y offset).
-fn robot_standing(model: &Model) -> Result<Vec<f64>, ScenarioError> {
+fn robot_standing(model: &Model, profile: &RobotProfile) -> Result<Vec<f64>, ScenarioError> {
+    let recipe = &profile.standing;
     let mut q = vec![0.0; model.nq];
     neutral(model, &mut q)?;
     for j in 1..model.njoints {
@@ -192,20 +208,21 @@ fn robot_standing(model: &Model) -> Result<Vec<f64>, ScenarioError> {
             q[iq] = 0.0f64.clamp(lo + m, up - m);
         }
     }
-    for side in ["L", "R"] {
-        set_joint(model, &mut q, &format!("{side}_KNEE"), 0.6)?;
-        set_joint(model, &mut q, &format!("{side}_ELBOW_P"), -0.5)?;
+    for side in 0..2 {
+        set_joint(model, &mut q, recipe.knees[side], recipe.knee_rad)?;
+        set_joint(model, &mut q, recipe.elbows[side], recipe.elbow_rad)?;
     }
     let mut data = Data::new(model);
     // The soles' midpoint (world) with the legs at δ, and the CoM's x offset from it.
     let mut legs = |q: &mut [f64], delta: f64| -> Result<(Vec3, f64), ScenarioError> {
-        for side in ["L", "R"] {
-            set_joint(model, q, &format!("{side}_HIP_P"), -0.3 - delta)?;
-            set_joint(model, q, &format!("{side}_ANKLE_P"), -0.3 + delta)?;
+        let half = 0.5 * recipe.knee_rad;
+        for side in 0..2 {
+            set_joint(model, q, recipe.hip_pitches[side], -half - delta)?;
+            set_joint(model, q, recipe.ankle_pitches[side], -half + delta)?;
         }
         let mut mid = Vec3::ZERO;
-        for f in ROBOT_FEET {
-            let (centre, _) = sole_of(f)?;
+        for f in profile.feet {
+            let (centre, _) = sole_of(profile, f)?;
             mid += placement(model, &mut data, q, f)?.act_point(centre) * 0.5;
         }
         let com = center_of_mass(model, &mut data, q, None, None)?;
@@ -225,7 +242,8 @@ fn robot_standing(model: &Model) -> Result<Vec<f64>, ScenarioError> {
     }
     if !(e1.abs() < 1e-9 && d1.abs() < 0.3) {
         return Err(ScenarioError::Setup(format!(
-            "JVRC-1 standing: no leg pitch puts the CoM above the soles (offset {e1} m at δ = {d1} rad)"
+            "{} standing: no leg pitch puts the CoM above the soles (offset {e1} m at δ = {d1} rad)",
+            profile.title
         )));
     }
     let (mid, _) = legs(&mut q, d1)?;
@@ -255,13 +273,13 @@ fn ground_corners(
     Ok(out)
 }
 
-/// The corners of the robot's two soles ([`jvrc1_sole`]) on the ground at `q` (m).
-pub fn robot_sole_corners(model: &Model, q: &[f64]) -> Result<Vec<[f64; 2]>, ScenarioError> {
+/// The corners of the robot's two soles on the ground at `q` (m).
+pub fn robot_sole_corners(m: &Models, q: &[f64]) -> Result<Vec<[f64; 2]>, ScenarioError> {
     let mut soles = Vec::with_capacity(2);
-    for f in ROBOT_FEET {
-        soles.push((f, robot_sole(f)?));
+    for f in m.profile.feet {
+        soles.push((f, robot_sole(m.profile, f)?));
     }
-    ground_corners(model, q, &soles)
+    ground_corners(&m.robot, q, &soles)
 }
 
 /// The corners of the human's two soles on the ground at `q` (m).
@@ -273,14 +291,15 @@ pub fn human_sole_corners(m: &Models, q: &[f64]) -> Result<Vec<[f64; 2]>, Scenar
     ground_corners(&m.human, q, &soles)
 }
 
-fn sole_of(ankle_frame: &str) -> Result<(Vec3, [f64; 2]), ScenarioError> {
-    jvrc1_sole(ankle_frame)
-        .ok_or_else(|| ScenarioError::Setup(format!("JVRC-1 has no sole on {ankle_frame}")))
+fn sole_of(profile: &RobotProfile, ankle_frame: &str) -> Result<(Vec3, [f64; 2]), ScenarioError> {
+    profile
+        .sole(ankle_frame)
+        .ok_or_else(|| ScenarioError::Setup(format!("{} has no sole on {ankle_frame}", profile.title)))
 }
 
-/// The contact surface of the sole of `ankle_frame`: the four corners of [`jvrc1_sole`]'s rectangle.
-fn robot_sole(ankle_frame: &str) -> Result<ContactSurface, ScenarioError> {
-    let (centre, [hx, hy]) = sole_of(ankle_frame)?;
+/// The contact surface of the sole of `ankle_frame`: the four corners of its rectangle.
+fn robot_sole(profile: &RobotProfile, ankle_frame: &str) -> Result<ContactSurface, ScenarioError> {
+    let (centre, [hx, hy]) = sole_of(profile, ankle_frame)?;
     Ok(ContactSurface::rectangle(hx, hy, Se3::from_translation(centre))?)
 }
 
@@ -375,7 +394,7 @@ pub struct HumanTasks {
 /// The handles the scenario runner drives each tick, from [`controller_builder`].
 #[derive(Clone, Copy, Debug)]
 pub struct SystemHandles {
-    /// JVRC-1.
+    /// The robot.
     pub robot: EntityId,
     /// The pole.
     pub pole: EntityId,
@@ -422,13 +441,13 @@ fn robot_part(
     ));
     b.add_joint_limit_dampers(robot);
     let mut feet = Vec::with_capacity(2);
-    for (f, name) in ROBOT_FEET.iter().zip(["robot_left_foot", "robot_right_foot"]) {
+    for (f, name) in m.profile.feet.iter().zip(["robot_left_foot", "robot_right_foot"]) {
         let kind = ContactKind::unilateral(MU, 4)?;
         feet.push(b.add_contact(ContactSpec::with_environment(
             name,
             robot,
             *f,
-            robot_sole(f)?,
+            robot_sole(m.profile, f)?,
             kind,
         )));
     }
@@ -444,7 +463,7 @@ fn robot_part(
         ("robot_right_hand", "robot_right_grip"),
         ("robot_left_hand", "robot_left_grip"),
     ];
-    for (palm, (hand, grip)) in ROBOT_PALMS.iter().zip(names) {
+    for (palm, (hand, grip)) in m.profile.palm_frames().iter().zip(names) {
         let task = TaskSpec::mirrored_hand(
             hand,
             robot,
@@ -507,10 +526,10 @@ pub fn human_part(
     })
 }
 
-/// The entities: JVRC-1, the human (with `human`) and the pole, an unactuated rigid body moved by the
+/// The entities: the robot, the human (with `human`) and the pole, an unactuated rigid body moved by the
 /// hands holding it and gravity. The order is the controller's (and the log's).
 fn entities(b: &mut ControllerBuilder, m: &Models, human: bool) -> (EntityId, Option<EntityId>, EntityId) {
-    let robot = b.add_entity(EntitySpec::robot(ROBOT, m.robot.clone()));
+    let robot = b.add_entity(EntitySpec::robot(m.profile.name, m.robot.clone()));
     let human = human.then(|| b.add_entity(EntitySpec::robot(HUMAN, m.human.clone())));
     let pole = b.add_entity(EntitySpec::object(POLE, m.pole.clone()));
     (robot, human, pole)
@@ -546,12 +565,19 @@ pub const COLLISION_DAMPER: DamperParams = DamperParams {
     damping_offset: 0.02,
 };
 
-fn collision_part(b: &mut ControllerBuilder, robot: EntityId, human: EntityId) -> Result<(), ScenarioError> {
+fn collision_part(
+    b: &mut ControllerBuilder,
+    robot: EntityId,
+    human: EntityId,
+    profile: &RobotProfile,
+) -> Result<(), ScenarioError> {
     let palm = Geometry::sphere(0.06, Se3::IDENTITY)?;
+    let ([hx, hy, hz], [cx, cy, cz]) = (profile.chest_half, profile.chest_centre);
     let chest = Geometry::cuboid(
-        Vec3::new(0.1, 0.14, 0.12),
-        Se3::from_translation(Vec3::new(0.0, 0.0, 0.2)),
+        Vec3::new(hx, hy, hz),
+        Se3::from_translation(Vec3::new(cx, cy, cz)),
     )?;
+    let palms = profile.palm_frames();
     let torso = Geometry::capsule(
         Vec3::new(0.0, 0.0, -0.1),
         Vec3::new(0.0, 0.0, 0.15),
@@ -562,15 +588,15 @@ fn collision_part(b: &mut ControllerBuilder, robot: EntityId, human: EntityId) -
     let robot_parts = [
         (
             "right_palm",
-            b.add_collision_geometry(robot, ROBOT_PALMS[0], "right_palm", palm.clone()),
+            b.add_collision_geometry(robot, palms[0], "right_palm", palm.clone()),
         ),
         (
             "left_palm",
-            b.add_collision_geometry(robot, ROBOT_PALMS[1], "left_palm", palm),
+            b.add_collision_geometry(robot, palms[1], "left_palm", palm),
         ),
         (
             "chest",
-            b.add_collision_geometry(robot, "WAIST_R_S", "chest", chest),
+            b.add_collision_geometry(robot, profile.chest_link, "chest", chest),
         ),
     ];
     let human_parts = [
@@ -675,7 +701,7 @@ pub fn controller_builder(
         Some(human) => {
             let tasks = human_part(&mut b, human, m, q_human0, t)?;
             let held = human_grips(&mut b, human, pole)?;
-            collision_part(&mut b, robot, human)?;
+            collision_part(&mut b, robot, human, m.profile)?;
             let stage_human = if method == Method::Cascaded {
                 // The first stage tracks the mocap on the human holding the pole (kinematics only), so
                 // that its palm accelerations keep the pole rigid.
