@@ -66,7 +66,7 @@ fn balance_assist_the_robot_pulls_leans_back_and_stays_balanced() {
     assert!(cascaded.hands_max < s.human_tracking_error_m.hands_max);
     // The robot unaware of the human's dynamics pulls far less.
     let c = s.comparison.as_ref().unwrap();
-    let hand_target = c.metrics["hand_target_robot_pull_force_max_n"];
+    let hand_target = c.metrics["hand_target_robot_pull_force_both_hands_max_n"];
     assert!(
         hand_target < 0.5 * s.robot_pull_force_n.max,
         "{hand_target} vs {}",

@@ -214,7 +214,7 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
         panels: vec![
             series(
                 series(
-                    LinePlot::new("hand position error", "time (s)", "error (m)"),
+                    LinePlot::new("worst hand position error", "time (s)", "error (m)"),
                     single,
                     "single MRQP",
                     |t| t.hand_error,
@@ -350,17 +350,17 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
     s.plots = plots;
     let hp = pull(hand);
     let mut metrics = std::collections::BTreeMap::new();
-    metrics.insert("hand_target_robot_pull_force_max_n".to_string(), hp.max);
+    metrics.insert("hand_target_robot_pull_force_both_hands_max_n".to_string(), hp.max);
     metrics.insert(
-        "hand_target_robot_pull_force_mean_while_human_outside_n".to_string(),
+        "hand_target_robot_pull_force_both_hands_mean_while_human_outside_n".to_string(),
         hp.mean_while_human_outside,
     );
     metrics.insert(
-        "whole_body_robot_pull_force_max_n".to_string(),
+        "whole_body_robot_pull_force_both_hands_max_n".to_string(),
         s.robot_pull_force_n.max,
     );
     metrics.insert(
-        "whole_body_robot_pull_force_mean_while_human_outside_n".to_string(),
+        "whole_body_robot_pull_force_both_hands_mean_while_human_outside_n".to_string(),
         s.robot_pull_force_n.mean_while_human_outside,
     );
     metrics.insert(
