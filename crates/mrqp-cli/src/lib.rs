@@ -198,9 +198,14 @@ pub fn sweep(opts: &RunOptions, scales: &[f64], out_dir: &Path) -> Result<Vec<Sw
         });
     }
     let json = serde_json::to_string_pretty(&rows).context("serialising the sweep")?;
-    std::fs::write(out_dir.join("sweep.json"), json + "\n").context("writing sweep.json")?;
-    std::fs::write(out_dir.join("sweep.md"), sweep_table(&rows, opts, &physics))
-        .context("writing sweep.md")?;
+    // Each file appears complete or not at all (a temporary name, renamed when written).
+    mrqp_scenario::report::write_atomic(out_dir.join("sweep.json"), (json + "\n").as_bytes())
+        .context("writing sweep.json")?;
+    mrqp_scenario::report::write_atomic(
+        out_dir.join("sweep.md"),
+        sweep_table(&rows, opts, &physics).as_bytes(),
+    )
+    .context("writing sweep.md")?;
     Ok(rows)
 }
 

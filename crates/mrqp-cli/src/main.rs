@@ -19,8 +19,8 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, bail};
 use clap::{CommandFactory, Parser, Subcommand, ValueEnum};
 use mrqp_scenario::report::error_chain;
-use mrqp_scenario::run::{ComTarget, ControlMode, HumanDrive, Method, RunOptions, Tuning, run_scenario};
 use mrqp_scenario::run::robot::{JVRC1, RobotProfile};
+use mrqp_scenario::run::{ComTarget, ControlMode, HumanDrive, Method, RunOptions, Tuning, run_scenario};
 use mrqp_scenario::spec::ScenarioSpec;
 
 /// The exit codes, as `--help` states them.
@@ -252,10 +252,18 @@ fn cached_urdf(cache: Option<&Path>, name: &str) -> Result<PathBuf> {
     };
     let index_path = cache.join("index.json");
     let fetch = "run `cargo xtask models` to fetch the robot models";
-    let text = std::fs::read_to_string(&index_path)
-        .with_context(|| format!("reading the model cache's index {} ({fetch})", index_path.display()))?;
-    let index: serde_json::Value = serde_json::from_str(&text)
-        .with_context(|| format!("{} is not the model cache's index ({fetch})", index_path.display()))?;
+    let text = std::fs::read_to_string(&index_path).with_context(|| {
+        format!(
+            "reading the model cache's index {} ({fetch})",
+            index_path.display()
+        )
+    })?;
+    let index: serde_json::Value = serde_json::from_str(&text).with_context(|| {
+        format!(
+            "{} is not the model cache's index ({fetch})",
+            index_path.display()
+        )
+    })?;
     let file = index["models"][name]["file"]
         .as_str()
         .with_context(|| format!("{} lists no model `{name}` ({fetch})", index_path.display()))?;

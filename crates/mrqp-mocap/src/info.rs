@@ -315,20 +315,31 @@ pub fn write_angles_csv_streaming<R: BufRead, W: Write>(
 }
 
 /// `cargo xtask mocap angles INPUT.mvnx --out OUTPUT.csv`: streams `input` into `output`; returns the rows.
+/// The rows go to a hidden temporary file beside `output` (`.NAME.tmp`), renamed to `output` when the take
+/// was read to its end: a take that fails half way leaves no partial CSV (and an older `output` untouched).
 pub fn mvnx_angles_to_csv(input: impl AsRef<Path>, output: impl AsRef<Path>) -> Result<usize, MocapError> {
     let output = output.as_ref();
-    let mut reader = MvnxReader::open(input)?;
-    let f = File::create(output).map_err(|e| MocapError::Io {
+    let io = |source| MocapError::Io {
         file: output.to_path_buf(),
-        source: e,
-    })?;
-    write_angles_csv_streaming(&mut reader, BufWriter::new(f)).map_err(|e| match e {
-        MocapError::Io { source, file } if file == Path::new("<csv output>") => MocapError::Io {
-            file: output.to_path_buf(),
-            source,
-        },
-        other => other,
-    })
+        source,
+    };
+    let mut reader = MvnxReader::open(input)?;
+    let name = output
+        .file_name()
+        .map_or_else(|| "angles.csv".into(), |n| n.to_string_lossy());
+    let tmp = output.with_file_name(format!(".{name}.tmp"));
+    let f = File::create(&tmp).map_err(io)?;
+    let written = write_angles_csv_streaming(&mut reader, BufWriter::new(f))
+        .map_err(|e| match e {
+            MocapError::Io { source, file } if file == Path::new("<csv output>") => io(source),
+            other => other,
+        })
+        .and_then(|rows| std::fs::rename(&tmp, output).map(|()| rows).map_err(io));
+    if written.is_err() {
+        // Best effort: the temporary file is the only trace of the failed write.
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written
 }
 
 /// Reads an MVNX or BVH file (format detected) into a clip; BVH with [`BvhOptions::default`].

@@ -183,6 +183,21 @@ fn angles_csv_file_to_file() {
     assert_eq!(text.lines().count(), 31);
     let e = mvnx_angles_to_csv(&input, dir.path().join("missing/dir/x.csv")).unwrap_err();
     assert!(e.to_string().contains("missing/dir/x.csv"), "{e}");
+    // A take that fails half way leaves the older output as it was and no temporary file.
+    let mvnx = std::fs::read_to_string(&input).unwrap();
+    let cut = mvnx.rfind("<frame ").unwrap();
+    let broken = dir.path().join("broken.mvnx");
+    std::fs::write(&broken, format!("{}<frame time=\"x\">garbage", &mvnx[..cut])).unwrap();
+    assert!(mvnx_angles_to_csv(&broken, &output).is_err());
+    assert_eq!(std::fs::read_to_string(&output).unwrap(), text);
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert!(
+        names.iter().all(|n| !n.to_string_lossy().ends_with(".tmp")),
+        "{names:?}"
+    );
 }
 
 #[test]

@@ -350,7 +350,10 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
     s.plots = plots;
     let hp = pull(hand);
     let mut metrics = std::collections::BTreeMap::new();
-    metrics.insert("hand_target_robot_pull_force_both_hands_max_n".to_string(), hp.max);
+    metrics.insert(
+        "hand_target_robot_pull_force_both_hands_max_n".to_string(),
+        hp.max,
+    );
     metrics.insert(
         "hand_target_robot_pull_force_both_hands_mean_while_human_outside_n".to_string(),
         hp.mean_while_human_outside,

@@ -170,4 +170,7 @@ pub enum SynthError {
         #[source]
         source: std::io::Error,
     },
+    /// Writing a file through a temporary name failed (the message names the file).
+    #[error(transparent)]
+    Write(#[from] crate::report::ReportError),
 }

@@ -1,6 +1,5 @@
 //! The two synthetic motions, their clips and their MVNX files.
 
-use std::io::Write;
 use std::path::Path;
 
 use mrqp_dynamics::spatial::{Quat, Se3, Vec3};
@@ -386,15 +385,10 @@ pub fn mvnx_bytes(motion: &SynthMotion) -> Result<Vec<u8>, SynthError> {
     Ok(write_mvnx_to(Vec::new(), &motion.clip, &mvnx_options(), name)?)
 }
 
-/// Writes a motion's MVNX v4 file to `path` (creating or truncating it).
+/// Writes a motion's MVNX v4 file to `path` (replacing it), under a temporary name renamed when complete
+/// ([`crate::report::write_atomic`]): a failed write leaves no partial take.
 pub fn write_motion_mvnx(motion: &SynthMotion, path: impl AsRef<Path>) -> Result<(), SynthError> {
     let path = path.as_ref();
     let bytes = mvnx_bytes(motion)?;
-    let io = |source| SynthError::Io {
-        file: path.to_path_buf(),
-        source,
-    };
-    let mut f = std::fs::File::create(path).map_err(io)?;
-    f.write_all(&bytes).map_err(io)?;
-    f.flush().map_err(io)
+    Ok(crate::report::write_atomic(path, &bytes)?)
 }
