@@ -21,9 +21,12 @@ pub(crate) fn sex(s: &str) -> PyResult<Sex> {
     Sex::parse(s).ok_or_else(|| PyValueError::new_err(format!("sex is '{s}'; give 'male' or 'female'")))
 }
 
+/// Segment points as `mrqp-human` takes them: `segment label -> [(point label, [x, y, z])]`.
+pub(crate) type SegmentPoints = BTreeMap<String, Vec<(String, [f64; 3])>>;
+
 /// Segment points in `mrqp-human`'s form from `{segment: {point: (x, y, z)}}` (or `{segment: [(point,
 /// (x, y, z)), ...]}`), positions in m in the segment's frame, as an MVNX file's subject gives them.
-fn segment_points(obj: &Bound<'_, PyAny>) -> PyResult<BTreeMap<String, Vec<(String, [f64; 3])>>> {
+fn segment_points(obj: &Bound<'_, PyAny>) -> PyResult<SegmentPoints> {
     let mut out = BTreeMap::new();
     let dict = obj.cast::<pyo3::types::PyDict>().map_err(|_| {
         pyo3::exceptions::PyTypeError::new_err(
