@@ -35,8 +35,10 @@
 //! segment-point frames, as in MVNX v4: a pose maps onto a [`Frame`] by reordering `(re, i, j, k)` into
 //! [`Quat`] and widening `f32` to `f64`, nothing else.
 
+mod player;
 mod receiver;
 
+pub use player::{Faults, PlayOptions, PlayStats, play};
 pub use receiver::{LatestPose, Receiver, ReceiverOptions, StreamStats};
 
 use crate::clip::{Frame, Subject};

@@ -184,6 +184,12 @@ impl Receiver {
 
     /// Reads every datagram waiting on the socket (never blocks). Returns how many new complete poses arrived.
     pub fn poll(&mut self) -> io::Result<usize> {
+        self.poll_with(|_| {})
+    }
+
+    /// [`Receiver::poll`], calling `each` with every pose completed, in arrival order (so that a caller
+    /// that polls less often than poses arrive sees them all).
+    pub fn poll_with(&mut self, mut each: impl FnMut(&LatestPose)) -> io::Result<usize> {
         let Some(socket) = self.socket.take() else {
             return Ok(0);
         };
@@ -196,6 +202,9 @@ impl Receiver {
                     let buf = std::mem::take(&mut self.buf);
                     if self.handle(&buf[..n.min(buf.len())], now) {
                         new += 1;
+                        if let Some(p) = &self.latest {
+                            each(p);
+                        }
                     }
                     self.buf = buf;
                 }
