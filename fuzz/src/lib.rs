@@ -307,3 +307,78 @@ fn assert_model(m: &Model, spec: &mrqp_dynamics::ModelSpec, root: RootJoint) {
     assert_eq!(m.dof_parent.len(), m.nv, "model: dof_parent");
     assert_eq!(m.dof_joint.len(), m.nv, "model: dof_joint");
 }
+
+/// MVN network stream: the bytes as one UDP datagram, decoded by [`mrqp_mocap::stream::parse_datagram`]
+/// twice (it is pure: the same result both times). A quaternion pose has the header's item count of items
+/// with ids in range and not repeated, finite positions within the bound and unit quaternions, and maps onto
+/// an MVN frame ([`mrqp_mocap::stream::items_to_frame`]) with one bit per body item; a scaling message yields
+/// the segments and points it counts; meta data yields its tags.
+pub fn stream(data: &[u8]) {
+    use mrqp_mocap::stream::{
+        BODY_SEGMENTS, MAX_POSITION_M, Message, PoseItems, QUATERNION_NORM_TOLERANCE, items_to_frame,
+        parse_datagram,
+    };
+    let mut items = PoseItems::new();
+    let mut again = PoseItems::new();
+    let first = parse_datagram(data, &mut items);
+    let second = parse_datagram(data, &mut again);
+    assert_eq!(first, second, "two decodings of one datagram differ");
+    assert_eq!(items.as_slice(), again.as_slice(), "two decodings give different items");
+    let msg = match first {
+        Ok(m) => m,
+        Err(e) => {
+            note!("stream: refused ({:?}): {e}", e.reason());
+            assert!(!e.to_string().is_empty(), "empty error message");
+            assert!(items.as_slice().is_empty(), "a refused datagram left items");
+            return;
+        }
+    };
+    match msg {
+        Message::Pose(h) => {
+            let it = items.as_slice();
+            note!("stream: pose, {} items", it.len());
+            assert_eq!(it.len(), usize::from(h.item_count), "items vs the header's count");
+            let max_id = i64::from(h.body_segments) + i64::from(h.props) + i64::from(h.finger_segments);
+            let mut seen = std::collections::BTreeSet::new();
+            for p in it {
+                let id = i64::from(p.segment_id);
+                assert!((1..=max_id).contains(&id), "segment id {id} outside 1..={max_id}");
+                assert!(seen.insert(id), "segment id {id} repeated");
+                assert!(
+                    p.position.iter().all(|x| x.is_finite() && x.abs() <= MAX_POSITION_M),
+                    "position {:?}",
+                    p.position
+                );
+                let n = p.orientation.iter().map(|x| f64::from(*x).powi(2)).sum::<f64>().sqrt();
+                assert!(
+                    (n - 1.0).abs() <= f64::from(QUATERNION_NORM_TOLERANCE) * 1.0001,
+                    "quaternion {:?} has norm {n}",
+                    p.orientation
+                );
+            }
+            let mut frame = Frame::new(mrqp_mocap::FrameKind::Normal, BODY_SEGMENTS);
+            let mask = items_to_frame(it, &mut frame);
+            let body = it.iter().filter(|p| (1..=BODY_SEGMENTS as i32).contains(&p.segment_id)).count();
+            assert_eq!(mask.count_ones() as usize, body, "frame mask vs body items");
+            assert!(frame.position.iter().all(|v| v.is_finite()), "frame positions");
+        }
+        Message::Scaling(_, s) => {
+            note!("stream: scaling, {} segments, {} points", s.segment_count(), s.point_count());
+            assert_eq!(s.segments().count(), s.segment_count(), "scaling segments vs count");
+            assert_eq!(s.points().count(), s.point_count(), "scaling points vs count");
+            for (_, p) in s.segments() {
+                assert!(p.iter().all(|x| x.is_finite()), "segment origin {p:?}");
+            }
+            for p in s.points() {
+                assert!(p.position.iter().all(|x| x.is_finite()), "point {:?}", p.position);
+            }
+        }
+        Message::MetaData(_, m) => {
+            note!("stream: meta data, {} tags", m.tags().count());
+            for (t, v) in m.tags() {
+                assert!(!t.contains('\n') && !v.contains('\n'), "tag line `{t}:{v}`");
+            }
+        }
+        Message::Other(h) => note!("stream: message type {}", h.message_type),
+    }
+}
