@@ -199,6 +199,22 @@ pub enum Command {
         #[arg(long, value_name = "S", default_value_t = 120.0, value_parser = |s: &str| REPLAY_TIMEOUT_S.parse(s))]
         timeout: f64,
     },
+    /// Fuzz the MVNX, BVH and URDF readers and the MVN stream decoder with AFL++ (fuzz/, cargo-afl, stable).
+    ///
+    /// Installs cargo-afl 0.18.2 when absent (`cargo install --locked`, AFL++ built from its sources),
+    /// builds the targets instrumented into fuzz/target, runs each (or TARGET) for --seconds from its seed
+    /// corpus fuzz/corpus/TARGET with its dictionary fuzz/dict/TARGET.dict, and prints AFL++'s figures
+    /// (executions, paths, edges, crashes, hangs). Fails (exit 1) when any crash or hang was found, naming
+    /// the input files (fuzz/target/afl/TARGET/default/crashes, .../hangs).
+    #[command(after_help = AFTER_HELP)]
+    Fuzz {
+        /// One target (default: all).
+        #[arg(value_name = "TARGET", value_parser = clap::builder::PossibleValuesParser::new(crate::fuzz::TARGETS))]
+        target: Option<String>,
+        /// Seconds of fuzzing per target, in [1, 86400].
+        #[arg(long, value_name = "N", default_value_t = 60, value_parser = clap::value_parser!(u64).range(1..=86_400))]
+        seconds: u64,
+    },
     /// Print a shell completion script for `cargo xtask` (the `xtask` binary).
     #[command(after_help = AFTER_HELP)]
     Completions {
@@ -454,6 +470,31 @@ mod tests {
         let all_to_one_file = parse(&["mocap", "synth", "all", "--out", "x.mvnx"]).unwrap();
         assert!(all_to_one_file.check().is_err());
         assert!(parse(&["mocap", "synth", "all"]).unwrap().check().is_ok());
+    }
+
+    #[test]
+    fn fuzz_targets_and_seconds() {
+        assert_eq!(
+            parse(&["fuzz"]).unwrap(),
+            Command::Fuzz {
+                target: None,
+                seconds: 60
+            }
+        );
+        assert_eq!(
+            parse(&["fuzz", "bvh", "--seconds", "30"]).unwrap(),
+            Command::Fuzz {
+                target: Some("bvh".into()),
+                seconds: 30
+            }
+        );
+        for bad in [
+            &["fuzz", "png"][..],
+            &["fuzz", "--seconds", "0"],
+            &["fuzz", "--seconds", "-5"],
+        ] {
+            assert_eq!(parse(bad).unwrap_err().exit_code(), 2, "{bad:?}");
+        }
     }
 
     #[test]

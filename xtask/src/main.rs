@@ -8,6 +8,7 @@ mod anchors;
 mod bench;
 mod cli;
 mod dynamics;
+mod fuzz;
 mod golden;
 mod human;
 mod mocap;
@@ -237,6 +238,7 @@ fn run(cmd: cli::Command, verbose: bool) -> Result<ExitCode> {
             timeout_s: timeout,
             ..replay::Options::new(dir)
         })?,
+        C::Fuzz { target, seconds } => fuzz::run(&root, target.as_deref(), seconds)?,
         C::Completions { shell } => {
             clap_complete::generate(shell, &mut cli::Cli::command(), "xtask", &mut std::io::stdout());
         }
