@@ -1040,6 +1040,7 @@ mod tests {
             rate_hz: 200.0,
             robot_urdf: mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
             mocap: root.join("fixtures/mocap/balance-assist.mvnx"),
+            mocap_input: Default::default(),
             height_m: Some(1.75),
             mass_kg: 70.0,
             sex: mrqp_human::Sex::Male,

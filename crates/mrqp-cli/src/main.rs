@@ -136,7 +136,8 @@ struct RunArgs {
     /// Control rate (Hz), in [10, 10000].
     #[arg(long, value_name = "HZ", default_value_t = 200.0, allow_negative_numbers = true, value_parser = |s: &str| RATE_HZ.parse(s))]
     rate: f64,
-    /// The MVNX take (default: the scenario's shipped take).
+    /// The take: MVNX (v3, v4) or BVH (MVN's export or a humanoid skeleton; the format is read from the
+    /// content) (default: the scenario's shipped take).
     #[arg(long, value_name = "FILE")]
     mocap: Option<PathBuf>,
     /// Output folder (default: target/scenarios/<scenario>-<method>-<rate>hz[-mujoco-<control>]).
@@ -337,6 +338,7 @@ fn options(a: &RunArgs) -> Result<(RunOptions, PathBuf)> {
             rate_hz: a.rate,
             robot_urdf,
             mocap,
+            mocap_input: Default::default(),
             height_m: height,
             mass_kg: a.mass,
             sex,

@@ -22,6 +22,7 @@ fn options(scenario: &str, control: ControlMode, seconds: Option<f64>) -> RunOpt
             .join("fixtures")
             .join("mocap")
             .join(format!("{scenario}.mvnx")),
+        mocap_input: Default::default(),
         height_m: Some(1.75),
         mass_kg: 70.0,
         sex: mrqp_human::Sex::Male,

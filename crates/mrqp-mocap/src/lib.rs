@@ -47,11 +47,14 @@
 pub mod angles;
 pub mod bvh;
 pub mod clip;
+pub mod convention;
 pub mod error;
 pub mod info;
 pub mod mvn;
 pub mod mvnx;
 pub mod retarget;
+pub mod skeleton;
+pub mod take;
 pub mod stream;
 #[cfg(feature = "testing")]
 pub mod testing;
@@ -64,4 +67,6 @@ pub use clip::{
 };
 pub use error::{Location, MocapError};
 pub use info::{ClipInfo, info, mvnx_angles_to_csv, write_angles_csv, write_angles_csv_streaming};
+pub use skeleton::{SkeletonMap, SkeletonOptions, UpAxis};
+pub use take::{TakeOptions, read_take};
 pub use mvnx::{MvnxOptions, MvnxReader, MvnxVersion, MvnxWriteOptions, MvnxWriter, read_clip, write_mvnx};

@@ -20,6 +20,7 @@ fn options(scenario: &str, method: Method, rate: f64, seconds: f64) -> RunOption
         rate_hz: rate,
         robot_urdf: mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
         mocap: fixture(scenario),
+        mocap_input: Default::default(),
         height_m: Some(1.75),
         mass_kg: 70.0,
         sex: mrqp_human::Sex::Male,

@@ -77,10 +77,8 @@ pub enum ScenarioError {
     /// Models, contacts or tasks could not be set up.
     #[error("scenario set-up: {0}")]
     Setup(String),
-    /// The motion capture file could not be read or retargeted.
-    #[error(
-        "motion capture: {0} (give an MVNX v3/v4 file exported by MVN, e.g. fixtures/mocap/balance-assist.mvnx)"
-    )]
+    /// The motion capture file could not be read or retargeted (the message says where and what to do).
+    #[error("motion capture: {0}")]
     Mocap(#[from] mrqp_mocap::MocapError),
     /// The controller rejected its inputs.
     #[error("controller: {0}")]
@@ -129,8 +127,10 @@ pub struct RunOptions {
     pub rate_hz: f64,
     /// The robot's URDF (JVRC-1 from the model cache).
     pub robot_urdf: PathBuf,
-    /// The MVNX take.
+    /// The take: MVNX (v3, v4), MVN's BVH export or a generic BVH humanoid (format from the content).
     pub mocap: PathBuf,
+    /// How the take is read and used (skeleton map overrides).
+    pub mocap_input: MocapInput,
     /// Human stature (m), mass (kg), sex; `None` stature: the subject's own from the file.
     pub height_m: Option<f64>,
     /// Human mass (kg).
@@ -151,6 +151,14 @@ pub struct RunOptions {
     pub lean_scale: f64,
     /// How the robot's CoM target is set.
     pub com_target: ComTarget,
+}
+
+/// How a run reads and uses its take ([`RunOptions::mocap_input`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub struct MocapInput {
+    /// Overrides of the BVH skeleton map's detected up axis and length unit ([`mrqp_mocap::skeleton`]).
+    pub skeleton: mrqp_mocap::SkeletonOptions,
 }
 
 /// The robot's CoM target during a run.
@@ -247,9 +255,13 @@ struct RefKin {
     com: Vec3,
 }
 
-/// Reads the MVNX take and fits the human: returns the retargeter inputs.
+/// Reads the take (MVNX, MVN's BVH export or a generic BVH skeleton, [`mrqp_mocap::read_take`]) and fits the
+/// human: returns the retargeter inputs.
 fn read_take(opts: &RunOptions) -> Result<(mrqp_mocap::Clip, mrqp_human::HumanModel), ScenarioError> {
-    let clip = mrqp_mocap::mvnx::read_clip(&opts.mocap)?;
+    let take = mrqp_mocap::TakeOptions {
+        skeleton: opts.mocap_input.skeleton.clone(),
+    };
+    let clip = mrqp_mocap::read_take(&opts.mocap, &take)?;
     let params =
         mrqp_mocap::retarget::params_for_subject(clip.subject(), opts.height_m, opts.mass_kg, opts.sex)?;
     let human =
