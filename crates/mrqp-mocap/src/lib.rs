@@ -54,8 +54,8 @@ pub mod mvn;
 pub mod mvnx;
 pub mod retarget;
 pub mod skeleton;
-pub mod take;
 pub mod stream;
+pub mod take;
 #[cfg(feature = "testing")]
 pub mod testing;
 
@@ -67,6 +67,6 @@ pub use clip::{
 };
 pub use error::{Location, MocapError};
 pub use info::{ClipInfo, info, mvnx_angles_to_csv, write_angles_csv, write_angles_csv_streaming};
+pub use mvnx::{MvnxOptions, MvnxReader, MvnxVersion, MvnxWriteOptions, MvnxWriter, read_clip, write_mvnx};
 pub use skeleton::{SkeletonMap, SkeletonOptions, UpAxis};
 pub use take::{TakeOptions, read_take};
-pub use mvnx::{MvnxOptions, MvnxReader, MvnxVersion, MvnxWriteOptions, MvnxWriter, read_clip, write_mvnx};
