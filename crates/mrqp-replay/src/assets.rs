@@ -9,9 +9,11 @@
 //! lines are rewritten (three.js writes them at the start of a line); a relative import left anywhere else
 //! is an error, so a new version that imports differently is refused, not half-bundled.
 //!
-//! **Meshes** are resolved next to the URDF: `package://<pkg>/meshes/<file>` is `<urdf folder>/meshes/<file>`
-//! (how `cargo xtask models` lays out JVRC-1's package); the images a COLLADA file names in `<init_from>`
-//! are looked up in the same folder.
+//! **Meshes** are resolved next to the URDF: `package://<pkg>/.../meshes/<sub/path>` is `<urdf
+//! folder>/meshes/<sub/path>`, the path below the first `meshes/` folder kept (how `cargo xtask models`
+//! lays out the packages: JVRC-1's meshes directly in `meshes/`, TALOS's in `meshes/v2/`, `meshes/torso/`,
+//! ...; two different TALOS files are both named `base_link.STL`, so a mesh is known by that path, never
+//! by its base name). The images a COLLADA file names in `<init_from>` are looked up in the mesh's folder.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -21,10 +23,11 @@ use serde::Deserialize;
 use crate::ReplayError;
 
 /// The module entry points of the page (`three/<path>` names of the package's files).
-pub(crate) const ENTRY_MODULES: [&str; 3] = [
+pub(crate) const ENTRY_MODULES: [&str; 4] = [
     "build/three.module.js",
     "examples/jsm/controls/OrbitControls.js",
     "examples/jsm/loaders/ColladaLoader.js",
+    "examples/jsm/loaders/STLLoader.js",
 ];
 
 /// three.js's `manifest.json`, written by `cargo xtask models`.
@@ -184,7 +187,8 @@ impl Library {
 pub(crate) struct UrdfVisuals {
     /// Links with at least one `<visual>`, in file order.
     pub links: Vec<String>,
-    /// Mesh file names (the last path component of every `<mesh filename>` of a visual), sorted.
+    /// The meshes of the visuals, as paths below `meshes/` ([`mesh_key`] of every `<mesh filename>`),
+    /// sorted.
     pub meshes: Vec<String>,
 }
 
@@ -221,7 +225,7 @@ pub(crate) fn urdf_visuals(urdf: &str) -> UrdfVisuals {
             has_visual = true;
             for mesh in visual.split("<mesh").skip(1) {
                 if let Some(f) = attr(&mesh[..mesh.find('>').unwrap_or(mesh.len())], "filename") {
-                    meshes.insert(f.rsplit('/').next().unwrap_or(f).to_string());
+                    meshes.insert(mesh_key(f).to_string());
                 }
             }
         }
@@ -231,6 +235,19 @@ pub(crate) fn urdf_visuals(urdf: &str) -> UrdfVisuals {
     }
     v.meshes = meshes.into_iter().collect();
     v
+}
+
+/// The path of a URDF mesh below its `meshes/` folder: what follows the first `/meshes/` of `filename`
+/// (`package://example-robot-data/robots/talos_data/meshes/torso/base_link.STL` → `torso/base_link.STL`,
+/// `package://jvrc_description/meshes/WAIST_LINK0.dae` → `WAIST_LINK0.dae`); a name without a `meshes/`
+/// folder keeps its last component. The page computes the same key (`meshKey` in `web/replay.js`).
+pub(crate) fn mesh_key(filename: &str) -> &str {
+    match filename.find("/meshes/") {
+        Some(i) => &filename[i + "/meshes/".len()..],
+        None => filename
+            .strip_prefix("meshes/")
+            .unwrap_or_else(|| filename.rsplit('/').next().unwrap_or(filename)),
+    }
 }
 
 /// The image files a COLLADA document names (`<init_from>` of its `<image>`s).
@@ -329,6 +346,21 @@ mod tests {
         let v = urdf_visuals(urdf);
         assert_eq!(v.links, ["A", "C"]);
         assert_eq!(v.meshes, ["A.dae"]);
+    }
+
+    #[test]
+    fn meshes_are_known_by_their_path_below_meshes() {
+        let urdf = r#"<robot name="t">
+  <link name="torso"><visual><geometry><mesh filename="package://example-robot-data/robots/talos_data/meshes/torso/base_link.STL"/></geometry></visual></link>
+  <link name="gripper"><visual><geometry><mesh filename="package://example-robot-data/robots/talos_data/meshes/gripper/base_link.STL" scale="1 1 1"/></geometry></visual></link>
+  <link name="j"><visual><geometry><mesh filename="package://jvrc_description/meshes/WAIST_LINK0.dae"/></geometry></visual></link></robot>"#;
+        let v = urdf_visuals(urdf);
+        assert_eq!(
+            v.meshes,
+            ["WAIST_LINK0.dae", "gripper/base_link.STL", "torso/base_link.STL"]
+        );
+        assert_eq!(mesh_key("meshes/a/b.stl"), "a/b.stl");
+        assert_eq!(mesh_key("file:///x/y/z.stl"), "z.stl");
     }
 
     #[test]

@@ -45,7 +45,7 @@ impl ReplayError {
             what: what.to_string(),
             path: path.to_path_buf(),
             reason: reason.to_string(),
-            fix: "run `cargo xtask models` (it fetches three.js and unpacks JVRC-1's meshes into the model cache)"
+            fix: "run `cargo xtask models` (it fetches three.js and unpacks the robots' meshes into the model cache)"
                 .to_string(),
         }
     }

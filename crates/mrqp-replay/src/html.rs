@@ -171,16 +171,30 @@ impl Page {
                     let mut images = std::collections::BTreeSet::new();
                     for mesh in &visuals.meshes {
                         let bytes = read("robot mesh", &dir.join(mesh))?;
-                        if mesh.to_ascii_lowercase().ends_with(".dae") {
-                            images.extend(assets::collada_images(&String::from_utf8_lossy(&bytes)));
-                        }
-                        models.push(Asset::new(
-                            format!("mesh/{mesh}"),
-                            "text",
-                            "model/vnd.collada+xml",
-                            &bytes,
-                            true,
-                        ));
+                        let lower = mesh.to_ascii_lowercase();
+                        let (kind, mime) = if lower.ends_with(".dae") {
+                            // Images sit in the mesh's folder: `sub/` of `sub/x.dae`.
+                            let folder = mesh
+                                .rsplit_once('/')
+                                .map(|(f, _)| format!("{f}/"))
+                                .unwrap_or_default();
+                            images.extend(
+                                assets::collada_images(&String::from_utf8_lossy(&bytes))
+                                    .into_iter()
+                                    .map(|i| format!("{folder}{i}")),
+                            );
+                            ("text", "model/vnd.collada+xml")
+                        } else if lower.ends_with(".stl") {
+                            ("binary", "model/stl")
+                        } else {
+                            return Err(ReplayError::asset(
+                                "robot mesh",
+                                &dir.join(mesh),
+                                "the page draws COLLADA (.dae) and STL (.stl) meshes only; convert it or give \
+                                 the visual a primitive geometry",
+                            ));
+                        };
+                        models.push(Asset::new(format!("mesh/{mesh}"), kind, mime, &bytes, true));
                     }
                     for img in &images {
                         let bytes = read("mesh texture", &dir.join(img))?;

@@ -6,6 +6,7 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { ColladaLoader } from 'three/examples/jsm/loaders/ColladaLoader.js';
+import { STLLoader } from 'three/examples/jsm/loaders/STLLoader.js';
 
 const boot = window.__mrqpStarted;
 const api = window.mrqpReplay;
@@ -141,6 +142,16 @@ function numbers(s, n, dflt) {
 function baseName(url) {
   return decodeURIComponent(String(url)).split(/[\\/]/).pop();
 }
+// A URDF mesh's path below its `meshes/` folder, the name of its inlined file (`mesh/<key>`): two files
+// may share a base name (TALOS's torso/base_link.STL and gripper/base_link.STL). Same rule as the writer's
+// `mesh_key` (src/assets.rs).
+function meshKey(filename) {
+  const f = String(filename);
+  const i = f.indexOf('/meshes/');
+  if (i >= 0) return f.slice(i + '/meshes/'.length);
+  if (f.startsWith('meshes/')) return f.slice('meshes/'.length);
+  return f.split('/').pop();
+}
 
 // The known warning of the COLLADA loader for Z-up files (undone below) is not repeated per mesh.
 function quietCollada(fn) {
@@ -179,11 +190,25 @@ async function urdfTemplate(model) {
   };
   manager.itemError = (url) => { console.error(`texture ${url} could not be loaded`); error.call(manager, url); };
   const loader = new ColladaLoader(manager);
+  const stl = new STLLoader();
   const meshCache = new Map();
-  async function mesh(file) {
-    const key = `mesh/${baseName(file)}`;
+  // The drawn object of a mesh file: COLLADA scenes are cloned (their own materials); an STL geometry is
+  // shared and drawn with the visual's URDF material (`plain`).
+  async function mesh(file, plain) {
+    const key = `mesh/${meshKey(file)}`;
+    if (!assets.has(key)) throw new Error(`${model.name}: mesh ${file} is not in the file (as ${key})`);
+    if (/\.stl$/i.test(key)) {
+      if (!meshCache.has(key)) {
+        const b = await assets.bytes(key);
+        const geo = stl.parse(b.buffer.slice(b.byteOffset, b.byteOffset + b.byteLength));
+        if (!geo.getAttribute('normal')) geo.computeVertexNormals();
+        meshCache.set(key, geo);
+      }
+      const m = new THREE.Mesh(meshCache.get(key), plain);
+      m.userData.meshKey = key;
+      return m;
+    }
     if (!meshCache.has(key)) {
-      if (!assets.has(key)) throw new Error(`${model.name}: mesh ${file} is not in the file`);
       const text = await assets.text(key);
       const scn = quietCollada(() => loader.parse(text, '')).scene;
       scn.rotation.set(0, 0, 0);
@@ -200,7 +225,9 @@ async function urdfTemplate(model) {
       });
       meshCache.set(key, scn);
     }
-    return meshCache.get(key).clone(true);
+    const c = meshCache.get(key).clone(true);
+    c.userData.meshKey = key;
+    return c;
   }
   const wanted = new Set(model.links);
   const links = new Map();
@@ -224,7 +251,7 @@ async function urdfTemplate(model) {
       let obj = null;
       if (!geom) continue;
       if (geom.tagName === 'mesh') {
-        obj = await mesh(geom.getAttribute('filename'));
+        obj = await mesh(geom.getAttribute('filename'), plain);
         const s = numbers(geom.getAttribute('scale'), 3, null);
         if (s) obj.scale.set(...s);
       } else if (geom.tagName === 'box') {
@@ -845,6 +872,42 @@ Object.assign(api, {
       com: e.com && e.com.group.visible ? e.com.pos.toArray() : null,
     }])),
   })),
+  // Run i's drawn robot meshes, per URDF entity and link: each mesh's inlined file (`mesh/<key>`), its
+  // vertex count and the box [min x, y, z, max x, y, z] (m) of its vertices in the link's frame, as drawn
+  // (the visual's origin and scale applied), read from the scene graph.
+  drawnMeshes: (i = 0) => {
+    const r = runs[i];
+    if (!r) return null;
+    const inv = new THREE.Matrix4(), m = new THREE.Matrix4(), v = new THREE.Vector3();
+    const out = {};
+    for (const e of r.entities) {
+      const model = meta.models.find((x) => x.name === e.meta.model);
+      if (!model || model.look !== 'urdf') continue;
+      const links = {};
+      e.groups.forEach((g, l) => {
+        g.updateMatrixWorld(true);
+        inv.copy(g.matrixWorld).invert();
+        const list = [];
+        g.traverse((o) => {
+          let key = null;
+          for (let p = o; p && p !== g; p = p.parent) if (p.userData.meshKey) { key = p.userData.meshKey; break; }
+          if (!o.isMesh || !key) return;
+          m.multiplyMatrices(inv, o.matrixWorld);
+          const pos = o.geometry.getAttribute('position');
+          const box = [Infinity, Infinity, Infinity, -Infinity, -Infinity, -Infinity];
+          for (let k = 0; k < pos.count; k++) {
+            v.fromBufferAttribute(pos, k).applyMatrix4(m);
+            box[0] = Math.min(box[0], v.x); box[1] = Math.min(box[1], v.y); box[2] = Math.min(box[2], v.z);
+            box[3] = Math.max(box[3], v.x); box[4] = Math.max(box[4], v.y); box[5] = Math.max(box[5], v.z);
+          }
+          list.push({ key, vertices: pos.count, box });
+        });
+        links[model.links[l]] = list;
+      });
+      out[e.meta.name] = links;
+    }
+    return out;
+  },
   // Every drawn arrow: start (m), the force it stands for (N, from its length and scale), visibility.
   drawnArrows: () => runs.map((r) => ({
     label: r.meta.label,
