@@ -58,6 +58,10 @@ fn fake_web(dir: &Path) -> PathBuf {
             "examples/jsm/loaders/collada/ColladaParser.js",
             "export const P = 1;\n",
         ),
+        (
+            "examples/jsm/loaders/STLLoader.js",
+            "import {\n\tREVISION\n} from 'three';\nexport class STLLoader {}\n",
+        ),
     ];
     let mut manifest = String::from(
         "{\"package\": \"three\", \"version\": \"0.0.0-test\", \"licence\": \"MIT\", \"files\": {",
