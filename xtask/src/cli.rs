@@ -215,6 +215,17 @@ pub enum Command {
         #[arg(long, value_name = "N", default_value_t = 60, value_parser = clap::value_parser!(u64).range(1..=86_400))]
         seconds: u64,
     },
+    /// Build the Python package (crates/mrqp-py) and run its tests.
+    ///
+    /// Creates target/python-venv (once), installs pinned maturin, numpy, pytest, pin (Pinocchio) and pandas,
+    /// builds the abi3 wheel (`maturin build --release`) into target/wheels, installs it and runs pytest on
+    /// crates/mrqp-py/tests_py with the arguments given (e.g. `-k dynamics`).
+    #[command(after_help = AFTER_HELP)]
+    Python {
+        /// Arguments for pytest.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        pytest_args: Vec<String>,
+    },
     /// Print a shell completion script for `cargo xtask` (the `xtask` binary).
     #[command(after_help = AFTER_HELP)]
     Completions {

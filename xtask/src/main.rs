@@ -14,6 +14,7 @@ mod human;
 mod mocap;
 mod models;
 mod mujoco;
+mod python;
 mod replay;
 mod synth;
 mod web;
@@ -239,6 +240,7 @@ fn run(cmd: cli::Command, verbose: bool) -> Result<ExitCode> {
             ..replay::Options::new(dir)
         })?,
         C::Fuzz { target, seconds } => fuzz::run(&root, target.as_deref(), seconds)?,
+        C::Python { pytest_args } => python::run_all(&root, &pytest_args)?,
         C::Completions { shell } => {
             clap_complete::generate(shell, &mut cli::Cli::command(), "xtask", &mut std::io::stdout());
         }
