@@ -46,6 +46,7 @@
 
 pub mod angles;
 pub mod bvh;
+pub mod check;
 pub mod clip;
 pub mod convention;
 pub mod error;
