@@ -42,7 +42,10 @@ fn the_shipped_takes_can_drive_a_scenario() {
         let r = check_take(&shipped(name), Some(1.75));
         // Warnings only: the takes hold still for a second, so frames repeat.
         assert!(r.can_drive(), "{name}: {r}");
-        assert!(r.issues.iter().all(|i| i.kind == IssueKind::RepeatedFrames), "{name}: {r}");
+        assert!(
+            r.issues.iter().all(|i| i.kind == IssueKind::RepeatedFrames),
+            "{name}: {r}"
+        );
         println!("{name}: {r}");
     }
 }
