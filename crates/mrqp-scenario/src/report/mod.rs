@@ -38,6 +38,6 @@ pub use plot::{
 pub use progress::Progress;
 pub use stats::{Stats, max_step, quantile};
 pub use summary::{
-    Comparison, MaxRms, Method, MinMean, PullForce, StepTime, Summary, Tracking, grasp_force_max_steps,
-    read_summary, write_summary,
+    Comparison, LiveSummary, MaxRms, Method, MinMean, PullForce, StepTime, Summary, Tracking,
+    grasp_force_max_steps, read_summary, write_summary,
 };

@@ -245,8 +245,62 @@ pub struct Summary {
     /// What a physics engine measured, when the loop was closed through one; `null` otherwise.
     #[serde(default)]
     pub physics: Option<super::PhysicsSummary>,
+    /// A live run's stream, latency and fault figures (`cargo xtask scenario ... --live ADDR`); absent
+    /// otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub live: Option<LiveSummary>,
     /// Free-form remarks (what was skipped, warnings).
     pub notes: Vec<String>,
+}
+
+/// A live run's figures: latency from the datagram that completed a pose to the tick's commands out, what
+/// the receiver counted, the reference's held and extrapolated ticks, the pacing, and the safe stop.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LiveSummary {
+    /// The UDP address listened on.
+    pub address: String,
+    /// No new pose for this long (s) made the safe stop.
+    #[serde(with = "nan_as_null")]
+    pub hold_s: f64,
+    /// Datagram received -> commands out (µs): median, p99, max over the poses used.
+    pub latency_us: StepTime,
+    /// Poses the latency was measured on.
+    pub latency_samples: u64,
+    /// UDP datagrams received.
+    pub datagrams: u64,
+    /// Complete poses assembled.
+    pub poses: u64,
+    /// Samples missing by sample counter.
+    pub lost: u64,
+    /// Samples partly received, never completed.
+    pub incomplete: u64,
+    /// Late or reordered datagrams dropped.
+    pub late: u64,
+    /// Duplicated datagrams dropped.
+    pub duplicates: u64,
+    /// Rejected datagrams by reason (`not_mvn`, `payload_size`, ...).
+    pub rejected: BTreeMap<String, u64>,
+    /// Datagrams of another character, ignored.
+    pub other_character: u64,
+    /// Subject changes seen (another character id or name).
+    pub subject_changes: u64,
+    /// Body segment count changes seen.
+    pub segment_count_changes: u64,
+    /// Ticks whose reference was the latest pose extrapolated over its age without a new pose.
+    pub ticks_extrapolated: u64,
+    /// Ticks whose reference was held (pose older than the extrapolation window).
+    pub ticks_held: u64,
+    /// Ticks whose stream time was older than the pose buffer (the run fell more than the buffer behind).
+    pub ticks_behind_buffer: u64,
+    /// Ticks that started more than one control period late.
+    pub deadline_misses: u64,
+    /// The latest a tick started after its wall-clock time (µs).
+    #[serde(with = "nan_as_null")]
+    pub worst_tick_lateness_us: f64,
+    /// When the safe stop began (s of run time); `null` when the run was not stopped.
+    pub safe_stop_s: Option<f64>,
+    /// Why.
+    pub safe_stop_reason: Option<String>,
 }
 
 fn not_measured() -> f64 {
@@ -292,6 +346,7 @@ impl Summary {
             plots: Vec::new(),
             comparison: None,
             physics: None,
+            live: None,
             notes: Vec::new(),
         }
     }

@@ -22,11 +22,13 @@
 //! `c*_xy = p_xy + (−n_p,y, n_p,x)/(m g)`, low-passed (0.2 s) and bounded to ±6 cm. Pulled by the pole,
 //! the robot leans back (the paper's Fig. 5).
 
+pub mod live;
 mod outputs;
 mod physics;
 pub mod robot;
 mod system;
 
+pub use live::{LiveOptions, run_live_scenario};
 pub use outputs::{COP_EDGE_M, Outcome, physics_run, run_scenario};
 pub use physics::{
     ControlMode, EngineFactory, HUMAN_ARMATURE, HUMAN_FALL_DROP_M, HUMAN_FALL_TILT_DEG, HUMAN_GRIPS,
@@ -46,7 +48,7 @@ use mrqp_dynamics::{
     Data, Model, ReferenceFrame, center_of_mass, difference, forward_kinematics_acceleration,
     frame_classical_acceleration, frame_placement, frame_velocity, integrate, update_frame_placements,
 };
-use mrqp_mocap::retarget::{RetargetOptions, Retargeter, Sample};
+use mrqp_mocap::retarget::{ReferenceSpline, RetargetOptions, Retargeter, Sample};
 use mrqp_sim::{EntityCommand, EntityState, KinematicIntegrator, Simulator};
 use mrqp_tasks::FrameTarget;
 
@@ -269,9 +271,94 @@ fn read_take(opts: &RunOptions) -> Result<(mrqp_mocap::Clip, mrqp_human::HumanMo
     Ok((clip, human))
 }
 
+/// What a tick's human reference is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ReferenceStatus {
+    /// Followed: the take's spline, or the latest live pose (extrapolated over its age).
+    Live,
+    /// A live pose too old to extrapolate, held with zero velocity.
+    Held,
+    /// The live stream is gone: the safe stop, on the held pose.
+    SafeStop,
+    /// The safe stop is over: the run ends before this tick.
+    Ended,
+}
+
+impl ReferenceStatus {
+    /// The log's `reference` column: `live`, `held`, `safe-stop`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ReferenceStatus::Live => "live",
+            ReferenceStatus::Held => "held",
+            ReferenceStatus::SafeStop => "safe-stop",
+            ReferenceStatus::Ended => "ended",
+        }
+    }
+}
+
+/// Where a run's human reference comes from: the take's spline ([`FileReference`]) or a live stream
+/// ([`live::LiveReference`]). Everything else of the run (controller, physics, metrics, logs) is shared.
+pub(crate) trait ReferenceSource {
+    /// The first reference (the run places the take with its feet and heading).
+    fn first_into(&mut self, out: &mut Sample) -> Result<(), ScenarioError>;
+    /// The reference of the tick at run time `t` (s), take time `tm` (s); `hold_first`: the reach, where the
+    /// first reference is held.
+    fn sample_into(
+        &mut self,
+        t: f64,
+        tm: f64,
+        hold_first: bool,
+        out: &mut Sample,
+    ) -> Result<ReferenceStatus, ScenarioError>;
+    /// The tick's commands are out (latency measurement).
+    fn commands_out(&mut self) {}
+    /// A live source (the log gets the `reference` column).
+    fn is_live(&self) -> bool {
+        false
+    }
+    /// A live source's figures for the summary.
+    fn live_summary(&self) -> Option<report::LiveSummary> {
+        None
+    }
+}
+
+/// The file run's reference: the take's spline, held at its first frame during the reach and at its last
+/// after the end.
+struct FileReference<'r> {
+    spline: ReferenceSpline<'r>,
+}
+
+impl ReferenceSource for FileReference<'_> {
+    fn first_into(&mut self, out: &mut Sample) -> Result<(), ScenarioError> {
+        let t0 = self.spline.start_time();
+        Ok(self.spline.sample_into(t0, out)?)
+    }
+    fn sample_into(
+        &mut self,
+        _t: f64,
+        tm: f64,
+        _hold_first: bool,
+        out: &mut Sample,
+    ) -> Result<ReferenceStatus, ScenarioError> {
+        let t1 = self.spline.end_time();
+        self.spline.sample_into(tm.min(t1), out)?;
+        Ok(ReferenceStatus::Live)
+    }
+}
+
 /// Runs one method of a scenario. Returns the records and, when it stopped early, why (the records up to
 /// there are kept, and so is the CSV log written to `log_path` every tick).
 pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, ScenarioError> {
+    run_with(opts, log_path, None).map(|(r, _)| r)
+}
+
+/// [`run`] with the reference from the file (`live` `None`) or from a live stream; a live run also returns
+/// its live figures.
+pub(crate) fn run_with(
+    opts: &RunOptions,
+    log_path: Option<&Path>,
+    live: Option<&LiveOptions>,
+) -> Result<(RunResult, Option<report::LiveSummary>), ScenarioError> {
     if !(opts.rate_hz.is_finite() && opts.rate_hz >= 10.0 && opts.rate_hz <= 10_000.0) {
         return Err(ScenarioError::Setup(format!(
             "control rate {} Hz is outside [10, 10000] Hz; try --rate 200 or --rate 1000",
@@ -282,11 +369,29 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
     let (clip, human_model) = read_take(opts)?;
     let m = load_models(&opts.robot_urdf, human_model)?;
     let rt = Retargeter::new(&m.human_model, clip.subject(), RetargetOptions::default())?;
-    let mut spline = rt.spline(clip.frames.iter().map(Ok))?;
+    let spline = rt.spline(clip.frames.iter().map(Ok))?;
     let (t0, t1) = (spline.start_time(), spline.end_time());
-    let motion_s = opts.max_motion_s.map_or(t1 - t0, |d| d.min(t1 - t0));
+    // A live run lasts as asked (default: the take's length); a file run at most the take.
+    let motion_s = match live {
+        None => opts.max_motion_s.map_or(t1 - t0, |d| d.min(t1 - t0)),
+        Some(_) => opts.max_motion_s.unwrap_or(t1 - t0),
+    };
+    let reach_ticks = (REACH_S / dt).round() as usize;
+    let total = reach_ticks + (motion_s / dt).floor() as usize + 1;
+    let mut file_ref: FileReference;
+    let mut live_ref: live::LiveReference;
+    let source: &mut dyn ReferenceSource = match live {
+        None => {
+            file_ref = FileReference { spline };
+            &mut file_ref
+        }
+        Some(l) => {
+            live_ref = live::LiveReference::new(&rt, l, dt, total)?;
+            &mut live_ref
+        }
+    };
     let mut sample = Sample::new();
-    spline.sample_into(t0, &mut sample)?;
+    source.first_into(&mut sample)?;
 
     // Place the take: feet midpoint and heading of its first frame onto the layout's human frame.
     let layout = SynthLayout::default();
@@ -402,7 +507,13 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
     let mut log = match log_path {
         Some(p) => Some(CsvLog::create(
             p,
-            &log_header(&c, &ctrl_entities, opts.physics.is_some(), m.human.nq),
+            &log_header(
+                &c,
+                &ctrl_entities,
+                opts.physics.is_some(),
+                m.human.nq,
+                source.is_live(),
+            ),
         )?),
         None => None,
     };
@@ -424,8 +535,6 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
     let palm_ids = [m.robot.frame_id(palms[0]), m.robot.frame_id(palms[1])];
     let hpalm_ids = [m.human.frame_id(HUMAN_PALMS[0]), m.human.frame_id(HUMAN_PALMS[1])];
 
-    let reach_ticks = (REACH_S / dt).round() as usize;
-    let total = reach_ticks + (motion_s / dt).floor() as usize + 1;
     let progress = if opts.progress {
         Progress::new(total as u64, &format!("{} {}", opts.scenario, opts.method.name()))
     } else {
@@ -455,7 +564,10 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
                 sim.set_weld_active(g, true)?;
             }
         }
-        spline.sample_into(tm.min(t1), &mut sample)?;
+        let status = source.sample_into(t, tm, k < reach_ticks, &mut sample)?;
+        if status == ReferenceStatus::Ended {
+            break;
+        }
         reference_kinematics(&m, &align, &sample, &mut rk)?;
         set_references(&mut c, &h, &m, &rk, &world_from_href)?;
         if let Some(target) = h.hand_target {
@@ -477,6 +589,7 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
             break;
         }
         let step_us = t_step.elapsed().as_secs_f64() * 1e6;
+        source.commands_out();
         let failed = c.output().fallback;
         if failed {
             failures += 1;
@@ -593,6 +706,7 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
                     out,
                     opts.physics.is_some(),
                     &rk.q,
+                    source.is_live().then_some(status.name()),
                 )?;
             }
             if let Err(e) = stepped {
@@ -663,7 +777,8 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
     if let Some(log) = log {
         log.finish()?;
     }
-    Ok(RunResult {
+    let live_summary = source.live_summary();
+    let result = RunResult {
         method: opts.method,
         ticks,
         qp_failures: failures,
@@ -672,7 +787,8 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
         robot_polygon: robot_polygon.vertices().to_vec(),
         human_polygon: human_polygon.vertices().to_vec(),
         human_to_robot: dir,
-    })
+    };
+    Ok((result, live_summary))
 }
 
 /// The reference human's configuration (placed by `align`), palm targets and CoM at `sample`.
@@ -807,6 +923,7 @@ fn log_header(
     entities: &[(String, Arc<Model>)],
     physics: bool,
     reference_nq: usize,
+    live: bool,
 ) -> Vec<String> {
     let mut h: Vec<String> = [
         "time_s",
@@ -849,6 +966,10 @@ fn log_header(
     }
     // The motion capture's reference human of the tick (placed, lean-scaled): the replay's ghost.
     h.extend((0..reference_nq).map(|i| format!("human_ref_q{i}")));
+    // Live runs: the reference's status of the tick (`live`, `held`, `safe-stop`).
+    if live {
+        h.push("reference".to_string());
+    }
     h
 }
 
@@ -861,6 +982,7 @@ fn write_row(
     out: &mrqp::StepOutput,
     physics: bool,
     reference_q: &[f64],
+    reference_status: Option<&str>,
 ) -> Result<(), ScenarioError> {
     log.push_f64(r.t)
         .push_u64(u64::from(r.grasp))
@@ -925,6 +1047,9 @@ fn write_row(
         .push_f64(p.physics_step_us);
     }
     log.push_f64s(reference_q);
+    if let Some(s) = reference_status {
+        log.push_str(s);
+    }
     log.end_row()?;
     Ok(())
 }

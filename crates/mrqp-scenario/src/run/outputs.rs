@@ -272,42 +272,7 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
         panels: vec![force],
     };
     plots.extend(report::write_figure(out_dir, "fig6_force", &fig6)?);
-    let top = TopView {
-        title: format!("{}: CoM ground projection vs support polygon", opts.scenario),
-        panels: vec![
-            TopPanel {
-                title: "robot".into(),
-                polygons: vec![GroundPolygon {
-                    label: "robot support".into(),
-                    points: main.robot_polygon.clone(),
-                }],
-                paths: vec![GroundPath {
-                    label: "robot CoM".into(),
-                    points: main
-                        .ticks
-                        .iter()
-                        .map(|t| [t.robot_com[0], t.robot_com[1]])
-                        .collect(),
-                }],
-            },
-            TopPanel {
-                title: "human".into(),
-                polygons: vec![GroundPolygon {
-                    label: "human support".into(),
-                    points: main.human_polygon.clone(),
-                }],
-                paths: vec![GroundPath {
-                    label: "human CoM".into(),
-                    points: main
-                        .ticks
-                        .iter()
-                        .map(|t| [t.human_com[0], t.human_com[1]])
-                        .collect(),
-                }],
-            },
-        ],
-    };
-    plots.extend(report::write_top_view(out_dir, "com_support", &top)?);
+    plots.extend(com_support(&opts.scenario, main, out_dir)?);
 
     let mut s = Summary::new(
         opts.scenario.clone(),
@@ -318,35 +283,8 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
         },
     );
     s.control_rate_hz = opts.rate_hz;
-    s.ticks = main.ticks.len() as u64;
-    s.duration_s = main.ticks.last().map_or(0.0, |t| t.t);
-    s.qp_failures = main.qp_failures as u64;
-    let times: Vec<f64> = main.ticks.iter().map(|t| t.step_us).collect();
-    s.step_time_us = StepTime::from_us(&times);
-    s.human_tracking_error_m = tracking(main);
+    main_figures(&mut s, main, out_dir)?;
     s.cascaded = Some(tracking(cascaded));
-    let rm: Vec<f64> = main.ticks.iter().map(|t| t.robot_margin).collect();
-    let hm: Vec<f64> = main.ticks.iter().map(|t| t.human_margin).collect();
-    s.robot_com_margin_m = MinMean::of(&rm);
-    s.human_com_margin_m = MinMean::of(&hm);
-    s.robot_pull_force_n = pull(main);
-    s.robot_com_backward_shift_m = backward_shift(main);
-    let ys: Vec<f64> = main.ticks.iter().map(|t| t.pole[1]).collect();
-    s.pole_lateral_travel_m = ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
-        - ys.iter().cloned().fold(f64::INFINITY, f64::min);
-    let mirror: Vec<f64> = main
-        .ticks
-        .iter()
-        .filter(|t| t.grasp)
-        .map(|t| t.mirror_error)
-        .collect();
-    s.robot_mirror_error_m = MaxRms::of(&mirror);
-    s.robot_human_min_distance_m = main
-        .ticks
-        .iter()
-        .map(|t| t.robot_human_distance)
-        .fold(f64::INFINITY, f64::min);
-    s.grasp_force_max_step_n = report::grasp_force_max_steps(out_dir.join("log.csv"), &GRASP_CONTACTS)?;
     s.plots = plots;
     let hp = pull(hand);
     let mut metrics = std::collections::BTreeMap::new();
@@ -430,6 +368,84 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
     }
     report::write_summary(out_dir.join("summary.json"), &s)?;
     Ok(Outcome { summary: s, runs })
+}
+
+/// The CoM-versus-support top view of a run (`com_support.png`, `.svg`): the files written.
+pub(super) fn com_support(
+    scenario: &str,
+    main: &RunResult,
+    out_dir: &Path,
+) -> Result<Vec<String>, ScenarioError> {
+    let top = TopView {
+        title: format!("{}: CoM ground projection vs support polygon", scenario),
+        panels: vec![
+            TopPanel {
+                title: "robot".into(),
+                polygons: vec![GroundPolygon {
+                    label: "robot support".into(),
+                    points: main.robot_polygon.clone(),
+                }],
+                paths: vec![GroundPath {
+                    label: "robot CoM".into(),
+                    points: main
+                        .ticks
+                        .iter()
+                        .map(|t| [t.robot_com[0], t.robot_com[1]])
+                        .collect(),
+                }],
+            },
+            TopPanel {
+                title: "human".into(),
+                polygons: vec![GroundPolygon {
+                    label: "human support".into(),
+                    points: main.human_polygon.clone(),
+                }],
+                paths: vec![GroundPath {
+                    label: "human CoM".into(),
+                    points: main
+                        .ticks
+                        .iter()
+                        .map(|t| [t.human_com[0], t.human_com[1]])
+                        .collect(),
+                }],
+            },
+        ],
+    };
+    Ok(report::write_top_view(out_dir, "com_support", &top)?)
+}
+
+/// The summary's figures of the main run (`log.csv` in `out_dir`): ticks, step times, tracking, margins,
+/// forces, mirror error, distances, grasp force steps.
+pub(super) fn main_figures(s: &mut Summary, main: &RunResult, out_dir: &Path) -> Result<(), ScenarioError> {
+    s.ticks = main.ticks.len() as u64;
+    s.duration_s = main.ticks.last().map_or(0.0, |t| t.t);
+    s.qp_failures = main.qp_failures as u64;
+    let times: Vec<f64> = main.ticks.iter().map(|t| t.step_us).collect();
+    s.step_time_us = StepTime::from_us(&times);
+    s.human_tracking_error_m = tracking(main);
+    let rm: Vec<f64> = main.ticks.iter().map(|t| t.robot_margin).collect();
+    let hm: Vec<f64> = main.ticks.iter().map(|t| t.human_margin).collect();
+    s.robot_com_margin_m = MinMean::of(&rm);
+    s.human_com_margin_m = MinMean::of(&hm);
+    s.robot_pull_force_n = pull(main);
+    s.robot_com_backward_shift_m = backward_shift(main);
+    let ys: Vec<f64> = main.ticks.iter().map(|t| t.pole[1]).collect();
+    s.pole_lateral_travel_m = ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        - ys.iter().cloned().fold(f64::INFINITY, f64::min);
+    let mirror: Vec<f64> = main
+        .ticks
+        .iter()
+        .filter(|t| t.grasp)
+        .map(|t| t.mirror_error)
+        .collect();
+    s.robot_mirror_error_m = MaxRms::of(&mirror);
+    s.robot_human_min_distance_m = main
+        .ticks
+        .iter()
+        .map(|t| t.robot_human_distance)
+        .fold(f64::INFINITY, f64::min);
+    s.grasp_force_max_step_n = report::grasp_force_max_steps(out_dir.join("log.csv"), &GRASP_CONTACTS)?;
+    Ok(())
 }
 
 /// Writes `<out_dir>/replay.html` from the runs' logs (named as [`run_scenario`] names them); the models are
