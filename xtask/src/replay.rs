@@ -89,6 +89,8 @@ pub struct Report {
     pub max_force_error_n: f64,
     /// Poses compared.
     pub poses_checked: usize,
+    /// Drawn STL meshes compared with their files in the model cache (key, vertex count, box in the link).
+    pub meshes_checked: usize,
     /// Screenshots written.
     pub screenshots: Vec<PathBuf>,
     /// The page's size (bytes).
@@ -762,6 +764,266 @@ fn compare(
     Ok(fails)
 }
 
+// ---------------------------------------------------------------------------------------------------------
+// The meshes
+
+/// Largest difference (m) between a drawn mesh's box in its link and the box of its file's vertices
+/// placed by the URDF's visual origin and scale (both from the same float32 coordinates).
+pub const MESH_BOX_TOL_M: f64 = 1e-5;
+
+/// A tag's attribute (`name="..."` or `name='...'`).
+fn xml_attr<'t>(tag: &'t str, name: &str) -> Option<&'t str> {
+    for q in ['"', '\''] {
+        let key = format!(" {name}={q}");
+        if let Some(i) = tag.find(&key) {
+            let rest = &tag[i + key.len()..];
+            return rest.find(q).map(|j| &rest[..j]);
+        }
+    }
+    None
+}
+
+fn xml_numbers(s: Option<&str>, dflt: [f64; 3]) -> [f64; 3] {
+    let v: Vec<f64> = s
+        .unwrap_or("")
+        .split_whitespace()
+        .filter_map(|x| x.parse().ok())
+        .collect();
+    if v.len() == 3 { [v[0], v[1], v[2]] } else { dflt }
+}
+
+/// One STL visual of a URDF link: its mesh key (the path below `meshes/`), origin and scale.
+#[derive(Debug, Clone, PartialEq)]
+struct StlVisual {
+    key: String,
+    xyz: [f64; 3],
+    rpy: [f64; 3],
+    scale: [f64; 3],
+}
+
+/// The STL visuals of every link of a URDF, in file order.
+fn stl_visuals(urdf: &str) -> BTreeMap<String, Vec<StlVisual>> {
+    let mut out = BTreeMap::new();
+    for chunk in urdf.split("<link").skip(1) {
+        let tag_end = chunk.find('>').unwrap_or(chunk.len());
+        let Some(name) = xml_attr(&format!(" {}", &chunk[..tag_end]), "name").map(str::to_string) else {
+            continue;
+        };
+        if chunk[..tag_end].ends_with('/') {
+            continue;
+        }
+        let body = chunk.split("</link>").next().unwrap_or("");
+        let mut list = Vec::new();
+        for visual in body.split("<visual").skip(1) {
+            let visual = visual.split("</visual>").next().unwrap_or("");
+            let tag = |t: &str| {
+                visual.find(&format!("<{t}")).map(|i| {
+                    visual[i + t.len() + 1..]
+                        .split('>')
+                        .next()
+                        .unwrap_or("")
+                        .to_string()
+                })
+            };
+            let Some(mesh) = tag("mesh") else { continue };
+            let Some(file) = xml_attr(&mesh, "filename") else {
+                continue;
+            };
+            let key = match file.find("/meshes/") {
+                Some(i) => file[i + "/meshes/".len()..].to_string(),
+                None => file.rsplit('/').next().unwrap_or(file).to_string(),
+            };
+            if !key.to_ascii_lowercase().ends_with(".stl") {
+                continue;
+            }
+            let origin = tag("origin").unwrap_or_default();
+            list.push(StlVisual {
+                key,
+                xyz: xml_numbers(xml_attr(&origin, "xyz"), [0.0; 3]),
+                rpy: xml_numbers(xml_attr(&origin, "rpy"), [0.0; 3]),
+                scale: xml_numbers(xml_attr(&mesh, "scale"), [1.0; 3]),
+            });
+        }
+        if !list.is_empty() {
+            out.insert(name, list);
+        }
+    }
+    out
+}
+
+/// The vertices of a binary STL file (three per triangle, float32 as stored).
+fn stl_vertices(bytes: &[u8]) -> std::result::Result<Vec<[f32; 3]>, String> {
+    let n = bytes
+        .get(80..84)
+        .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+        .ok_or("shorter than an STL header (84 bytes)")?;
+    if bytes.len() != 84 + 50 * n {
+        return Err(format!(
+            "{} bytes, where a binary STL of {n} triangles has {} (an ASCII STL is not read here)",
+            bytes.len(),
+            84 + 50 * n
+        ));
+    }
+    let f = |o: usize| f32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]);
+    let mut v = Vec::with_capacity(3 * n);
+    for t in 0..n {
+        for k in 0..3 {
+            let o = 84 + 50 * t + 12 + 12 * k;
+            v.push([f(o), f(o + 4), f(o + 8)]);
+        }
+    }
+    Ok(v)
+}
+
+/// The box [min, max] (m) in the link frame of a visual's vertices: `xyz + R(rpy) (scale ⊙ v)`, with the
+/// URDF's `R(rpy) = Rz(yaw) Ry(pitch) Rx(roll)`.
+fn visual_box(v: &StlVisual, vertices: &[[f32; 3]]) -> [f64; 6] {
+    let [r, p, y] = v.rpy;
+    let (sr, cr, sp, cp, sy, cy) = (r.sin(), r.cos(), p.sin(), p.cos(), y.sin(), y.cos());
+    let m = [
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ];
+    let mut b = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for w in vertices {
+        let s = [
+            f64::from(w[0]) * v.scale[0],
+            f64::from(w[1]) * v.scale[1],
+            f64::from(w[2]) * v.scale[2],
+        ];
+        for i in 0..3 {
+            let x = v.xyz[i] + m[i][0] * s[0] + m[i][1] * s[1] + m[i][2] * s[2];
+            b[i] = b[i].min(x);
+            b[i + 3] = b[i + 3].max(x);
+        }
+    }
+    b
+}
+
+/// Compares run 0's drawn STL meshes (`mrqpReplay.drawnMeshes`) with the URDF inside the page and the mesh
+/// files in `<cache>/<model>/meshes/<key>`: every link draws its STL visuals' files, in order, each with
+/// the file's vertex count and its box in the link (origin and scale applied). A mesh drawn on the wrong
+/// link, or the file of another folder (a key by base name), fails.
+fn compare_meshes(
+    b: &mut Browser,
+    meta: &Value,
+    assets: &BTreeMap<String, Vec<u8>>,
+    cache: &Path,
+    report: &mut Report,
+) -> Result<Vec<String>> {
+    let mut fails = Vec::new();
+    let drawn = b.eval_json("mrqpReplay.drawnMeshes(0)")?;
+    let mut files: BTreeMap<PathBuf, std::result::Result<Vec<[f32; 3]>, String>> = BTreeMap::new();
+    for m in meta["models"].as_array().into_iter().flatten() {
+        if m["look"] != "urdf" {
+            continue;
+        }
+        let model = m["name"].as_str().unwrap_or("");
+        let Some(urdf) = m["urdf"].as_str().and_then(|u| assets.get(u)) else {
+            continue;
+        };
+        let visuals = stl_visuals(&String::from_utf8_lossy(urdf));
+        let mesh_dir = cache.join(model).join("meshes");
+        // The entity of run 0 that shows this model.
+        let entity = meta["runs"][0]["entities"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .find(|e| e["model"] == m["name"])
+            .and_then(|e| e["name"].as_str())
+            .unwrap_or(model);
+        for l in m["links"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .filter_map(Value::as_str)
+        {
+            let want = visuals.get(l).cloned().unwrap_or_default();
+            let got: Vec<&Value> = drawn[entity][l]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .filter(|d| {
+                    d["key"]
+                        .as_str()
+                        .is_some_and(|k| k.to_ascii_lowercase().ends_with(".stl"))
+                })
+                .collect();
+            if want.len() != got.len() {
+                fails.push(format!(
+                    "{model} link {l}: draws {} STL meshes, its URDF visuals name {}",
+                    got.len(),
+                    want.len()
+                ));
+                continue;
+            }
+            for (w, g) in want.iter().zip(got) {
+                let key = g["key"].as_str().unwrap_or("");
+                if key != format!("mesh/{}", w.key) {
+                    fails.push(format!(
+                        "{model} link {l}: draws {key} where its URDF visual names meshes/{}",
+                        w.key
+                    ));
+                    continue;
+                }
+                let path = mesh_dir.join(&w.key);
+                let vertices = files.entry(path.clone()).or_insert_with(|| {
+                    std::fs::read(&path)
+                        .map_err(|e| format!("{e} (run `cargo xtask models`)"))
+                        .and_then(|b| stl_vertices(&b))
+                });
+                let vertices = match vertices {
+                    Ok(v) => v,
+                    Err(e) => {
+                        fails.push(format!("{model} link {l}: cannot check {}: {e}", path.display()));
+                        continue;
+                    }
+                };
+                report.meshes_checked += 1;
+                let n = g["vertices"].as_u64().unwrap_or(0) as usize;
+                if n != vertices.len() {
+                    fails.push(format!(
+                        "{model} link {l}: {key} is drawn with {n} vertices, {} has {}",
+                        path.display(),
+                        vertices.len()
+                    ));
+                    continue;
+                }
+                let want_box = visual_box(w, vertices);
+                let got_box = as_f64s(&g["box"]).unwrap_or_default();
+                let d = if got_box.len() == 6 {
+                    want_box
+                        .iter()
+                        .zip(&got_box)
+                        .map(|(a, b)| (a - b).abs())
+                        .fold(0.0, f64::max)
+                } else {
+                    f64::INFINITY
+                };
+                if d.is_nan() || d > MESH_BOX_TOL_M {
+                    fails.push(format!(
+                        "{model} link {l}: {key} is drawn {d:.5} m off the box of {} placed by the URDF visual \
+                         (origin xyz {:?} rpy {:?}, scale {:?})",
+                        path.display(),
+                        w.xyz,
+                        w.rpy,
+                        w.scale
+                    ));
+                }
+            }
+        }
+    }
+    Ok(fails)
+}
+
 /// Runs the check; a failing check is an `Ok` report with failures (the caller decides).
 pub fn check(opts: &Options) -> Result<Report> {
     let start = Instant::now();
@@ -863,6 +1125,9 @@ pub fn check(opts: &Options) -> Result<Report> {
     for i in 1..n_runs {
         b.eval(&format!("mrqpReplay.setRunVisible({i}, false)"))?;
     }
+    let cache = crate::models::cache_dir(None)?;
+    let f = compare_meshes(&mut b, &meta, &assets, &cache, &mut report)?;
+    report.failures.extend(f);
 
     // Screenshots in the paper's view.
     let rect = b.eval_json(
@@ -912,6 +1177,7 @@ pub fn check(opts: &Options) -> Result<Report> {
         "load_s": report.load_s,
         "playback_headless_software_gl": fps,
         "poses_checked": report.poses_checked,
+        "meshes_checked": report.meshes_checked,
         "max_position_error_m": report.max_position_error_m,
         "max_rotation_error_rad": report.max_rotation_error_rad,
         "max_force_error_n": report.max_force_error_n,
@@ -1139,6 +1405,125 @@ mod tests {
             "only the robot is off: {:#?}",
             r.failures
         );
+    }
+
+    /// The page of `dir` with the inlined files named `a` and `b` swapped (their `data-asset` names).
+    fn swap_assets(dir: &Path, a: &str, b: &str) {
+        let path = dir.join("replay.html");
+        let html = std::fs::read_to_string(&path).unwrap();
+        let (ka, kb) = (format!("data-asset=\"{a}\""), format!("data-asset=\"{b}\""));
+        assert!(
+            html.contains(&ka) && html.contains(&kb),
+            "{a} and {b} are in the page"
+        );
+        let out = html
+            .replace(&ka, "data-asset=\"\u{1}\"")
+            .replace(&kb, &ka)
+            .replace("data-asset=\"\u{1}\"", &kb);
+        std::fs::write(&path, out).unwrap();
+    }
+
+    #[test]
+    #[ignore = "needs Chromium and `cargo xtask models` (three.js, TALOS's meshes); CI runs it: cargo test -p xtask -- --ignored"]
+    fn a_talos_replay_draws_its_stl_meshes_and_a_mesh_of_the_wrong_folder_fails() {
+        let dir = tempfile::tempdir().unwrap();
+        let good = dir.path().join("good");
+        let opts = RunOptions {
+            robot_urdf: mrqp_test_support::model_urdf_path("talos").unwrap_or_else(|e| panic!("{e}")),
+            ..options(0.5)
+        };
+        let out = run_scenario(&opts, &good).unwrap();
+        assert!(
+            good.join("replay.html").is_file(),
+            "no replay.html; notes: {:?}",
+            out.summary.notes
+        );
+        let mut o = Options::new(&good);
+        o.fps_seconds = 0.0;
+        let r = check(&o).unwrap();
+        assert!(r.failures.is_empty(), "{:#?}", r.failures);
+        assert!(r.poses_checked > 500, "{}", r.poses_checked);
+        // TALOS's reduced URDF: 37 visual meshes on its links (grippers included).
+        assert!(r.meshes_checked >= 30, "{}", r.meshes_checked);
+        assert!(r.max_position_error_m < 1e-4, "{r:?}");
+
+        // Negative control: the two base_link.STL files (torso/ and gripper/) swapped, as a page keying
+        // meshes by base name would draw one of them on both links.
+        let bad = dir.path().join("bad");
+        copy_dir(&good, &bad);
+        swap_assets(&bad, "mesh/torso/base_link.STL", "mesh/gripper/base_link.STL");
+        let r = check(&Options {
+            fps_seconds: 0.0,
+            ..Options::new(&bad)
+        })
+        .unwrap();
+        assert!(!r.failures.is_empty(), "swapped meshes passed the check");
+        assert!(
+            r.failures.iter().all(|f| f.contains("base_link.STL")),
+            "only the swapped meshes fail: {:#?}",
+            r.failures
+        );
+        assert!(
+            r.failures.iter().any(|f| f.contains("mesh/torso/base_link.STL")),
+            "{:#?}",
+            r.failures
+        );
+        assert!(
+            r.failures
+                .iter()
+                .any(|f| f.contains("mesh/gripper/base_link.STL")),
+            "{:#?}",
+            r.failures
+        );
+    }
+
+    fn stl(triangles: &[[[f32; 3]; 3]]) -> Vec<u8> {
+        let mut b = vec![0u8; 80];
+        b.extend((triangles.len() as u32).to_le_bytes());
+        for t in triangles {
+            b.extend([0u8; 12]);
+            for v in t {
+                for x in v {
+                    b.extend(x.to_le_bytes());
+                }
+            }
+            b.extend([0u8; 2]);
+        }
+        b
+    }
+
+    #[test]
+    fn stl_visuals_are_placed_by_their_urdf_origin_and_scale() {
+        let urdf = r#"<robot name="r"><link name="base"/>
+  <link name="a"><visual><origin xyz="1 0 0" rpy="0 0 1.5707963267948966"/><geometry><mesh filename="package://p/robots/x/meshes/torso/base_link.STL" scale="2 2 2"/></geometry></visual>
+  <collision><geometry><mesh filename="package://p/robots/x/meshes/torso/c.STL"/></geometry></collision></link>
+  <link name="b"><visual><geometry><mesh filename="package://p/meshes/B.dae"/></geometry></visual></link></robot>"#;
+        let v = stl_visuals(urdf);
+        assert_eq!(v.len(), 1, "{v:?}");
+        let a = &v["a"][0];
+        assert_eq!(a.key, "torso/base_link.STL");
+        assert_eq!((a.xyz, a.scale), ([1.0, 0.0, 0.0], [2.0; 3]));
+        let bytes = stl(&[[[0.0, 0.0, 0.0], [0.5, 0.0, 0.0], [0.0, 0.25, 0.1]]]);
+        let vs = stl_vertices(&bytes).unwrap();
+        assert_eq!(vs.len(), 3);
+        // Scaled by 2, turned 90° about z (x → y, y → −x), moved 1 m along x.
+        let b = visual_box(a, &vs);
+        let want = [0.5, 0.0, 0.0, 1.0, 1.0, 0.2];
+        assert!(b.iter().zip(want).all(|(x, y)| (x - y).abs() < 1e-9), "{b:?}");
+        // Negative control: without the turn the box differs.
+        let flat = StlVisual {
+            rpy: [0.0; 3],
+            ..a.clone()
+        };
+        assert!(
+            visual_box(&flat, &vs)
+                .iter()
+                .zip(want)
+                .any(|(x, y)| (x - y).abs() > 0.1)
+        );
+        // A cut file is refused with its sizes.
+        let e = stl_vertices(&bytes[..100]).unwrap_err();
+        assert!(e.contains("134"), "{e}");
     }
 
     #[test]
