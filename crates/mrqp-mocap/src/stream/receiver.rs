@@ -9,8 +9,7 @@ use std::time::Instant;
 use mrqp_spatial::{Quat, Vec3};
 
 use super::{
-    BODY_SEGMENTS, Header, MAX_DATAGRAM_LEN, Message, PoseItems, RejectReason, message, parse_datagram,
-    parse_header,
+    BODY_SEGMENTS, Header, MAX_DATAGRAM_LEN, Message, PoseItems, RejectReason, parse_datagram, parse_header,
 };
 use crate::clip::Frame;
 use crate::mvn;
@@ -222,21 +221,28 @@ impl Receiver {
     /// Handles one datagram read at `now`; true when it completed a new pose.
     pub fn handle(&mut self, bytes: &[u8], now: Instant) -> bool {
         self.stats.datagrams += 1;
-        if let Ok(h) = parse_header(bytes)
-            && h.message_type == message::POSE_QUATERNION
-        {
-            if self.last_body_segments.is_some_and(|b| b != h.body_segments) {
-                self.stats.segment_count_changes += 1;
+        match parse_datagram(bytes, &mut self.items) {
+            Ok(Message::Pose(h)) => {
+                if self.last_body_segments.is_some_and(|b| b != h.body_segments) {
+                    self.stats.segment_count_changes += 1;
+                }
+                self.last_body_segments = Some(h.body_segments);
+                self.pose(&h, now)
             }
-            self.last_body_segments = Some(h.body_segments);
-        }
-        let mut items = std::mem::take(&mut self.items);
-        let done = match parse_datagram(bytes, &mut items) {
+            Err(e) if e.reason() == RejectReason::SegmentCount => {
+                if let Ok(h) = parse_header(bytes) {
+                    if self.last_body_segments.is_some_and(|b| b != h.body_segments) {
+                        self.stats.segment_count_changes += 1;
+                    }
+                    self.last_body_segments = Some(h.body_segments);
+                }
+                self.stats.rejected[e.reason().index()] += 1;
+                false
+            }
             Err(e) => {
                 self.stats.rejected[e.reason().index()] += 1;
                 false
             }
-            Ok(Message::Pose(h)) => self.pose(&h, &items, now),
             Ok(Message::MetaData(h, m)) => {
                 self.stats.metadata += 1;
                 if self.follows(h.character_id)
@@ -272,16 +278,14 @@ impl Receiver {
                 self.stats.other_types += 1;
                 false
             }
-        };
-        self.items = items;
-        done
+        }
     }
 
     fn follows(&self, id: u8) -> bool {
         self.character.is_none_or(|c| c == id)
     }
 
-    fn pose(&mut self, h: &Header, items: &PoseItems, now: Instant) -> bool {
+    fn pose(&mut self, h: &Header, now: Instant) -> bool {
         match self.character {
             None => self.character = Some(h.character_id),
             Some(c) if c != h.character_id => {
@@ -341,7 +345,7 @@ impl Receiver {
         if h.last {
             a.last = Some(h.datagram_index);
         }
-        for it in items.as_slice() {
+        for it in self.items.as_slice() {
             let Ok(k) = usize::try_from(it.segment_id - 1) else {
                 continue;
             };
