@@ -246,6 +246,16 @@ pub enum Mocap {
         /// The MVNX or BVH file.
         file: PathBuf,
     },
+    /// Say whether a take can drive a scenario, and why not: full body tracked, standing on the ground at
+    /// the start, not seated, frame rate, gaps. Exit 1 when it cannot (the scenarios refuse it the same way).
+    #[command(after_help = AFTER_HELP)]
+    Check {
+        /// The MVNX or BVH file (format from the content; BVH: MVN's export or a humanoid skeleton).
+        file: PathBuf,
+        /// The subject's stature (m), in [1, 2.3] (default: estimated from the take).
+        #[arg(long, value_name = "M", allow_negative_numbers = true, value_parser = |s: &str| HEIGHT_M.parse(s))]
+        height: Option<f64>,
+    },
     /// Write MVN's joint angles (degrees, from the segment orientations) of every frame as CSV.
     #[command(after_help = AFTER_HELP)]
     Angles {
@@ -476,6 +486,9 @@ mod tests {
         );
         assert!(parse(&["mocap", "angles", "take.mvnx"]).is_err());
         assert!(parse(&["mocap", "info", "a", "b"]).is_err());
+        assert!(parse(&["mocap", "check", "take.bvh", "--height", "1.8"]).is_ok());
+        assert!(parse(&["mocap", "check"]).is_err());
+        assert!(parse(&["mocap", "check", "take.bvh", "--height", "7"]).is_err());
         assert!(parse(&["mocap", "play", "a"]).is_err());
         assert!(parse(&["mocap", "synth", "walk"]).is_err());
         let all_to_one_file = parse(&["mocap", "synth", "all", "--out", "x.mvnx"]).unwrap();

@@ -200,6 +200,11 @@ fn run(cmd: cli::Command, verbose: bool) -> Result<ExitCode> {
         C::Dynamics { urdf, states, out } => dynamics::run(&urdf, &states, &out)?,
         C::Mocap { command } => match command {
             Mocap::Info { file } => mocap::info(&file)?,
+            Mocap::Check { file, height } => {
+                if !mocap::check(&file, height)? {
+                    return Ok(ExitCode::FAILURE);
+                }
+            }
             Mocap::Angles { file, out } => {
                 mocap::angles(&file, &out)?;
             }

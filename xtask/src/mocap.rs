@@ -19,6 +19,32 @@ pub fn info(file: &Path) -> Result<()> {
     Ok(())
 }
 
+/// `cargo xtask mocap check FILE [--height M]`: reads the take as the scenarios do
+/// ([`mrqp_mocap::read_take`]) and prints [`mrqp_mocap::check::check_take`]'s report; returns whether the take
+/// can drive a scenario.
+pub fn check(file: &Path, height_m: Option<f64>) -> Result<bool> {
+    let clip = mrqp_mocap::read_take(file, &mrqp_mocap::TakeOptions::default())?;
+    let report = mrqp_mocap::check::check_take(&clip, height_m);
+    let verdict = if report.can_drive() {
+        "can drive a scenario"
+    } else {
+        "cannot drive a scenario"
+    };
+    println!("mocap check {}: {verdict}", file.display());
+    println!(
+        "  {} frames at {} Hz, pelvis {:.3} m, lowest foot point {:.3} m",
+        report.frames, report.frame_rate_hz, report.pelvis_height_m, report.lowest_foot_m
+    );
+    for i in &report.issues {
+        let s = match i.severity {
+            mrqp_mocap::check::Severity::Warning => "warning",
+            _ => "cannot serve",
+        };
+        println!("  {s}: {}", i.message);
+    }
+    Ok(report.can_drive())
+}
+
 /// `cargo xtask mocap angles FILE --out FILE.csv`: MVN's joint angles of every normal frame, as CSV; returns
 /// the number of rows. MVNX files are streamed; a BVH file (MVN skeleton) is read whole.
 pub fn angles(file: &Path, out: &Path) -> Result<usize> {

@@ -197,7 +197,7 @@ pub fn check_take(clip: &Clip, stature_m: Option<f64>) -> TakeCheck {
             Severity::Refusal,
             format!(
                 "the legs are not tracked ({}): a scenario needs the feet and the pelvis; record with MVN's FullBody \
-                 configuration, or run with the legs held standing (--legs-standing)",
+                 configuration (the scenarios cannot hold untracked legs standing yet)",
                 if upper_config {
                     "MVN UpperBody configuration"
                 } else {

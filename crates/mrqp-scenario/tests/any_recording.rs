@@ -142,3 +142,41 @@ fn a_file_that_is_neither_format_says_what_to_give_once() {
     // The advice is given once.
     assert_eq!(e.matches("give").count(), 1, "{e}");
 }
+
+/// The balance-assist take changed by `edit` (every frame), written as MVNX under `dir`.
+fn edited_take(dir: &Path, name: &str, edit: impl Fn(&mut mrqp_mocap::Frame)) -> PathBuf {
+    let mut clip = mrqp_mocap::mvnx::read_clip(fixture("balance-assist")).unwrap();
+    clip.frames.iter_mut().for_each(edit);
+    let path = dir.join(format!("{name}.mvnx"));
+    mrqp_mocap::write_mvnx(&path, &clip, &mrqp_mocap::MvnxWriteOptions::default()).unwrap();
+    path
+}
+
+#[test]
+fn a_take_that_cannot_serve_is_refused_before_any_tick_saying_what_to_do() {
+    use mrqp_scenario::run::ScenarioError;
+    let dir = tempfile::tempdir().unwrap();
+    // Legs untracked (MVN's UpperBody: the pelvis fixed at the origin, the rest hanging from it), and the
+    // whole subject half a metre above the floor.
+    let upper_body = edited_take(dir.path(), "upper-body", |f| {
+        let p0 = f.position[0];
+        f.position.iter_mut().for_each(|p| *p -= p0);
+    });
+    let off_ground = edited_take(dir.path(), "off-ground", |f| {
+        f.position.iter_mut().for_each(|p| p.z += 0.5);
+    });
+    for (take, says) in [(&upper_body, "FullBody"), (&off_ground, "floor")] {
+        match mrqp_scenario::run::run(&options(take, 1.0), None) {
+            Err(e @ ScenarioError::TakeCannotDrive { .. }) => {
+                let e = e.to_string();
+                assert!(e.contains(&take.display().to_string()) && e.contains(says), "{e}");
+            }
+            Err(e) => panic!("{}: refused for another reason: {e}", take.display()),
+            Ok(_) => panic!("{} ran", take.display()),
+        }
+    }
+    // The shipped take, unchanged, passes the check and runs (the negative control).
+    let same = edited_take(dir.path(), "same", |_| {});
+    let r = mrqp_scenario::run::run(&options(&same, 0.2), None).unwrap();
+    assert!(r.stopped.is_none());
+}

@@ -82,6 +82,15 @@ pub enum ScenarioError {
     /// The motion capture file could not be read or retargeted (the message says where and what to do).
     #[error("motion capture: {0}")]
     Mocap(#[from] mrqp_mocap::MocapError),
+    /// The take was read but cannot drive a scenario ([`mrqp_mocap::check::check_take`]: legs untracked,
+    /// off the ground, seated, a cut, ...); the report says what to do.
+    #[error("motion capture {}: the take cannot drive a scenario: {report}", file.display())]
+    TakeCannotDrive {
+        /// The take.
+        file: PathBuf,
+        /// The check's report (every problem, each with what to do).
+        report: String,
+    },
     /// The controller rejected its inputs.
     #[error("controller: {0}")]
     Controller(#[from] mrqp::ControllerError),
@@ -264,6 +273,14 @@ fn read_take(opts: &RunOptions) -> Result<(mrqp_mocap::Clip, mrqp_human::HumanMo
         skeleton: opts.mocap_input.skeleton.clone(),
     };
     let clip = mrqp_mocap::read_take(&opts.mocap, &take)?;
+    // Before any work: can the take drive a scenario (full body, on the ground, not seated, rate, gaps)?
+    let check = mrqp_mocap::check::check_take(&clip, opts.height_m);
+    if !check.can_drive() {
+        return Err(ScenarioError::TakeCannotDrive {
+            file: opts.mocap.clone(),
+            report: check.to_string(),
+        });
+    }
     let params =
         mrqp_mocap::retarget::params_for_subject(clip.subject(), opts.height_m, opts.mass_kg, opts.sex)?;
     let human =

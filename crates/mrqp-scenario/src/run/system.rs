@@ -763,7 +763,7 @@ mod tests {
         let mut mid = Vec3::ZERO;
         for f in ROBOT_FEET {
             let p = placement(&m.robot, &mut data, &m.q_robot, f).unwrap();
-            for c in robot_sole(f).unwrap().points() {
+            for c in robot_sole(m.profile, f).unwrap().points() {
                 let w = p.act_point(*c);
                 assert!(w.z.abs() < 1e-12, "{f}: corner at z = {:e}", w.z);
             }
@@ -772,7 +772,7 @@ mod tests {
         assert!(mid.norm() < 1e-12, "sole centres' midpoint {mid:?}");
         let com = center_of_mass(&m.robot, &mut data, &m.q_robot, None, None).unwrap();
         assert!(com.x.abs() < 1e-9 && com.y.abs() < 2e-3, "standing CoM {com:?}");
-        let corners = robot_sole_corners(&m.robot, &m.q_robot).unwrap();
+        let corners = robot_sole_corners(&m, &m.q_robot).unwrap();
         let xs = corners.iter().map(|c| c[0]);
         let (lo, hi) = xs.fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(x), b.max(x)));
         assert!(
