@@ -1509,7 +1509,8 @@ mod tests {
         // Scaled by 2, turned 90° about z (x → y, y → −x), moved 1 m along x.
         let b = visual_box(a, &vs);
         let want = [0.5, 0.0, 0.0, 1.0, 1.0, 0.2];
-        assert!(b.iter().zip(want).all(|(x, y)| (x - y).abs() < 1e-9), "{b:?}");
+        // 0.1 is not a float32: the file's 0.1 is 0.1 + 1.5e-9.
+        assert!(b.iter().zip(want).all(|(x, y)| (x - y).abs() < 1e-8), "{b:?}");
         // Negative control: without the turn the box differs.
         let flat = StlVisual {
             rpy: [0.0; 3],
