@@ -23,6 +23,14 @@ Environment:
 /// Output rate of a retargeted trajectory: positive, at most 10 kHz, ten times the 1 kHz control goal
 /// (MVN itself records at 60 to 240 Hz); a 60 s take at 10 kHz is already 600 000 rows.
 pub const RETARGET_RATE_HZ: Range = Range::above(0.0, 10_000.0, "Hz");
+/// `mocap stream --rate` (Hz).
+pub const STREAM_RATE_HZ: Range = Range::closed(1.0, 2000.0, "Hz");
+/// `mocap stream --lead-in` (s).
+pub const LEAD_IN_S: Range = Range::closed(0.0, 60.0, "s");
+/// A probability.
+pub const PROBABILITY: Range = Range::closed(0.0, 1.0, "");
+/// `mocap stream --burst-ms` (ms).
+pub const BURST_MS: Range = Range::closed(0.0, 10_000.0, "ms");
 /// Human stature: the generator's anthropometric tables ([`mrqp_human::HEIGHT_RANGE_M`]).
 pub const HEIGHT_M: Range = Range::closed(mrqp_human::HEIGHT_RANGE_M.0, mrqp_human::HEIGHT_RANGE_M.1, "m");
 /// Time allowed for each step of `replay-check` (s).
@@ -256,6 +264,37 @@ pub enum Mocap {
         #[arg(long, value_name = "M", allow_negative_numbers = true, value_parser = |s: &str| HEIGHT_M.parse(s))]
         height: Option<f64>,
     },
+    /// Play a take as MVN's real-time network stream (UDP, quaternion poses and meta data) to ADDR, in real
+    /// time, optionally with faults: for tests and demos of `cargo xtask scenario ... --live ADDR`.
+    #[command(after_help = AFTER_HELP)]
+    Stream {
+        /// The MVNX or BVH file (read as the scenarios read it).
+        file: PathBuf,
+        /// Where to send (e.g. 127.0.0.1:9763).
+        #[arg(long, value_name = "ADDR")]
+        to: std::net::SocketAddr,
+        /// Poses per second (default: the take's frame rate), in [1, 2000].
+        #[arg(long, value_name = "HZ", value_parser = |s: &str| STREAM_RATE_HZ.parse(s))]
+        rate: Option<f64>,
+        /// Seconds the first frame is sent before the motion (a scenario's reach is 1.5 s), in [0, 60].
+        #[arg(long, value_name = "S", default_value_t = 1.5, value_parser = |s: &str| LEAD_IN_S.parse(s))]
+        lead_in: f64,
+        /// Play back and forth until stopped (Ctrl-C) instead of once.
+        #[arg(long = "loop")]
+        loops: bool,
+        /// Probability of dropping each datagram, in [0, 1].
+        #[arg(long, value_name = "P", default_value_t = 0.0, value_parser = |s: &str| PROBABILITY.parse(s))]
+        loss: f64,
+        /// Silences of this many milliseconds about once a second, in [0, 10000]; 0: none.
+        #[arg(long, value_name = "MS", default_value_t = 0.0, value_parser = |s: &str| BURST_MS.parse(s))]
+        burst_ms: f64,
+        /// Probability of a garbage datagram after each datagram, in [0, 1].
+        #[arg(long, value_name = "P", default_value_t = 0.0, value_parser = |s: &str| PROBABILITY.parse(s))]
+        garbage: f64,
+        /// Seed of the fault draws.
+        #[arg(long, value_name = "S", default_value_t = 1)]
+        seed: u64,
+    },
     /// Write MVN's joint angles (degrees, from the segment orientations) of every frame as CSV.
     #[command(after_help = AFTER_HELP)]
     Angles {
@@ -488,6 +527,31 @@ mod tests {
         assert!(parse(&["mocap", "info", "a", "b"]).is_err());
         assert!(parse(&["mocap", "check", "take.bvh", "--height", "1.8"]).is_ok());
         assert!(parse(&["mocap", "check"]).is_err());
+        assert!(
+            parse(&[
+                "mocap",
+                "stream",
+                "t.mvnx",
+                "--to",
+                "127.0.0.1:9763",
+                "--loss",
+                "0.1"
+            ])
+            .is_ok()
+        );
+        assert!(
+            parse(&[
+                "mocap",
+                "stream",
+                "t.mvnx",
+                "--to",
+                "127.0.0.1:9763",
+                "--loss",
+                "2"
+            ])
+            .is_err()
+        );
+        assert!(parse(&["mocap", "stream", "t.mvnx", "--to", "nowhere"]).is_err());
         assert!(parse(&["mocap", "check", "take.bvh", "--height", "7"]).is_err());
         assert!(parse(&["mocap", "play", "a"]).is_err());
         assert!(parse(&["mocap", "synth", "walk"]).is_err());

@@ -200,6 +200,34 @@ fn run(cmd: cli::Command, verbose: bool) -> Result<ExitCode> {
         C::Dynamics { urdf, states, out } => dynamics::run(&urdf, &states, &out)?,
         C::Mocap { command } => match command {
             Mocap::Info { file } => mocap::info(&file)?,
+            Mocap::Stream {
+                file,
+                to,
+                rate,
+                lead_in,
+                loops,
+                loss,
+                burst_ms,
+                garbage,
+                seed,
+            } => {
+                let faults = mrqp_mocap::stream::Faults {
+                    loss,
+                    burst_every_s: if burst_ms > 0.0 { 1.0 } else { 0.0 },
+                    burst_s: burst_ms / 1000.0,
+                    garbage,
+                    seed,
+                    ..Default::default()
+                };
+                let play = mrqp_mocap::stream::PlayOptions {
+                    rate_hz: rate,
+                    lead_in_s: lead_in,
+                    loops,
+                    faults,
+                    ..Default::default()
+                };
+                mocap::stream(&file, to, &play)?;
+            }
             Mocap::Check { file, height } => {
                 if !mocap::check(&file, height)? {
                     return Ok(ExitCode::FAILURE);

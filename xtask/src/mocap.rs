@@ -45,6 +45,23 @@ pub fn check(file: &Path, height_m: Option<f64>) -> Result<bool> {
     Ok(report.can_drive())
 }
 
+/// `cargo xtask mocap stream FILE --to ADDR ...`: plays the take ([`mrqp_mocap::read_take`]) as MVN's
+/// network stream in real time ([`mrqp_mocap::stream::play`]) and prints what was sent.
+pub fn stream(file: &Path, to: std::net::SocketAddr, opts: &mrqp_mocap::stream::PlayOptions) -> Result<()> {
+    let clip = mrqp_mocap::read_take(file, &mrqp_mocap::TakeOptions::default())?;
+    println!(
+        "mocap stream {} -> udp://{to} ({} frames)",
+        file.display(),
+        clip.frames.len()
+    );
+    let s = mrqp_mocap::stream::play(&clip, to, opts, None)?;
+    println!(
+        "  {} poses, {} datagrams sent, {} dropped, {} garbage, {} duplicates, {} reordered",
+        s.samples, s.sent, s.dropped, s.garbage, s.duplicates, s.reordered
+    );
+    Ok(())
+}
+
 /// `cargo xtask mocap angles FILE --out FILE.csv`: MVN's joint angles of every normal frame, as CSV; returns
 /// the number of rows. MVNX files are streamed; a BVH file (MVN skeleton) is read whole.
 pub fn angles(file: &Path, out: &Path) -> Result<usize> {

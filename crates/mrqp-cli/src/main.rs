@@ -182,6 +182,10 @@ struct RunArgs {
     /// How the robot's CoM target is set.
     #[arg(long, value_enum, default_value = "moment-rule")]
     com_target: ComTargetArg,
+    /// Drive the human from a live MVN stream received on ADDR (e.g. 0.0.0.0:9763, MVN's default port;
+    /// quaternion poses, Z up), paced by the wall clock; --mocap still gives the subject (ADR 0018).
+    #[arg(long, value_name = "ADDR")]
+    live: Option<std::net::SocketAddr>,
 }
 
 #[derive(Subcommand)]
@@ -362,7 +366,18 @@ fn run(command: Cmd, tuning: Tuning) -> Result<bool> {
         Cmd::Scenario(a) => {
             let (mut opts, out) = options(&a)?;
             opts.tuning = tuning;
-            let outcome = run_scenario(&opts, &out)?;
+            let outcome = match a.live {
+                Some(addr) => {
+                    if a.sim == SimArg::Mujoco {
+                        return Err(usage(
+                            "--live runs with the kinematic integrator: drop --sim mujoco",
+                        ));
+                    }
+                    let live = mrqp_scenario::run::LiveOptions::new(addr);
+                    mrqp_scenario::run::run_live_scenario(&opts, &live, &out)?
+                }
+                None => run_scenario(&opts, &out)?,
+            };
             mrqp_cli::print_summary(&outcome.summary, &opts.scenario, opts.method, opts.rate_hz, &out);
             Ok(outcome.runs.iter().all(|r| r.stopped.is_none()))
         }
