@@ -393,16 +393,15 @@ pub struct PhysicsReader {
 }
 
 impl PhysicsReader {
-    /// A reader for `sim` (entities `robot` (the robot's entity name), `human`, `pole`; welds named as
+    /// A reader for `sim` (entities `robot_name`, `human`, `pole`; welds named as
     /// [`ROBOT_GRIPS`]).
-    pub fn new(sim: &dyn Simulator, robot: &str) -> Result<Self, ScenarioError> {
+    pub fn new(sim: &dyn Simulator, robot_name: &str) -> Result<Self, ScenarioError> {
         let idx = |n: &str| {
             sim.entity_names()
                 .iter()
                 .position(|x| x == n)
                 .ok_or_else(|| ScenarioError::Setup(format!("the simulation has no entity {n}")))
         };
-        let robot_name = robot;
         let (robot, human, pole) = (idx(robot_name)?, idx(HUMAN)?, idx(POLE)?);
         let meas = sim
             .measurements()
