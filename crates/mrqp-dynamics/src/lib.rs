@@ -30,6 +30,7 @@ mod jacobian;
 mod joint;
 mod kinematics;
 mod model;
+mod names;
 mod rnea;
 #[cfg(feature = "testing")]
 pub mod sample;
@@ -52,6 +53,7 @@ pub use kinematics::{
     update_frame_placements,
 };
 pub use model::{Frame, FrameId, FrameKind, JointId, Model};
+pub use names::{configuration_names, velocity_names};
 pub use rnea::{generalized_gravity, nonlinear_effects, rnea, rnea_with_external_forces};
 pub use spec::{FrameSpec, InertialSpec, JointKind, JointLimits, JointSpec, LinkSpec, ModelSpec, RootJoint};
 
