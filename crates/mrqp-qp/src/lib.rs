@@ -23,6 +23,8 @@
 //! * [`ClarabelBackend`]: Clarabel's interior-point method, the reference backend, and the one for cone rows.
 //! * [`QpAssembler`] ([`assembly`]): fills the problem of one tick from the task and constraint rows of
 //!   `mrqp-tasks`, over a `VariableLayout`, exploiting the rows' block structure; allocation-free.
+//! * [`dump`]: the QP dump, a solver-neutral binary record of the problems a run solved and the project's
+//!   answers (`docs/qp-dump.md`), written to and read from any stream.
 //! * `testing` (with the `testing` feature): seeded generators of small QPs and of whole-body-like multi-robot
 //!   QPs for tests and benchmarks.
 //!
@@ -35,6 +37,7 @@ pub mod active_set;
 pub mod assembly;
 pub mod backend;
 pub mod clarabel_backend;
+pub mod dump;
 pub mod error;
 pub mod problem;
 #[cfg(feature = "testing")]
@@ -44,5 +47,6 @@ pub use active_set::{ActiveConstraint, ActiveSetBackend, ActiveSetSettings, Acti
 pub use assembly::{AssemblyError, QpAssembler};
 pub use backend::{Multipliers, QpBackend, SolveReport, SolveStatus};
 pub use clarabel_backend::{ClarabelBackend, ClarabelSettings, PatternSource};
+pub use dump::{DumpContact, DumpError, DumpSolution, QpDumpReader, QpDumpWriter, QpRecord, Stage};
 pub use error::QpError;
 pub use problem::{QpDims, QpProblem};
