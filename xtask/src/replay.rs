@@ -497,10 +497,9 @@ impl Columns {
             .filter(|(_, r)| (r[i] - t).abs() < 1e-5)
             .map(|(k, _)| k)
     }
-    fn q(&self, row: usize, prefix: &str, nq: usize) -> Option<Vec<f64>> {
-        (0..nq)
-            .map(|i| self.get(row, &format!("{prefix}_q{i}")))
-            .collect()
+    /// The values of the columns `names` at `row`, if all are present.
+    fn q(&self, row: usize, names: &[String]) -> Option<Vec<f64>> {
+        names.iter().map(|n| self.get(row, n)).collect()
     }
 }
 
@@ -641,7 +640,9 @@ fn compare(
             let drawn = &poses[i]["entities"][name]["links"];
             // The expected poses: FK of the logged q, or the pole's own columns.
             let expected: Vec<Option<[f64; 7]>> = if m["look"] == "cylinder" {
-                let q = log.q(row, name, 7);
+                // A rigid body's free-flyer columns (`state_columns`: `<name>_q_base_x`, ...).
+                let cols = ["x", "y", "z", "qx", "qy", "qz", "qw"].map(|c| format!("{name}_q_base_{c}"));
+                let q = log.q(row, &cols);
                 links
                     .iter()
                     .map(|_| q.as_ref().map(|q| [q[0], q[1], q[2], q[3], q[4], q[5], q[6]]))
@@ -650,7 +651,8 @@ fn compare(
                 let Some(k) = kins.get_mut(model_name) else {
                     continue;
                 };
-                let Some(q) = log.q(row, name, k.model.nq) else {
+                let cols = &mrqp_scenario::report::state_columns(name, &k.model)[..k.model.nq];
+                let Some(q) = log.q(row, cols) else {
                     continue;
                 };
                 if !q.iter().all(|x| x.is_finite()) {
@@ -1289,7 +1291,8 @@ mod tests {
         assert_eq!(c.rows.len(), 3);
         assert_eq!(c.row_at(0.010000001), Some(2));
         assert_eq!(c.row_at(0.5), None);
-        assert_eq!(c.q(1, "x", 1), Some(vec![2.0]));
+        assert_eq!(c.q(1, &["x_q0".to_string()]), Some(vec![2.0]));
+        assert_eq!(c.q(1, &["x_q1".to_string()]), None);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -166,7 +166,10 @@ impl<'a> Kin<'a> {
             name: name.to_string(),
             model,
             data: Data::new(model),
-            q_cols: log.columns_numbered(&format!("{name}_q"), model.nq),
+            // Joint-named columns (`state_columns`), or the numbered ones of older logs (`<name>_q0`, ...).
+            q_cols: log
+                .columns_named(&crate::state_columns(name, model)[..model.nq])
+                .or_else(|| log.columns_numbered(&format!("{name}_q"), model.nq)),
             q: vec![0.0; model.nq],
             ok: false,
         }

@@ -34,6 +34,7 @@
 //! `drawnPoses()`, `drawnArrows()`, `measureFps(seconds)`; see `web/replay.js`.
 
 mod assets;
+mod columns;
 mod encode;
 mod error;
 mod frames;
@@ -46,6 +47,7 @@ use std::path::{Path, PathBuf};
 use mrqp_dynamics::Model;
 
 pub use assets::web_dir;
+pub use columns::state_columns;
 pub use error::ReplayError;
 pub use frames::{DrawnLinks, RunData};
 pub use html::Written;
@@ -67,7 +69,9 @@ pub enum Look<'a> {
 /// An entity of the scenes: its log name, its model and how it is drawn.
 #[derive(Clone, Copy, Debug)]
 pub struct Entity<'a> {
-    /// The entity's name in the logs: its configuration is in the columns `<name>_q0 .. <name>_q<nq-1>`.
+    /// The entity's name in the logs: its configuration is in the columns
+    /// [`state_columns`]`(name, model)[..nq]` (`<name>_q_base_x`, ..., `<name>_q_<joint>`), or `<name>_q0 ..
+    /// <name>_q<nq-1>` in older logs.
     pub name: &'a str,
     /// Its compiled model (the one the run used: the log's `q` layout is this model's).
     pub model: &'a Model,
@@ -79,7 +83,8 @@ pub struct Entity<'a> {
 /// reference beside the reconstruction.
 #[derive(Clone, Copy, Debug)]
 pub struct Ghost<'a> {
-    /// The configuration's columns are `<prefix>_q0 .. <prefix>_q<nq-1>` (e.g. `human_ref`).
+    /// The configuration's columns are [`state_columns`]`(prefix, model)[..nq]` (e.g. `human_ref_q_base_x`, ...), or
+    /// `<prefix>_q0 .. <prefix>_q<nq-1>` in older logs.
     pub prefix: &'a str,
     /// The entity whose model and look it has.
     pub of: &'a str,

@@ -161,6 +161,11 @@ impl Log {
         (0..n).map(|i| self.column(&format!("{prefix}{i}"))).collect()
     }
 
+    /// The columns named `names`, in that order, if all are present.
+    pub fn columns_named(&self, names: &[String]) -> Option<Vec<&[f64]>> {
+        names.iter().map(|n| self.column(n)).collect()
+    }
+
     /// The columns `{prefix}_{suffix}` for each suffix, if all are present.
     pub fn columns_suffixed(&self, prefix: &str, suffixes: &[&str]) -> Option<Vec<&[f64]>> {
         suffixes

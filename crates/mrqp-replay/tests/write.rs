@@ -124,12 +124,22 @@ fn fixture() -> Fixture {
 /// rises; a foot wrench with its CoP at (0.05, -0.02), a grip force; one failed solve at tick 101.
 fn log_text(f: &Fixture, with_reference: bool) -> String {
     let mut h = vec!["time_s".to_string(), "grasp".into(), "status".into()];
-    h.extend((0..f.robot.nq).map(|i| format!("bot_q{i}")));
-    h.extend((0..f.human.nq).map(|i| format!("human_q{i}")));
+    // The entities' columns named after their joints, as the scenario runner writes them; the ghost's in the
+    // numbered form of older logs (`human_ref_q0`, ...), which the replay still reads.
+    h.extend(
+        mrqp_replay::state_columns("bot", &f.robot)
+            .into_iter()
+            .take(f.robot.nq),
+    );
+    h.extend(
+        mrqp_replay::state_columns("human", &f.human)
+            .into_iter()
+            .take(f.human.nq),
+    );
     if with_reference {
         h.extend((0..f.human.nq).map(|i| format!("human_ref_q{i}")));
     }
-    h.extend((0..7).map(|i| format!("pole_q{i}")));
+    h.extend(["x", "y", "z", "qx", "qy", "qz", "qw"].map(|c| format!("pole_q_base_{c}")));
     for c in ["bot_foot", "bot_grip"] {
         for a in ["fx_n", "fy_n", "fz_n", "nx_nm", "ny_nm", "nz_nm"] {
             h.push(format!("{c}_{a}"));

@@ -70,7 +70,14 @@ fn talos_pulls_leans_back_and_stays_balanced_as_jvrc1_does() {
     );
     // The log's robot columns carry the robot's name.
     let header = std::fs::read_to_string(dir.path().join("log.csv")).unwrap();
-    assert!(header.lines().next().unwrap().split(',').any(|c| c == "talos_q0"));
+    assert!(
+        header
+            .lines()
+            .next()
+            .unwrap()
+            .split(',')
+            .any(|c| c == "talos_q_base_x")
+    );
 }
 
 #[test]

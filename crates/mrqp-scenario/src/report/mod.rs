@@ -16,7 +16,6 @@
 
 mod atomic;
 mod cli;
-mod columns;
 mod csv;
 mod error;
 mod physics;
@@ -27,9 +26,9 @@ mod summary;
 
 pub use atomic::{StagedFile, write_atomic};
 pub use cli::{Range, error_chain};
-pub use columns::state_columns;
 pub use csv::{CsvLog, read_columns};
 pub use error::ReportError;
+pub use mrqp_replay::state_columns;
 pub use physics::{PhysicsRun, PhysicsSummary};
 pub use plot::{
     FIGURE_WIDTH, Figure, GroundPath, GroundPolygon, LinePlot, PANEL_HEIGHT, Series, TITLE_HEIGHT,

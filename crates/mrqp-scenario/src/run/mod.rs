@@ -970,8 +970,7 @@ fn log_header(
     .map(|s| s.to_string())
     .collect();
     for (name, model) in entities {
-        h.extend((0..model.nq).map(|i| format!("{name}_q{i}")));
-        h.extend((0..model.nv).map(|i| format!("{name}_v{i}")));
+        h.extend(crate::report::state_columns(name, model));
     }
     for co in &c.output().contacts {
         for a in ["fx_n", "fy_n", "fz_n", "nx_nm", "ny_nm", "nz_nm"] {
@@ -982,7 +981,11 @@ fn log_header(
         h.extend(PHYSICS_COLUMNS.iter().map(|s| s.to_string()));
     }
     // The motion capture's reference human of the tick (placed, lean-scaled): the replay's ghost.
-    h.extend((0..reference_nq).map(|i| format!("human_ref_q{i}")));
+    // Its columns are named as the human's configuration (`human_ref_q_base_x`, ...), when it is that model's.
+    match entities.iter().find(|(n, m)| n == system::HUMAN && m.nq == reference_nq) {
+        Some((_, m)) => h.extend(crate::report::state_columns("human_ref", m).into_iter().take(reference_nq)),
+        None => h.extend((0..reference_nq).map(|i| format!("human_ref_q{i}"))),
+    }
     // Live runs: the reference's status of the tick (`live`, `held`, `safe-stop`).
     if live {
         h.push("reference".to_string());

@@ -39,7 +39,7 @@ pub struct StandingRecipe {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RobotProfile {
     /// The URDF's `<robot name>`, the scenario file's `robot.model`, the model cache's name and the robot
-    /// entity's name (log columns `<name>_q0`, ...).
+    /// entity's name (log columns `<name>_q_base_x`, ..., `<name>_q_<joint>`).
     pub name: &'static str,
     /// The name people know it by.
     pub title: &'static str,
