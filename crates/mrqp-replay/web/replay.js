@@ -300,11 +300,20 @@ function shapesTemplate(model, material) {
 const materials = {
   skin: new THREE.MeshStandardMaterial({ color: COLORS.skin, roughness: 0.7 }),
   pole: new THREE.MeshStandardMaterial({ color: COLORS.pole, roughness: 0.35, metalness: 0.6 }),
-  ghost: new THREE.MeshStandardMaterial({ color: COLORS.ghost, transparent: true, opacity: 0.28, depthWrite: false }),
+  // Translucent copies lie on or next to opaque surfaces (the ghost on the reconstruction, a comparison run on
+  // the main one): a depth offset towards the camera makes the coincident fragments always the translucent
+  // copy's, instead of alternating between the two from pixel to pixel and frame to frame (z-fighting).
+  ghost: new THREE.MeshStandardMaterial({
+    color: COLORS.ghost, transparent: true, opacity: 0.28, depthWrite: false,
+    polygonOffset: true, polygonOffsetFactor: -1, polygonOffsetUnits: -4,
+  }),
   force: new THREE.MeshStandardMaterial({ color: COLORS.force, roughness: 0.5, depthTest: false, transparent: true, opacity: 0.92 }),
 };
 function tinted(color) {
-  return new THREE.MeshStandardMaterial({ color, transparent: true, opacity: 0.35, depthWrite: false, roughness: 0.8 });
+  return new THREE.MeshStandardMaterial({
+    color, transparent: true, opacity: 0.35, depthWrite: false, roughness: 0.8,
+    polygonOffset: true, polygonOffsetFactor: -1, polygonOffsetUnits: -4,
+  });
 }
 function arrowTint(color) {
   return new THREE.MeshStandardMaterial({ color, transparent: true, opacity: 0.6, depthTest: false, roughness: 0.8 });
@@ -401,7 +410,8 @@ async function buildRuns(templates) {
         const c = g.clone(true);
         if (e.ghost || tint) {
           const m = e.ghost ? materials.ghost : tint;
-          c.traverse((o) => { if (o.isMesh) { o.material = m; o.castShadow = false; } });
+          // Drawn after the opaque scene (renderOrder 1), so that what lies behind a translucent copy is there.
+          c.traverse((o) => { if (o.isMesh) { o.material = m; o.castShadow = false; o.renderOrder = 1; } });
         }
         root.add(c);
         return c;
