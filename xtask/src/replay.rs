@@ -1319,6 +1319,7 @@ mod tests {
             physics: None,
             lean_scale: 1.0,
             com_target: ComTarget::MomentRule,
+            dump_qp: None,
         }
     }
 

@@ -186,6 +186,15 @@ struct RunArgs {
     /// quaternion poses, Z up), paced by the wall clock; --mocap still gives the subject (ADR 0018).
     #[arg(long, value_name = "ADDR")]
     live: Option<std::net::SocketAddr>,
+    /// Write the QP of every tick of the main run (both stages of a cascade), with the project's solution,
+    /// multipliers, working set and status, into DIR/qp.dump (docs/qp-dump.md; `cargo xtask bench qp --from
+    /// DIR` solves it again with every backend).
+    #[arg(long, value_name = "DIR")]
+    dump_qp: Option<PathBuf>,
+    /// With --dump-qp: dump every K-th tick only, K in [1, 1000000].
+    #[arg(long, value_name = "K", default_value_t = 1, requires = "dump_qp",
+          value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    dump_every: u64,
 }
 
 #[derive(Subcommand)]
@@ -355,6 +364,10 @@ fn options(a: &RunArgs) -> Result<(RunOptions, PathBuf)> {
                 ComTargetArg::MomentRule => ComTarget::MomentRule,
                 ComTargetArg::Fixed => ComTarget::Fixed,
             },
+            dump_qp: a
+                .dump_qp
+                .as_ref()
+                .map(|d| mrqp_scenario::run::QpDumpOptions::new(d, a.dump_every as usize)),
         },
         out,
     ))
@@ -379,11 +392,20 @@ fn run(command: Cmd, tuning: Tuning) -> Result<bool> {
                 None => run_scenario(&opts, &out)?,
             };
             mrqp_cli::print_summary(&outcome.summary, &opts.scenario, opts.method, opts.rate_hz, &out);
+            if let Some(d) = &opts.dump_qp {
+                let bytes = std::fs::metadata(d.path()).map_or(0, |m| m.len());
+                println!("QP dump: {} ({:.1} MB)", d.path().display(), bytes as f64 / 1e6);
+            }
             Ok(outcome.runs.iter().all(|r| r.stopped.is_none()))
         }
         Cmd::Sweep { run, scales } => {
             if run.sim != SimArg::Mujoco {
                 return Err(usage("the sweep needs physics: add --sim mujoco"));
+            }
+            if run.dump_qp.is_some() {
+                return Err(usage(
+                    "--dump-qp dumps one run: use it with `scenario`, not `sweep`",
+                ));
             }
             let (mut opts, out) = options(&run)?;
             opts.progress = false;

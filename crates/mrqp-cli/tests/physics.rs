@@ -32,6 +32,7 @@ fn options(scenario: &str, control: ControlMode, seconds: Option<f64>) -> RunOpt
         physics: Some(mrqp_cli::mujoco_physics(control, HumanDrive::Torque, 0.001)),
         lean_scale: 1.0,
         com_target: ComTarget::MomentRule,
+        dump_qp: None,
     }
 }
 

@@ -141,7 +141,11 @@ impl Multipliers {
 ///
 /// Life cycle: [`setup`](Self::setup) once for the dimensions (allocates every workspace), then
 /// [`solve`](Self::solve) once per tick with a [`QpProblem`] of those dimensions.
-pub trait QpBackend {
+///
+/// `Any` is a supertrait so that a `&dyn QpBackend` can be downcast to its concrete backend (e.g. to read
+/// [`ActiveSetBackend::working_set`](crate::ActiveSetBackend::working_set) behind a controller's boxed
+/// backend).
+pub trait QpBackend: std::any::Any {
     /// Short name for reports and benchmarks (`"clarabel"`, `"active_set"`).
     fn name(&self) -> &'static str;
 

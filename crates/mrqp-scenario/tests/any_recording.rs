@@ -31,6 +31,7 @@ fn options(mocap: &Path, seconds: f64) -> RunOptions {
         physics: None,
         lean_scale: 1.0,
         com_target: ComTarget::MomentRule,
+        dump_qp: None,
     }
 }
 

@@ -30,6 +30,7 @@ fn options(scenario: &str, method: Method, rate: f64, seconds: f64) -> RunOption
         physics: None,
         lean_scale: 1.0,
         com_target: ComTarget::MomentRule,
+        dump_qp: None,
     }
 }
 

@@ -25,6 +25,7 @@
 pub mod live;
 mod outputs;
 mod physics;
+mod qp_dump;
 pub mod robot;
 mod system;
 
@@ -35,6 +36,7 @@ pub use physics::{
     HUMAN_PD, HumanDrive, Physics, PhysicsTick, ROBOT_FALL_DROP_M, ROBOT_FALL_TILT_DEG, ROBOT_GRIPS,
     RobotActuation, RobotPolicy, TORQUE_MODE_PD_SCALE,
 };
+pub use qp_dump::{QP_DUMP_FILE, QpDumpOptions};
 
 use std::path::{Path, PathBuf};
 
@@ -162,6 +164,10 @@ pub struct RunOptions {
     pub lean_scale: f64,
     /// How the robot's CoM target is set.
     pub com_target: ComTarget,
+    /// Write the QP of every K-th tick (both stages of a cascade) with the project's answers into
+    /// `DIR/qp.dump` (`docs/qp-dump.md`), after each step and outside its timing; `None`: no dump.
+    /// [`run_scenario`] dumps its main run only.
+    pub dump_qp: Option<QpDumpOptions>,
 }
 
 /// How a run reads and uses its take ([`RunOptions::mocap_input`]).
@@ -464,6 +470,17 @@ pub(crate) fn run_with(
         });
     }
     let mut c = builder.build()?;
+    let mut qp_dump = match &opts.dump_qp {
+        Some(d) => Some(qp_dump::QpDumpSink::create(
+            d,
+            &opts.scenario,
+            opts.method,
+            opts.rate_hz,
+            total,
+            &c,
+        )?),
+        None => None,
+    };
     let with_human = opts.method != Method::HandTarget;
     let mut sim: Box<dyn Simulator> = match &opts.physics {
         None => {
@@ -606,6 +623,9 @@ pub(crate) fn run_with(
             break;
         }
         let step_us = t_step.elapsed().as_secs_f64() * 1e6;
+        if let Some(d) = qp_dump.as_mut() {
+            d.after_step(k, t, &c)?;
+        }
         source.commands_out();
         let failed = c.output().fallback;
         if failed {
@@ -793,6 +813,9 @@ pub(crate) fn run_with(
     progress.finish();
     if let Some(log) = log {
         log.finish()?;
+    }
+    if let Some(d) = qp_dump {
+        d.finish()?;
     }
     let live_summary = source.live_summary();
     let result = RunResult {

@@ -170,8 +170,10 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
     let mut runs = Vec::new();
     let mut walls = Vec::new();
     for (i, method) in [opts.method, other, Method::HandTarget].into_iter().enumerate() {
+        // Only the run asked for is dumped.
         let o = RunOptions {
             method,
+            dump_qp: if i == 0 { opts.dump_qp.clone() } else { None },
             ..opts.clone()
         };
         let name = if i == 0 {
@@ -192,6 +194,7 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
         let o = RunOptions {
             physics: Some(hold),
             progress: false,
+            dump_qp: None,
             ..opts.clone()
         };
         let start = Instant::now();

@@ -153,6 +153,27 @@ impl Controller {
         self.assembler.problem()
     }
 
+    /// The multipliers of the last step's solve, in the sign convention of [`mrqp_qp::Multipliers`] (sizes of
+    /// [`problem`](Self::problem)).
+    pub fn multipliers(&self) -> &mrqp_qp::Multipliers {
+        self.backend.multipliers()
+    }
+
+    /// The active-set backend's working set after the last step's solve (inequality rows and bounds, the
+    /// indices of [`mrqp_qp::ActiveConstraint`]); `None` with another backend.
+    pub fn working_set(&self) -> Option<&[mrqp_qp::ActiveConstraint]> {
+        let backend: &dyn std::any::Any = self.backend.as_ref();
+        backend
+            .downcast_ref::<mrqp_qp::ActiveSetBackend>()
+            .map(|b| b.working_set())
+    }
+
+    /// Every contact (surface, kind, force map) in the builder's order: the order of
+    /// [`StepOutput::contacts`] and of the layout's force blocks.
+    pub fn contacts(&self) -> impl ExactSizeIterator<Item = &Contact> + '_ {
+        self.contacts.iter().map(|c| &c.contact)
+    }
+
     /// The entity's `Data` as left by the last step (kinematics of the last state).
     pub fn data(&self, entity: EntityId) -> Result<&Data, ControllerError> {
         Ok(&self.entities[self.index(entity, self.entities.len())?].data)
