@@ -90,6 +90,7 @@ fn options(spec: &ScenarioSpec) -> PyResult<RunOptions> {
         lean_scale: spec.lean_scale.unwrap_or(1.0),
         com_target,
         mocap_input: Default::default(),
+        dump_qp: None,
     })
 }
 
