@@ -375,12 +375,51 @@ pub fn run(opts: &RunOptions, log_path: Option<&Path>) -> Result<RunResult, Scen
     run_with(opts, log_path, None).map(|(r, _)| r)
 }
 
+/// One controller step of a run, as [`run_observed`]'s observer sees it right after the step.
+#[derive(Clone, Copy, Debug)]
+pub struct StepRecord {
+    /// Tick index from 0 (the reach's first tick).
+    pub tick: usize,
+    /// Simulated time (s).
+    pub t: f64,
+    /// Wall time of the `Controller::step` call (the runner's timer, [`Tick::step_us`]).
+    pub step: std::time::Duration,
+    /// The step's own stage timers.
+    pub timings: mrqp::StepTimings,
+    /// The solve's status and working-set changes.
+    pub status: SolveStatus,
+    /// Working-set changes (active set) or iterations of the solve.
+    pub iterations: u32,
+    /// The step fell back (failed solve).
+    pub fallback: bool,
+}
+
+/// [`run`] with `observer` called on the run's thread after every controller step, with that step's
+/// timings: for benchmarks of the real tick sequence (`benches/scenario_step.rs`). The observer's own time
+/// falls between steps, never inside one.
+pub fn run_observed(
+    opts: &RunOptions,
+    log_path: Option<&Path>,
+    observer: &mut dyn FnMut(&StepRecord),
+) -> Result<RunResult, ScenarioError> {
+    run_inner(opts, log_path, None, Some(observer)).map(|(r, _)| r)
+}
+
 /// [`run`] with the reference from the file (`live` `None`) or from a live stream; a live run also returns
 /// its live figures.
 pub(crate) fn run_with(
     opts: &RunOptions,
     log_path: Option<&Path>,
     live: Option<&LiveOptions>,
+) -> Result<(RunResult, Option<report::LiveSummary>), ScenarioError> {
+    run_inner(opts, log_path, live, None)
+}
+
+fn run_inner(
+    opts: &RunOptions,
+    log_path: Option<&Path>,
+    live: Option<&LiveOptions>,
+    mut observer: Option<&mut dyn FnMut(&StepRecord)>,
 ) -> Result<(RunResult, Option<report::LiveSummary>), ScenarioError> {
     if !(opts.rate_hz.is_finite() && opts.rate_hz >= 10.0 && opts.rate_hz <= 10_000.0) {
         return Err(ScenarioError::Setup(format!(
@@ -622,7 +661,20 @@ pub(crate) fn run_with(
             stopped = Some(ScenarioError::Controller(e));
             break;
         }
-        let step_us = t_step.elapsed().as_secs_f64() * 1e6;
+        let step_time = t_step.elapsed();
+        let step_us = step_time.as_secs_f64() * 1e6;
+        if let Some(obs) = observer.as_mut() {
+            let o = c.output();
+            obs(&StepRecord {
+                tick: k,
+                t,
+                step: step_time,
+                timings: o.timings,
+                status: o.status,
+                iterations: o.iterations,
+                fallback: o.fallback,
+            });
+        }
         if let Some(d) = qp_dump.as_mut() {
             d.after_step(k, t, &c)?;
         }

@@ -1,0 +1,203 @@
+//! `Controller::step` over the real tick sequences of the two paper scenarios at 1 kHz
+//! (`step/scenario_balance_assist`, `step/scenario_pole_placement`): the scenario runner itself runs
+//! (`mrqp_scenario::run::run_observed`: the shipped take, the file's tuning, the single MRQP, the kinematic
+//! integrator), every tick in order, warm-started as in the run; only the step is timed.
+//!
+//! The runner runs on a thread of its own and hands each step's time over a rendezvous channel, so criterion's
+//! `iter_custom` consumes the ticks of consecutive whole runs in order (a run that ends starts again from its
+//! first, cold, tick): one criterion iteration is one tick. Before criterion, one whole run is recorded and its
+//! per-tick median, p99 and max (and the stage medians from the step's own timers) are printed.
+//!
+//! `MRQP_BENCH_QUICK=1` shortens criterion's part (50 ms warm-up, 200 ms measurement, 10 samples); the whole
+//! run is always recorded (about 10 s of ticks for balance-assist, 30 s with the runner's own work).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // bench helpers outside #[test] functions
+
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::time::Duration;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use mrqp_scenario::run::{ComTarget, Method, RunOptions, StepRecord, run_observed};
+use mrqp_scenario::spec::ScenarioSpec;
+
+/// The control rate of the benchmark (Hz): the project's 1 kHz goal.
+const RATE_HZ: f64 = 1000.0;
+
+/// What the runner's thread hands over.
+enum Msg {
+    Step(StepRecord),
+    /// A whole run ended (its tick count), the next message starts a new run.
+    End(usize),
+    Failed(String),
+}
+
+fn options(scenario: &str) -> RunOptions {
+    let root = mrqp_test_support::workspace_root();
+    let spec = ScenarioSpec::load(&root.join("scenarios").join(format!("{scenario}.toml")), &[])
+        .unwrap_or_else(|e| panic!("{e}"));
+    RunOptions {
+        scenario: scenario.to_string(),
+        method: Method::Single,
+        rate_hz: RATE_HZ,
+        robot_urdf: mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
+        mocap: root
+            .join("fixtures")
+            .join("mocap")
+            .join(format!("{scenario}.mvnx")),
+        mocap_input: Default::default(),
+        height_m: Some(1.75),
+        mass_kg: 70.0,
+        sex: mrqp_human::Sex::Male,
+        max_motion_s: None,
+        progress: false,
+        tuning: spec.tuning(),
+        physics: None,
+        lean_scale: 1.0,
+        com_target: ComTarget::MomentRule,
+        dump_qp: None,
+    }
+}
+
+/// Runs the scenario again and again on a thread, sending every step; stops when the receiver is gone.
+fn spawn_runner(opts: RunOptions) -> Receiver<Msg> {
+    let (tx, rx): (SyncSender<Msg>, Receiver<Msg>) = sync_channel(0);
+    std::thread::spawn(move || {
+        loop {
+            let mut gone = false;
+            let mut observer = |r: &StepRecord| {
+                if !gone && tx.send(Msg::Step(*r)).is_err() {
+                    gone = true;
+                }
+            };
+            let res = run_observed(&opts, None, &mut observer);
+            if gone {
+                return;
+            }
+            let msg = match res {
+                Ok(r) if r.stopped.is_none() => Msg::End(r.ticks.len()),
+                Ok(r) => Msg::Failed(format!("the run stopped: {:?}", r.stopped)),
+                Err(e) => Msg::Failed(e.to_string()),
+            };
+            let failed = matches!(msg, Msg::Failed(_));
+            if tx.send(msg).is_err() || failed {
+                return;
+            }
+        }
+    });
+    rx
+}
+
+/// The next step of the sequence (skipping run ends).
+fn next_step(rx: &Receiver<Msg>) -> StepRecord {
+    loop {
+        match rx.recv().expect("the scenario runner's thread ended") {
+            Msg::Step(r) => return r,
+            Msg::End(_) => {}
+            Msg::Failed(why) => panic!("{why}"),
+        }
+    }
+}
+
+/// Median, p99 and max of `v` (sorted in place).
+fn stats(v: &mut [f64]) -> (f64, f64, f64) {
+    v.sort_by(f64::total_cmp);
+    let at = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
+    (at(0.5), at(0.99), v[v.len() - 1])
+}
+
+/// One whole run's per-tick figures, printed; then criterion over the ticks of consecutive runs.
+fn bench_scenario(c: &mut Criterion, scenario: &str, id: &str) {
+    let rx = spawn_runner(options(scenario));
+    let mut steps = Vec::new();
+    loop {
+        match rx.recv().expect("the scenario runner's thread ended") {
+            Msg::Step(r) => steps.push(r),
+            Msg::End(ticks) => {
+                assert_eq!(ticks, steps.len(), "{scenario}: every tick is stepped once");
+                break;
+            }
+            Msg::Failed(why) => panic!("{scenario}: {why}"),
+        }
+    }
+    let fallbacks = steps.iter().filter(|r| r.fallback).count();
+    let mut total: Vec<f64> = steps.iter().map(|r| r.step.as_secs_f64() * 1e6).collect();
+    let (med, p99, max) = stats(&mut total);
+    println!(
+        "step/{id} whole run: {} ticks at {RATE_HZ} Hz, {fallbacks} fallbacks; per tick median {med:.1} us, \
+         p99 {p99:.1} us, max {max:.1} us",
+        steps.len()
+    );
+    type Stage = fn(&mrqp::StepTimings) -> Duration;
+    let stages: [(&str, Stage); 6] = [
+        ("first_stage", |t| t.first_stage),
+        ("dynamics", |t| t.dynamics),
+        ("rows", |t| t.rows),
+        ("assembly", |t| t.assembly),
+        ("solve", |t| t.solve),
+        ("output", |t| t.output),
+    ];
+    for (name, f) in stages {
+        let mut v: Vec<f64> = steps.iter().map(|r| f(&r.timings).as_secs_f64() * 1e6).collect();
+        let (m, p, x) = stats(&mut v);
+        println!("step/{id} stage {name}: median {m:.1} us, p99 {p:.1} us, max {x:.1} us");
+    }
+    let mut it: Vec<f64> = steps.iter().map(|r| f64::from(r.iterations)).collect();
+    let (m, p, x) = stats(&mut it);
+    println!("step/{id} working-set changes per tick: median {m}, p99 {p}, max {x}");
+
+    let mut g = c.benchmark_group("step");
+    if std::env::var_os("MRQP_BENCH_QUICK").is_some() {
+        g.warm_up_time(Duration::from_millis(50))
+            .measurement_time(Duration::from_millis(200))
+            .sample_size(10);
+    }
+    g.bench_function(id, |b| {
+        b.iter_custom(|iters| {
+            let mut sum = Duration::ZERO;
+            for _ in 0..iters {
+                sum += next_step(&rx).step;
+            }
+            sum
+        })
+    });
+    g.finish();
+}
+
+/// Whether criterion's filter (the command line's positional argument; `cargo xtask bench --filter` passes a
+/// substring escaped as a regex) selects `step/{id}`: the whole-run recording is skipped for others.
+fn selected(id: &str) -> bool {
+    let full = format!("step/{id}");
+    let mut filters = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with('-'))
+        .peekable();
+    if filters.peek().is_none() {
+        return true;
+    }
+    filters.any(|f| {
+        let mut plain = String::with_capacity(f.len());
+        let mut escaped = false;
+        for ch in f.chars() {
+            if ch == '\\' && !escaped {
+                escaped = true;
+                continue;
+            }
+            escaped = false;
+            plain.push(ch);
+        }
+        full.contains(&plain)
+    })
+}
+
+fn scenario_steps(c: &mut Criterion) {
+    for (scenario, id) in [
+        ("balance-assist", "scenario_balance_assist"),
+        ("pole-placement", "scenario_pole_placement"),
+    ] {
+        if selected(id) {
+            bench_scenario(c, scenario, id);
+        }
+    }
+}
+
+criterion_group!(benches, scenario_steps);
+criterion_main!(benches);
