@@ -1,7 +1,9 @@
 //! `cargo xtask bench [--json FILE] [--quick] [--filter SUBSTR]`: run the workspace's criterion benches, read
 //! the medians this run wrote under `<target>/criterion`, and report them next to the reference timings of
 //! [`crate::anchors`] and, when Python can import `pinocchio`, next to Pinocchio timed through its Python
-//! binding in the same run (`tools/bench/pinocchio_timing.py`).
+//! binding in the same run (`tools/bench/pinocchio_timing.py`), and next to Pinocchio C++ timed in the same run
+//! on the very states the Rust benches time (`tools/bench/pinocchio_cpp/pinocchio_timing.cpp`, built here with
+//! g++ against the headers of the `pin` wheel in `target/python-venv`; see [`pinocchio_cpp`]).
 //!
 //! Bench targets are found with `cargo metadata` (every target of kind `bench` of a workspace member), so new
 //! benches are picked up without editing this file. The target directory is the one `cargo metadata`
@@ -32,6 +34,49 @@ pub const PINOCCHIO_TIMED: &[&str] = &[
     "forward_kinematics",
     "frames_forward_kinematics",
     "ccrba",
+];
+
+/// The C++ timing program, relative to the workspace root.
+pub const PINOCCHIO_CPP_SOURCE: &str = "tools/bench/pinocchio_cpp/pinocchio_timing.cpp";
+
+/// The header-only packages the C++ program needs beside the `pin` wheel (its build extras): Eigen and
+/// urdfdom's headers, pinned to the versions the wheel was built against (libpinocchio 4.1.0's `build` extras).
+pub const PINOCCHIO_CPP_HEADER_PACKAGES: &[&str] = &["cmeel-eigen==3.4.1", "cmeel-urdfdom-headers==3.0.0"];
+
+/// The compiler flags of the C++ program. `-O3 -DNDEBUG` as Pinocchio's own benchmarks; no `-march=native`
+/// because the workspace's Rust is built for the generic x86-64 target (no `target-cpu` in
+/// `.cargo/config.toml`), so both sides use the same instruction set. The defines are those the wheel's CMake
+/// targets export (`lib/cmake/pinocchio/pinocchioTargets.cmake`), less `PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION`:
+/// the algorithms are instantiated from the headers, compiled with these flags.
+pub const PINOCCHIO_CPP_FLAGS: &[&str] = &[
+    "-std=c++17",
+    "-O3",
+    "-DNDEBUG",
+    "-DBOOST_MPL_LIMIT_LIST_SIZE=30",
+    "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30",
+    "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS",
+    "-DBOOST_FUSION_INVOKE_MAX_ARITY=12",
+    "-DPINOCCHIO_WITH_URDFDOM",
+    "-DPINOCCHIO_URDFDOM_HEADERS_MAJOR_VERSION=3",
+    "-DPINOCCHIO_URDFDOM_HEADERS_MINOR_VERSION=0",
+    "-DPINOCCHIO_URDFDOM_HEADERS_PATCH_VERSION=0",
+];
+
+/// The algorithms the C++ program times (as `<algorithm>/<model>`, every model the dynamics bench writes a
+/// state for): the ids of `crates/mrqp-urdf/benches/algorithms.rs`.
+pub const PINOCCHIO_CPP_TIMED: &[&str] = &[
+    "rnea",
+    "nle",
+    "crba",
+    "aba",
+    "joint_jacobians",
+    "com_jacobian",
+    "forward_kinematics",
+    "frames_forward_kinematics",
+    "ccrba",
+    "centroidal_rate",
+    "frame_jacobian",
+    "integrate",
 ];
 
 /// One criterion bench target of a workspace package.
@@ -245,6 +290,208 @@ fn pinocchio_py(root: &Path, cache: &Path, quick: bool) -> PinocchioPy {
     Ok((version, results))
 }
 
+/// Pinocchio C++ timed in this run: the version, the flags, and per model the RNEA check and the timings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CppRun {
+    /// Pinocchio's version (`4.1.0`).
+    pub version: String,
+    /// Benchmark id and median time per call (µs), every model.
+    pub results_us: Vec<(String, f64)>,
+    /// Per model: the largest relative difference of Pinocchio's RNEA from mrqp's on the timed state.
+    pub rnea_check: Vec<(String, f64)>,
+}
+
+/// Pinocchio C++ in this run, or why not.
+pub type PinocchioCpp = std::result::Result<CppRun, String>;
+
+/// One model's output of the C++ program: `(model, version, RNEA error, [(id, µs)])`.
+pub fn parse_cpp_output(text: &str) -> Result<(String, String, f64, Vec<(String, f64)>)> {
+    let v: Value = serde_json::from_str(text.trim()).context("the C++ program printed invalid JSON")?;
+    let field = |k: &str| {
+        v.get(k)
+            .with_context(|| format!("the C++ program's JSON has no `{k}`"))
+    };
+    let model = field("model")?
+        .as_str()
+        .context("`model` is not a string")?
+        .to_string();
+    let version = field("pinocchio")?
+        .as_str()
+        .context("`pinocchio` is not a string")?
+        .to_string();
+    let err = field("rnea_check")?
+        .get("max_rel_error")
+        .and_then(Value::as_f64)
+        .context("`rnea_check.max_rel_error` is not a number")?;
+    let mut results = Vec::new();
+    for (k, x) in field("results_us")?
+        .as_object()
+        .context("`results_us` is not an object")?
+    {
+        let us = x
+            .as_f64()
+            .filter(|us| us.is_finite() && *us > 0.0)
+            .with_context(|| format!("`results_us.{k}` is not a positive number"))?;
+        if !k.ends_with(&format!("/{model}")) {
+            bail!("`results_us.{k}` is not a benchmark of model `{model}`");
+        }
+        results.push((k.clone(), us));
+    }
+    Ok((model, version, err, results))
+}
+
+/// The folder of the `pin` wheel's C++ prefix (`include/`, `lib/`) in `target/python-venv`, if any.
+fn cmeel_prefix(root: &Path) -> Option<PathBuf> {
+    let lib = root.join("target").join("python-venv").join("lib");
+    fs::read_dir(&lib)
+        .ok()?
+        .flatten()
+        .map(|e| e.path().join("site-packages").join("cmeel.prefix"))
+        .find(|p| p.join("include").join("pinocchio").is_dir())
+}
+
+/// Builds the C++ program into `<target>/pinocchio-cpp/` when its source or flags changed; returns its path.
+fn build_pinocchio_cpp(root: &Path, target_dir: &Path) -> std::result::Result<PathBuf, String> {
+    let Some(prefix) = cmeel_prefix(root) else {
+        return Err(
+            "no Pinocchio C++ headers in target/python-venv (`cargo xtask python` installs the `pin` \
+                    wheel there)"
+                .to_string(),
+        );
+    };
+    let include = prefix.join("include");
+    if !include.join("eigen3").is_dir() || !include.join("urdfdom_headers").is_dir() {
+        let py = root.join("target").join("python-venv").join("bin").join("python");
+        eprintln!(
+            "bench: {} -m pip install {}",
+            py.display(),
+            PINOCCHIO_CPP_HEADER_PACKAGES.join(" ")
+        );
+        let status = Command::new(&py)
+            .args(["-m", "pip", "install", "--quiet"])
+            .args(PINOCCHIO_CPP_HEADER_PACKAGES)
+            .status()
+            .map_err(|e| format!("running {} -m pip: {e}", py.display()))?;
+        if !status.success() {
+            return Err(format!(
+                "installing {} into target/python-venv failed ({status})",
+                PINOCCHIO_CPP_HEADER_PACKAGES.join(" ")
+            ));
+        }
+    }
+    let source = root.join(PINOCCHIO_CPP_SOURCE);
+    let out_dir = target_dir.join("pinocchio-cpp");
+    fs::create_dir_all(&out_dir).map_err(|e| format!("creating {}: {e}", out_dir.display()))?;
+    let exe = out_dir.join("pinocchio_timing");
+    let lib = prefix.join("lib");
+    let mut args: Vec<String> = PINOCCHIO_CPP_FLAGS.iter().map(|s| s.to_string()).collect();
+    for sub in ["", "eigen3", "urdfdom_headers", "urdfdom"] {
+        args.push(format!("-I{}", include.join(sub).display()));
+    }
+    args.push(source.display().to_string());
+    args.extend(["-o".to_string(), exe.display().to_string()]);
+    args.push(format!("-L{}", lib.display()));
+    args.extend(["-lpinocchio_parsers", "-lpinocchio_default", "-lurdfdom_model"].map(String::from));
+    args.push(format!("-Wl,-rpath,{}", lib.display()));
+    let stamp = out_dir.join("build-command.txt");
+    let source_text =
+        fs::read_to_string(&source).map_err(|e| format!("reading {}: {e}", source.display()))?;
+    let want = format!("g++ {}\n{}", args.join(" "), source_text.len());
+    let fresh = exe.is_file()
+        && fs::read_to_string(&stamp).is_ok_and(|s| s == want)
+        && match (
+            fs::metadata(&exe).and_then(|m| m.modified()),
+            fs::metadata(&source).and_then(|m| m.modified()),
+        ) {
+            (Ok(e), Ok(s)) => e >= s,
+            _ => false,
+        };
+    if fresh {
+        return Ok(exe);
+    }
+    eprintln!(
+        "bench: g++ {PINOCCHIO_CPP_SOURCE} -> {} (about 2 min on two cores)",
+        exe.display()
+    );
+    let began = std::time::Instant::now();
+    let out = Command::new("g++")
+        .args(&args)
+        .output()
+        .map_err(|e| format!("running g++: {e}"))?;
+    if !out.status.success() {
+        let text = String::from_utf8_lossy(&out.stderr);
+        let first = text
+            .lines()
+            .find(|l| l.contains("error"))
+            .unwrap_or("")
+            .to_string();
+        return Err(format!(
+            "g++ failed to build {PINOCCHIO_CPP_SOURCE} ({}): {first}",
+            out.status
+        ));
+    }
+    eprintln!("bench: built in {:.0} s", began.elapsed().as_secs_f64());
+    fs::write(&stamp, want).map_err(|e| format!("writing {}: {e}", stamp.display()))?;
+    Ok(exe)
+}
+
+/// Builds and runs the C++ program on every state file the Rust bench wrote into `state_dir`.
+///
+/// Returns `Err(reason)` when it cannot run (no headers, no compiler, no state); fails the command when it ran
+/// and Pinocchio's RNEA differs from mrqp's (the two sides would not time the same computation).
+pub fn pinocchio_cpp(root: &Path, target_dir: &Path, state_dir: &Path, quick: bool) -> Result<PinocchioCpp> {
+    let mut states: Vec<PathBuf> = match fs::read_dir(state_dir) {
+        Ok(d) => d
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|x| x == "state"))
+            .collect(),
+        Err(_) => Vec::new(),
+    };
+    states.sort();
+    if states.is_empty() {
+        return Ok(Err(format!(
+            "the dynamics bench wrote no state into {}",
+            state_dir.display()
+        )));
+    }
+    let exe = match build_pinocchio_cpp(root, target_dir) {
+        Ok(exe) => exe,
+        Err(why) => return Ok(Err(why)),
+    };
+    let mut run = CppRun {
+        version: String::new(),
+        results_us: Vec::new(),
+        rnea_check: Vec::new(),
+    };
+    for state in &states {
+        let mut cmd = Command::new(&exe);
+        cmd.arg(state);
+        if quick {
+            cmd.arg("--quick");
+        }
+        eprintln!("bench: {} {}", exe.display(), state.display());
+        let out = cmd
+            .stderr(Stdio::inherit())
+            .output()
+            .with_context(|| format!("running {}", exe.display()))?;
+        if !out.status.success() {
+            bail!(
+                "{} {} failed ({}): see its message above",
+                exe.display(),
+                state.display(),
+                out.status
+            );
+        }
+        let (model, version, err, results) = parse_cpp_output(&String::from_utf8_lossy(&out.stdout))
+            .with_context(|| format!("{} {}", exe.display(), state.display()))?;
+        run.version = version;
+        run.rnea_check.push((model, err));
+        run.results_us.extend(results);
+    }
+    Ok(Ok(run))
+}
+
 /// The CPU model from `/proc/cpuinfo`, if readable.
 fn cpu_model() -> Option<String> {
     let text = fs::read_to_string("/proc/cpuinfo").ok()?;
@@ -287,14 +534,19 @@ fn format_us(us: f64) -> String {
 }
 
 /// The table printed without `--json`.
-pub fn table(results: &[Measurement], pin: &PinocchioPy) -> String {
+pub fn table(results: &[Measurement], pin: &PinocchioPy, cpp: &PinocchioCpp) -> String {
     let pin_col = pin.as_ref().ok();
+    let cpp_col = cpp.as_ref().ok();
     let mut header = vec![
         "name".to_string(),
         "median (µs)".to_string(),
         "anchor (µs)".to_string(),
         "ratio".to_string(),
     ];
+    if cpp_col.is_some() {
+        header.push("pinocchio C++ (µs)".to_string());
+        header.push("mrqp / C++".to_string());
+    }
     if pin_col.is_some() {
         header.push("pinocchio-py (same run)".to_string());
     }
@@ -309,6 +561,11 @@ pub fn table(results: &[Measurement], pin: &PinocchioPy) -> String {
             anchor.map_or("-".to_string(), |a| format_us(a.us)),
             anchor.map_or("-".to_string(), |a| format!("{:.2}", us / a.us)),
         ];
+        if let Some(c) = cpp_col {
+            let v = c.results_us.iter().find(|(n, _)| *n == r.name).map(|(_, x)| *x);
+            row.push(v.map_or("-".to_string(), format_us));
+            row.push(v.map_or("-".to_string(), |c| format!("{:.2}", us / c)));
+        }
         if let Some((_, py)) = pin_col {
             let v = py.iter().find(|(n, _)| *n == r.name).map(|(_, x)| *x);
             row.push(v.map_or("-".to_string(), format_us));
@@ -348,6 +605,23 @@ pub fn table(results: &[Measurement], pin: &PinocchioPy) -> String {
         "\nratio = median / anchor. Anchors: xtask/src/anchors.rs (medians measured on a 2-core machine of the \
          project's kind; the machines drift by up to 1.6x, so compare ratios within one run)."
     );
+    match cpp {
+        Ok(c) => {
+            let checks: Vec<String> = c.rnea_check.iter().map(|(m, e)| format!("{m} {e:.1e}")).collect();
+            let _ = writeln!(
+                out,
+                "pinocchio C++: Pinocchio {} timed in this run on the same models and states \
+                 ({PINOCCHIO_CPP_SOURCE}, g++ {}); mrqp / C++ = median / that time. Its RNEA equals mrqp's on \
+                 the timed states (largest relative difference: {}).",
+                c.version,
+                PINOCCHIO_CPP_FLAGS[1..3].join(" "),
+                checks.join(", ")
+            );
+        }
+        Err(why) => {
+            let _ = writeln!(out, "pinocchio C++ column skipped: {why}.");
+        }
+    }
     match pin {
         Ok((version, _)) => {
             let _ = writeln!(
@@ -392,6 +666,9 @@ pub fn run(
         if quick { ", MRQP_BENCH_QUICK=1" } else { "" }
     );
     let start = start_marker(&criterion_dir)?;
+    // The dynamics bench writes the states it times here, for the C++ timing program.
+    let state_dir = target_dir.join("pinocchio-cpp").join("states");
+    let _ = fs::remove_dir_all(&state_dir);
     let began = std::time::Instant::now();
     let cargo = cargo();
     let mut failed = Vec::new();
@@ -400,6 +677,7 @@ pub fn run(
         cmd.args(["bench", "-p", &t.package, "--bench", &t.name])
             .current_dir(root)
             .env("MRQP_MODEL_CACHE", &cache)
+            .env("MRQP_BENCH_STATE_DIR", &state_dir)
             // criterion's report goes to stderr, so that stdout holds only the table.
             .stdout(Stdio::from(std::io::stderr()));
         if quick {
@@ -434,6 +712,19 @@ pub fn run(
     if let Err(why) = &pin {
         eprintln!("bench: pinocchio-py skipped: {why}");
     }
+    let dynamics_ran = results.iter().any(|r| {
+        PINOCCHIO_CPP_TIMED
+            .iter()
+            .any(|a| r.name.strip_prefix(a).is_some_and(|m| m.starts_with('/')))
+    });
+    let cpp = if dynamics_ran {
+        pinocchio_cpp(root, &target_dir, &state_dir, quick)?
+    } else {
+        Err("no dynamics benchmark in this run".to_string())
+    };
+    if let Err(why) = &cpp {
+        eprintln!("bench: pinocchio C++ skipped: {why}");
+    }
     eprintln!(
         "bench: {} benchmarks in {:.0} s",
         results.len(),
@@ -465,13 +756,23 @@ pub fn run(
                     }),
                     Err(_) => Value::Null,
                 },
+                "pinocchio_cpp": match &cpp {
+                    Ok(c) => json!({
+                        "version": c.version,
+                        "source": PINOCCHIO_CPP_SOURCE,
+                        "flags": PINOCCHIO_CPP_FLAGS,
+                        "rnea_check": c.rnea_check.iter().map(|(m, e)| json!({"model": m, "max_rel_error": e})).collect::<Vec<_>>(),
+                        "benchmarks": c.results_us.iter().map(|(n, us)| json!({"name": n, "median_ns": us * 1e3})).collect::<Vec<_>>(),
+                    }),
+                    Err(why) => json!({"skipped": why}),
+                },
             });
             let mut text = serde_json::to_string_pretty(&doc).context("serialising the results")?;
             text.push('\n');
             crate::write_atomic(path, text.as_bytes())?;
             println!("bench: {} benchmarks -> {}", results.len(), path.display());
         }
-        None => print!("{}", table(&results, &pin)),
+        None => print!("{}", table(&results, &pin, &cpp)),
     }
     if !failed.is_empty() {
         bail!("bench targets failed: {}", failed.join(", "));
@@ -599,7 +900,8 @@ mod tests {
             },
         ];
         let pin = Ok(("4.1.0".to_string(), vec![("aba/jvrc1".to_string(), 16.0)]));
-        let t = table(&results, &pin);
+        let no_cpp: PinocchioCpp = Err("no headers".to_string());
+        let t = table(&results, &pin, &no_cpp);
         let aba = t.lines().find(|l| l.starts_with("aba/jvrc1")).unwrap();
         let cells: Vec<&str> = aba.split('|').map(str::trim).collect();
         assert_eq!(&cells[..5], ["aba/jvrc1", "29.8", "14.9", "2.00", "16.0"]);
@@ -611,8 +913,70 @@ mod tests {
         let t = table(
             &results,
             &Err("`python3 -c \"import pinocchio\"` fails".to_string()),
+            &no_cpp,
         );
         assert!(!t.contains("pinocchio-py (same run)"));
         assert!(t.contains("pinocchio-py column skipped"));
+        assert!(!t.contains("pinocchio C++ (µs)") && t.contains("pinocchio C++ column skipped: no headers"));
+    }
+
+    const CPP_OUTPUT: &str = r#"{"pinocchio": "4.1.0", "model": "jvrc1", "nq": 51, "nv": 50, "repeat": 11, "number": 200,
+ "rnea_check": {"max_rel_error": 2.100e-15, "tolerance": 1e-09},
+ "results_us": {"rnea/jvrc1": 8.0000, "aba/jvrc1": 14.9000}}"#;
+
+    #[test]
+    fn the_cpp_output_is_parsed_and_checked() {
+        let (model, version, err, results) = parse_cpp_output(CPP_OUTPUT).unwrap();
+        assert_eq!(
+            (model.as_str(), version.as_str(), err),
+            ("jvrc1", "4.1.0", 2.1e-15)
+        );
+        assert_eq!(
+            results,
+            [("aba/jvrc1".to_string(), 14.9), ("rnea/jvrc1".to_string(), 8.0)]
+        );
+        // Negative controls: a truncated output, a time of another model, a zero or missing time, no check.
+        assert!(parse_cpp_output(&CPP_OUTPUT[..60]).is_err());
+        let other = CPP_OUTPUT.replace("\"aba/jvrc1\"", "\"aba/human22sph\"");
+        assert!(format!("{:#}", parse_cpp_output(&other).unwrap_err()).contains("aba/human22sph"));
+        assert!(parse_cpp_output(&CPP_OUTPUT.replace("14.9000", "0")).is_err());
+        assert!(parse_cpp_output(&CPP_OUTPUT.replace("14.9000", "null")).is_err());
+        assert!(parse_cpp_output(&CPP_OUTPUT.replace("rnea_check", "check")).is_err());
+    }
+
+    #[test]
+    fn the_table_shows_the_cpp_column_and_the_ratio() {
+        let results = [
+            Measurement {
+                name: "aba/jvrc1".into(),
+                median_ns: 11_920.0,
+            },
+            Measurement {
+                name: "aba/human22sph".into(),
+                median_ns: 9_000.0,
+            },
+            Measurement {
+                name: "integrate/jvrc1".into(),
+                median_ns: 500.0,
+            },
+        ];
+        let cpp: PinocchioCpp = Ok(CppRun {
+            version: "4.1.0".into(),
+            results_us: vec![("aba/jvrc1".into(), 14.9), ("aba/human22sph".into(), 7.5)],
+            rnea_check: vec![("jvrc1".into(), 2.1e-15), ("human22sph".into(), 4e-16)],
+        });
+        let t = table(&results, &Err("none".into()), &cpp);
+        let cells = |name: &str| -> Vec<String> {
+            let line = t.lines().find(|l| l.starts_with(&format!("{name} "))).unwrap();
+            line.split('|').map(|c| c.trim().to_string()).collect()
+        };
+        assert!(t.contains("pinocchio C++ (µs)") && t.contains("mrqp / C++"));
+        assert_eq!(
+            cells("aba/jvrc1")[..6],
+            ["aba/jvrc1", "11.9", "14.9", "0.80", "14.9", "0.80"]
+        );
+        assert_eq!(cells("aba/human22sph")[4..6], ["7.50", "1.20"]);
+        assert_eq!(cells("integrate/jvrc1")[4..6], ["-", "-"]);
+        assert!(t.contains("jvrc1 2.1e-15, human22sph 4.0e-16"));
     }
 }
