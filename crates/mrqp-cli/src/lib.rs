@@ -52,13 +52,23 @@ pub fn print_summary(s: &Summary, name: &str, method: Method, rate: f64, out: &P
         s.robot_pull_force_n.max,
         s.robot_com_backward_shift_m
     );
-    println!(
-        "  human hand tracking max: asked method {:.4} m, cascaded {:.4} m; pole travel {:.3} m; mirror max {:.3} m",
-        s.human_tracking_error_m.hands_max,
-        s.cascaded.as_ref().map_or(f64::NAN, |c| c.hands_max),
-        s.pole_lateral_travel_m,
-        s.robot_mirror_error_m.max
-    );
+    println!("{}", tracking_line(s));
+    if let Some(l) = &s.live {
+        println!(
+            "  live {}: latency median {:.0} us, p99 {:.0} us, max {:.0} us; {} poses, {} lost, {} late, {} duplicates, {} rejected; {} ticks held, {} deadline misses",
+            l.address,
+            l.latency_us.median,
+            l.latency_us.p99,
+            l.latency_us.max,
+            l.poses,
+            l.lost,
+            l.late,
+            l.duplicates,
+            l.rejected.values().sum::<u64>(),
+            l.ticks_held,
+            l.deadline_misses
+        );
+    }
     if let Some(p) = &s.physics {
         let m = &p.main;
         println!(
@@ -102,6 +112,19 @@ pub fn print_summary(s: &Summary, name: &str, method: Method, rate: f64, out: &P
         out.display(),
         s.plots.join(", ")
     );
+}
+
+/// The report's hand-tracking line: the cascaded comparison's figure only when the run has one (a live run
+/// runs one method, a file run of the single MRQP compares with the cascade).
+pub fn tracking_line(s: &Summary) -> String {
+    let cascaded = s
+        .cascaded
+        .as_ref()
+        .map_or(String::new(), |c| format!(", cascaded {:.4} m", c.hands_max));
+    format!(
+        "  human hand tracking max: asked method {:.4} m{cascaded}; pole travel {:.3} m; mirror max {:.3} m",
+        s.human_tracking_error_m.hands_max, s.pole_lateral_travel_m, s.robot_mirror_error_m.max
+    )
 }
 
 /// One controller at one lean scale.

@@ -20,6 +20,7 @@
 //! and the summary says when and why the run stopped.
 
 use std::net::SocketAddr;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use mrqp_dynamics::{Data, difference, frame_placement, integrate, update_frame_placements};
@@ -51,16 +52,44 @@ pub struct LiveOptions {
     pub first_pose_timeout_s: f64,
     /// No new pose for this long (s) makes the safe stop.
     pub hold_s: f64,
+    /// Write `log.csv` (every tick's row: about 4 kB per tick, 2.4 GB for 10 minutes at 1 kHz); `false`: the
+    /// summary and the plot only.
+    pub log: bool,
+    /// Called at every tick's start (see [`TickObserver`]); `None`: nothing.
+    pub on_tick: Option<TickObserver>,
 }
 
 impl LiveOptions {
-    /// Listening on `addr`, 10 s for the first pose, [`HOLD_S`].
+    /// Listening on `addr`, 10 s for the first pose, [`HOLD_S`], with the log, no tick observer.
     pub fn new(addr: SocketAddr) -> Self {
         LiveOptions {
             addr,
             first_pose_timeout_s: 10.0,
             hold_s: HOLD_S,
+            log: true,
+            on_tick: None,
         }
+    }
+}
+
+/// Instrumentation of a live run's loop: called on the run's thread at the start of every tick, before the
+/// tick waits for its wall-clock time, with the tick's run time `t` (s). Between two calls lies exactly one
+/// tick of the loop: the wait, the socket read, the reference, the controller step, the integration, the
+/// metrics and the log row. For allocation counters, watchdogs or memory probes; it must return quickly (its
+/// time counts against the tick).
+#[derive(Clone)]
+pub struct TickObserver(pub Arc<dyn Fn(f64) + Send + Sync>);
+
+impl std::fmt::Debug for TickObserver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("TickObserver(..)")
+    }
+}
+
+impl PartialEq for TickObserver {
+    /// The same function (the same `Arc`).
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
     }
 }
 
@@ -454,6 +483,9 @@ impl ReferenceSource for LiveReference<'_> {
         hold_first: bool,
         out: &mut Sample,
     ) -> Result<ReferenceStatus, ScenarioError> {
+        if let Some(observer) = &self.opts.on_tick {
+            (observer.0)(t);
+        }
         let start = *self.start.get_or_insert_with(Instant::now);
         // Pace: wait for the tick's wall-clock time.
         let due = start + Duration::from_secs_f64(t);
@@ -526,7 +558,8 @@ pub fn run_live_scenario(
             out_dir.display()
         ))
     })?;
-    let (main, live_summary) = super::run_with(opts, Some(&out_dir.join("log.csv")), Some(live))?;
+    let log = live.log.then(|| out_dir.join("log.csv"));
+    let (main, live_summary) = super::run_with(opts, log.as_deref(), Some(live))?;
     let mut s = crate::report::Summary::new(
         opts.scenario.clone(),
         if opts.method == super::Method::Cascaded {
@@ -536,7 +569,7 @@ pub fn run_live_scenario(
         },
     );
     s.control_rate_hz = opts.rate_hz;
-    super::outputs::main_figures(&mut s, &main, out_dir)?;
+    super::outputs::main_figures(&mut s, &main, log.as_deref())?;
     s.plots = super::outputs::com_support(&opts.scenario, &main, out_dir)?;
     if let Some(l) = &live_summary
         && let (Some(at), Some(why)) = (l.safe_stop_s, &l.safe_stop_reason)

@@ -29,7 +29,7 @@ mod qp_dump;
 pub mod robot;
 mod system;
 
-pub use live::{LiveOptions, run_live_scenario};
+pub use live::{LiveOptions, TickObserver, run_live_scenario};
 pub use outputs::{COP_EDGE_M, Outcome, physics_run, run_scenario};
 pub use physics::{
     ControlMode, EngineFactory, HUMAN_ARMATURE, HUMAN_FALL_DROP_M, HUMAN_FALL_TILT_DEG, HUMAN_GRIPS,
@@ -73,6 +73,8 @@ pub const MAX_FAILED_S: f64 = 0.25;
 /// Distance (m) between the reconstructed human's CoM and the motion capture's beyond which a run stops:
 /// the reconstruction no longer follows the take.
 pub const MAX_HUMAN_COM_ERROR_M: f64 = 0.25;
+/// Entities of a scenario at most (robot, human, pole): the per-tick inputs and commands live on the stack.
+const MAX_ENTITIES: usize = 3;
 
 /// What went wrong in a scenario run. Every message says what to do.
 #[derive(Debug, thiserror::Error)]
@@ -619,6 +621,13 @@ fn run_inner(
     let mut failed_in_a_row = 0usize;
     let mut stopped = None;
     let n_sim = sim.entity_names().len();
+    if n_sim == 0 || n_sim > MAX_ENTITIES || sim_of.len() > MAX_ENTITIES {
+        return Err(ScenarioError::Setup(format!(
+            "the simulation has {n_sim} entities and the controller {}; a scenario has 1 to {MAX_ENTITIES} \
+             (robot, human, pole)",
+            sim_of.len()
+        )));
+    }
     let mut acc: Vec<Vec<f64>> = sim.states().iter().map(|s| vec![0.0; s.v.len()]).collect();
     let mut tau: Vec<Vec<f64>> = acc.clone();
     let mut ctrl_states: Vec<EntityState> = sim_of.iter().map(|&i| sim.states()[i].clone()).collect();
@@ -655,9 +664,13 @@ fn run_inner(
             cs.q.copy_from_slice(&st.q);
             cs.v.copy_from_slice(&st.v);
         }
-        let inputs: Vec<EntityInput> = ctrl_states.iter().map(|s| EntityInput::new(&s.q, &s.v)).collect();
+        // On the stack: the loop allocates nothing per tick (`tests/live_allocations.rs`).
+        let inputs: [EntityInput; MAX_ENTITIES] = std::array::from_fn(|e| {
+            let s = &ctrl_states[e.min(ctrl_states.len() - 1)];
+            EntityInput::new(&s.q, &s.v)
+        });
         let t_step = Instant::now();
-        if let Err(e) = c.step(&inputs) {
+        if let Err(e) = c.step(&inputs[..ctrl_states.len()]) {
             stopped = Some(ScenarioError::Controller(e));
             break;
         }
@@ -769,17 +782,18 @@ fn run_inner(
             tau[i].copy_from_slice(&out.entities[e].torques);
         }
         {
-            let mut cmds: Vec<EntityCommand> = (0..n_sim)
-                .map(|i| EntityCommand {
+            let mut cmds: [EntityCommand; MAX_ENTITIES] = std::array::from_fn(|e| {
+                let i = e.min(n_sim - 1);
+                EntityCommand {
                     acceleration: &acc[i],
                     torque: &tau[i],
                     reference: None,
-                })
-                .collect();
+                }
+            });
             if let Some(h) = sim_human {
                 cmds[h].reference = Some((&rk.q, &rk.v));
             }
-            let stepped = sim.step_with(&cmds, dt);
+            let stepped = sim.step_with(&cmds[..n_sim], dt);
             if stepped.is_ok()
                 && let Some(r) = reader.as_mut()
             {
@@ -1057,8 +1071,15 @@ fn log_header(
     }
     // The motion capture's reference human of the tick (placed, lean-scaled): the replay's ghost.
     // Its columns are named as the human's configuration (`human_ref_q_base_x`, ...), when it is that model's.
-    match entities.iter().find(|(n, m)| n == system::HUMAN && m.nq == reference_nq) {
-        Some((_, m)) => h.extend(crate::report::state_columns("human_ref", m).into_iter().take(reference_nq)),
+    match entities
+        .iter()
+        .find(|(n, m)| n == system::HUMAN && m.nq == reference_nq)
+    {
+        Some((_, m)) => h.extend(
+            crate::report::state_columns("human_ref", m)
+                .into_iter()
+                .take(reference_nq),
+        ),
         None => h.extend((0..reference_nq).map(|i| format!("human_ref_q{i}"))),
     }
     // Live runs: the reference's status of the tick (`live`, `held`, `safe-stop`).
@@ -1066,6 +1087,20 @@ fn log_header(
         h.push("reference".to_string());
     }
     h
+}
+
+/// The log's `status` cell: the variant's name, as `{:?}` prints it (without formatting a `String` per tick).
+fn status_name(status: SolveStatus) -> &'static str {
+    match status {
+        SolveStatus::Solved => "Solved",
+        SolveStatus::AlmostSolved => "AlmostSolved",
+        SolveStatus::PrimalInfeasible => "PrimalInfeasible",
+        SolveStatus::DualInfeasible => "DualInfeasible",
+        SolveStatus::MaxIterations => "MaxIterations",
+        SolveStatus::MaxTime => "MaxTime",
+        SolveStatus::NumericalError => "NumericalError",
+        SolveStatus::InvalidInput => "InvalidInput",
+    }
 }
 
 fn write_row(
@@ -1081,7 +1116,7 @@ fn write_row(
 ) -> Result<(), ScenarioError> {
     log.push_f64(r.t)
         .push_u64(u64::from(r.grasp))
-        .push_str(&format!("{status:?}"))
+        .push_str(status_name(status))
         .push_u64(u64::from(iterations))
         .push_f64(r.step_us)
         .push_f64(r.hand_error)

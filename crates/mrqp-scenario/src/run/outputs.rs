@@ -286,7 +286,7 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
         },
     );
     s.control_rate_hz = opts.rate_hz;
-    main_figures(&mut s, main, out_dir)?;
+    main_figures(&mut s, main, Some(&out_dir.join("log.csv")))?;
     s.cascaded = Some(tracking(cascaded));
     s.plots = plots;
     let hp = pull(hand);
@@ -417,9 +417,14 @@ pub(super) fn com_support(
     Ok(report::write_top_view(out_dir, "com_support", &top)?)
 }
 
-/// The summary's figures of the main run (`log.csv` in `out_dir`): ticks, step times, tracking, margins,
-/// forces, mirror error, distances, grasp force steps.
-pub(super) fn main_figures(s: &mut Summary, main: &RunResult, out_dir: &Path) -> Result<(), ScenarioError> {
+/// The summary's figures of the main run: ticks, step times, tracking, margins, forces, mirror error,
+/// distances, and the grasp force steps from its log (`out_dir/log.csv`; `None`: a run without a log, the
+/// steps left unmeasured).
+pub(super) fn main_figures(
+    s: &mut Summary,
+    main: &RunResult,
+    log: Option<&Path>,
+) -> Result<(), ScenarioError> {
     s.ticks = main.ticks.len() as u64;
     s.duration_s = main.ticks.last().map_or(0.0, |t| t.t);
     s.qp_failures = main.qp_failures as u64;
@@ -447,7 +452,9 @@ pub(super) fn main_figures(s: &mut Summary, main: &RunResult, out_dir: &Path) ->
         .iter()
         .map(|t| t.robot_human_distance)
         .fold(f64::INFINITY, f64::min);
-    s.grasp_force_max_step_n = report::grasp_force_max_steps(out_dir.join("log.csv"), &GRASP_CONTACTS)?;
+    if let Some(log) = log {
+        s.grasp_force_max_step_n = report::grasp_force_max_steps(log, &GRASP_CONTACTS)?;
+    }
     Ok(())
 }
 
