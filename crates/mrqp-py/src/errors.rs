@@ -20,6 +20,11 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 
 /// Any Rust error as `MrqpError` with its message (and its sources, `: `-separated).
 pub(crate) fn rust_err(e: impl std::error::Error) -> PyErr {
+    MrqpError::new_err(message(&e))
+}
+
+/// A Rust error's message and its sources' messages not already in it, `: `-separated.
+pub(crate) fn message(e: &dyn std::error::Error) -> String {
     let mut msg = e.to_string();
     let mut src = e.source();
     while let Some(s) = src {
@@ -30,7 +35,7 @@ pub(crate) fn rust_err(e: impl std::error::Error) -> PyErr {
         }
         src = s.source();
     }
-    MrqpError::new_err(msg)
+    msg
 }
 
 /// An IO error on `path` as `FileNotFoundError` or `OSError`, with the Rust message.

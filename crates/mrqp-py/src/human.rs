@@ -71,6 +71,12 @@ fn human(
         params = params.with_overrides(SegmentOverrides::from_segment_points(&points).map_err(rust_err)?);
     }
     let h = build_human(&params).map_err(rust_err)?;
+    model_and_urdf(&h)
+}
+
+/// A generated human's URDF text and the model parsed from it (Pinocchio's joint order and `q` layout for
+/// `buildModelFromXML(urdf, JointModelFreeFlyer())`).
+pub(crate) fn model_and_urdf(h: &mrqp_human::HumanModel) -> PyResult<(PyModel, String)> {
     let urdf = mrqp_urdf::write_urdf(&h.spec).map_err(urdf_err)?;
     let parsed = mrqp_urdf::parse_str(&urdf, RootJoint::FreeFlyer).map_err(urdf_err)?;
     let model = mrqp_dynamics::Model::compile(&parsed.spec).map_err(rust_err)?;
