@@ -37,7 +37,7 @@ fn repository_root() -> PathBuf {
 }
 
 /// The options of the `mrqp scenario` command for this file (its defaults where the file is silent).
-fn options(spec: &ScenarioSpec) -> PyResult<RunOptions> {
+pub(crate) fn options(spec: &ScenarioSpec) -> PyResult<RunOptions> {
     let bad = |key: &str, v: &str| PyValueError::new_err(format!("{key} = \"{v}\" is not accepted here"));
     if spec.simulator.engine.as_deref() == Some("mujoco") {
         return Err(PyValueError::new_err(

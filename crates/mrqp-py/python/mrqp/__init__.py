@@ -69,6 +69,33 @@ def _read_csv(path):
     return {name: values[:, i] for i, name in enumerate(header)}
 
 
+def _scenario_path(path_or_name):
+    """A scenario file, or the shipped scenario of that name (``scenarios/<name>.toml``)."""
+    from pathlib import Path
+
+    p = Path(path_or_name)
+    if p.suffix != ".toml" and not p.exists():
+        p = Path(repository_root()) / "scenarios" / f"{path_or_name}.toml"
+    return p
+
+
+def _controller_from_scenario(path_or_name, **overrides):
+    """The controller ``mrqp scenario FILE`` runs for a scenario file (robot, human, pole; the file's
+    method, rate, take, subject, weights and gains), built by the scenario crate's own system builder.
+
+    path_or_name: a scenario file (``.toml``) or a shipped scenario's name (``"balance-assist"``).
+    overrides: the file's keys, as for ``run_scenario`` (``rate_hz=1000.0, human={"mass_kg": 80.0}``).
+
+    The take is read, checked and retargeted as the run does it; ``initial_states()`` gives the run's
+    first states, one ``(q, v)`` pair per entity in ``entity_names`` order. Raises ``FileNotFoundError``
+    for a missing file and ``mrqp.MrqpError`` for an invalid value (``file:line: key ...``).
+    """
+    return Controller._from_scenario_file(str(_scenario_path(path_or_name)), _assignments(overrides))
+
+
+Controller.from_scenario = staticmethod(_controller_from_scenario)
+
+
 def run_scenario(path_or_name, out=None, **overrides):
     """Runs a scenario file as `mrqp scenario FILE` does, with the kinematic integrator.
 
@@ -90,9 +117,7 @@ def run_scenario(path_or_name, out=None, **overrides):
     import json
     from pathlib import Path
 
-    p = Path(path_or_name)
-    if p.suffix != ".toml" and not p.exists():
-        p = Path(repository_root()) / "scenarios" / f"{path_or_name}.toml"
+    p = _scenario_path(path_or_name)
     name = p.stem
     out = Path(out) if out is not None else Path(repository_root()) / "target" / "scenarios" / f"python-{name}"
     completed, stopped, _scenario, _method, _rate = _mrqp._run_scenario_files(
