@@ -774,6 +774,8 @@ pub fn run(
         }
         None => print!("{}", table(&results, &pin, &cpp)),
     }
+    // The QP solvers against their peers on the scenarios' dumped QPs (`cargo xtask bench qp`), as committed.
+    crate::bench_qp::show_committed(root, json_out)?;
     if !failed.is_empty() {
         bail!("bench targets failed: {}", failed.join(", "));
     }

@@ -121,6 +121,9 @@ pub enum Command {
         /// Keep the benchmarks whose name contains SUBSTR.
         #[arg(long, value_name = "SUBSTR")]
         filter: Option<String>,
+        /// `qp --from DIR`: the dumped QPs of a run instead of the criterion benchmarks.
+        #[command(subcommand)]
+        what: Option<BenchWhat>,
     },
     /// Batch-evaluate RNEA, CRBA, ABA, CoM and frame Jacobians of a URDF on the states of a JSON file.
     ///
@@ -244,6 +247,37 @@ pub enum Command {
 }
 
 /// A `cargo xtask mocap` command.
+/// `cargo xtask bench` on something else than the criterion benchmarks.
+#[derive(Debug, PartialEq, Subcommand)]
+pub enum BenchWhat {
+    /// Solve the QPs of a dump (`cargo xtask scenario NAME --dump-qp DIR`) again with the project's backends
+    /// (active set cold and warm, Clarabel) and, with --peers, the peer solvers of tools/qp/peers.py on the
+    /// same files; time and check every answer; print one table (median/p99/max µs, ratio to the project's
+    /// same form, contact-force error in N, KKT residuals) and write JSON.
+    #[command(after_help = AFTER_HELP)]
+    Qp {
+        /// The dump folder (holding qp.dump) or the dump file.
+        #[arg(long, value_name = "DIR")]
+        from: PathBuf,
+        /// Also run the peers (DAQP, ProxQP, quadprog, OSQP, PIQP, Clarabel from tools/qp/requirements.txt,
+        /// installed into target/qp-peers-venv).
+        #[arg(long)]
+        peers: bool,
+        /// Write the measurements as JSON to FILE (default DIR/bench-qp.json).
+        #[arg(long, value_name = "FILE")]
+        json: Option<PathBuf>,
+        /// Write the printed table (Markdown) to FILE too.
+        #[arg(long, value_name = "FILE")]
+        table: Option<PathBuf>,
+        /// Solve only N records of the dump (after --skip), N >= 1.
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+        limit: Option<u64>,
+        /// Pass over the first N records (read, not solved): a window of consecutive ticks with --limit.
+        #[arg(long, value_name = "N", default_value_t = 0)]
+        skip: u64,
+    },
+}
+
 #[derive(Debug, PartialEq, Subcommand)]
 pub enum Mocap {
     /// Summarise an MVNX or BVH file: format, subject, frame rate, frames, duration, segments, joints.

@@ -6,6 +6,7 @@
 
 mod anchors;
 mod bench;
+mod bench_qp;
 mod cli;
 mod dynamics;
 mod fuzz;
@@ -194,9 +195,31 @@ fn run(cmd: cli::Command, verbose: bool) -> Result<ExitCode> {
         }
         C::Test { cargo_args } => test(&root, &cargo_args, listing)?,
         C::Golden { out, check, cases } => golden::run(&root, out, check, &cases, listing)?,
-        C::Bench { json, quick, filter } => {
-            bench::run(&root, json.as_deref(), quick, filter.as_deref(), listing)?
-        }
+        C::Bench {
+            what:
+                Some(cli::BenchWhat::Qp {
+                    from,
+                    peers,
+                    json,
+                    table,
+                    limit,
+                    skip,
+                }),
+            ..
+        } => bench_qp::run(
+            &root,
+            &bench_qp::QpBenchOptions {
+                from,
+                peers,
+                json,
+                table,
+                limit: limit.map(|l| l as usize),
+                skip: skip as usize,
+            },
+        )?,
+        C::Bench {
+            json, quick, filter, ..
+        } => bench::run(&root, json.as_deref(), quick, filter.as_deref(), listing)?,
         C::Dynamics { urdf, states, out } => dynamics::run(&urdf, &states, &out)?,
         C::Mocap { command } => match command {
             Mocap::Info { file } => mocap::info(&file)?,

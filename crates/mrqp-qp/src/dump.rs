@@ -701,6 +701,11 @@ impl<R: Read> QpDumpReader<R> {
         &self.meta
     }
 
+    /// Bytes of the stream read so far (the header and every record returned).
+    pub fn position(&self) -> u64 {
+        self.offset
+    }
+
     /// The file's name as given.
     pub fn file(&self) -> &Path {
         &self.file
