@@ -28,8 +28,69 @@ fn run(cmd: &mut Command, what: &str) -> Result<()> {
     Ok(())
 }
 
-/// Builds the wheel, installs it into the venv and runs pytest (extra arguments passed to pytest).
+/// Builds the wheel, installs it into the venv and runs pytest (extra arguments passed to pytest);
+/// `--bench` (alone, or with `--quick`) runs the overhead benchmark instead ([`bench`]).
 pub fn run_all(root: &Path, pytest_args: &[String]) -> Result<()> {
+    if pytest_args.first().is_some_and(|a| a == "--bench") {
+        let quick = match &pytest_args[1..] {
+            [] => false,
+            [q] if q == "--quick" => true,
+            other => bail!("cargo xtask python --bench takes only --quick, got {other:?}"),
+        };
+        return bench(root, quick);
+    }
+    let py = build_and_install(root)?;
+    run(
+        Command::new(&py)
+            .args(["-m", "pytest", "-q"])
+            .args(pytest_args)
+            .current_dir(root.join("crates/mrqp-py")),
+        "pytest",
+    )
+}
+
+/// `cargo xtask python --bench [--quick]`: the per-call overhead of the binding over Rust (RNEA on JVRC-1,
+/// `Controller.step` on the three entities) beside Pinocchio's binding overhead: Pinocchio's C++ RNEA on the
+/// same model and state is timed by `tools/bench/pinocchio_cpp` (built as `cargo xtask bench` builds it),
+/// then `crates/mrqp-py/tools/bench_overhead.py` prints the table. Without the C++ program (no compiler or
+/// headers) the script says so and estimates Pinocchio's overhead on a one-joint model.
+pub fn bench(root: &Path, quick: bool) -> Result<()> {
+    let py = build_and_install(root)?;
+    let script = root.join("crates/mrqp-py/tools/bench_overhead.py");
+    let dir = root.join("target").join("python-bench");
+    run(
+        Command::new(&py).arg(&script).arg("--write-state").arg(&dir),
+        "writing the JVRC-1 state",
+    )?;
+    let mut cmd = Command::new(&py);
+    cmd.arg(&script);
+    if quick {
+        cmd.arg("--quick");
+    }
+    match crate::bench::pinocchio_cpp(root, &root.join("target"), &dir, quick)? {
+        Ok(cpp) => {
+            let rnea = cpp
+                .results_us
+                .iter()
+                .find(|(id, _)| id == "rnea/jvrc1")
+                .map(|(_, us)| *us)
+                .context("the C++ program gave no rnea/jvrc1 time")?;
+            let json = dir.join("cpp.json");
+            std::fs::write(
+                &json,
+                format!("{{\"results_us\": {{\"rnea/jvrc1\": {rnea:?}}}}}\n"),
+            )
+            .with_context(|| format!("writing {}", json.display()))?;
+            cmd.arg("--cpp-json").arg(&json);
+        }
+        Err(why) => eprintln!("python --bench: no Pinocchio C++ figure ({why})"),
+    }
+    run(&mut cmd, "the overhead benchmark")
+}
+
+/// Creates the venv (once), installs the pinned tools, builds the wheel and installs it; returns the venv's
+/// Python.
+fn build_and_install(root: &Path) -> Result<std::path::PathBuf> {
     crate::models::run(root, None, crate::models::Listing::Quiet)?;
     let venv = root.join("target").join("python-venv");
     let py = venv.join("bin").join("python");
@@ -81,11 +142,5 @@ pub fn run_all(root: &Path, pytest_args: &[String]) -> Result<()> {
             .arg(&wheel),
         "installing the wheel",
     )?;
-    run(
-        Command::new(&py)
-            .args(["-m", "pytest", "-q"])
-            .args(pytest_args)
-            .current_dir(root.join("crates/mrqp-py")),
-        "pytest",
-    )
+    Ok(py)
 }

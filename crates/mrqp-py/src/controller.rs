@@ -643,6 +643,22 @@ impl PyController {
         self.publish(py, self.inner.output())
     }
 
+    /// Times `n` steps on `states` inside Rust (no Python in the loop; the GIL is held, the controller is
+    /// not `Send`): seconds per step. The benchmark's baseline for the Python call overhead of `step`.
+    #[pyo3(name = "_time_step")]
+    fn time_step(&mut self, states: &Bound<'_, PyAny>, n: usize) -> PyResult<f64> {
+        let inputs = self.inputs(states)?;
+        let states: Vec<EntityInput<'_>> = inputs
+            .iter()
+            .map(|(q, v)| EntityInput::new(q.as_slice(), v.as_slice()))
+            .collect();
+        let start = std::time::Instant::now();
+        for _ in 0..n.max(1) {
+            self.inner.step(std::hint::black_box(&states)).map_err(rust_err)?;
+        }
+        Ok(start.elapsed().as_secs_f64() / n.max(1) as f64)
+    }
+
     /// The same tick through plain Python lists of floats (`states`: `[(q_list, v_list), ...]`), returning
     /// `(accelerations, torques, wrenches, objective)` as lists: the reference the tests compare `step`
     /// with (no numpy on either side).
