@@ -79,7 +79,7 @@ def _scenario_path(path_or_name):
     return p
 
 
-def _controller_from_scenario(path_or_name, **overrides):
+def _controller_from_scenario(path_or_name: "str | os.PathLike[str]", **overrides: object) -> "Controller":
     """The controller ``mrqp scenario FILE`` runs for a scenario file (robot, human, pole; the file's
     method, rate, take, subject, weights and gains), built by the scenario crate's own system builder.
 
@@ -96,7 +96,8 @@ def _controller_from_scenario(path_or_name, **overrides):
 Controller.from_scenario = staticmethod(_controller_from_scenario)
 
 
-def run_scenario(path_or_name, out=None, **overrides):
+def run_scenario(path_or_name: "str | os.PathLike[str]", out: "str | os.PathLike[str] | None" = None,
+                 **overrides: object) -> dict:
     """Runs a scenario file as `mrqp scenario FILE` does, with the kinematic integrator.
 
     path_or_name: a scenario file (``.toml``) or the name of a shipped one (``"pole-placement"`` for

@@ -1,0 +1,395 @@
+"""Type stubs of the native module `mrqp._mrqp` (crates/mrqp-py/src). Shapes in the docstrings: `nq`, `nv`
+are the model's configuration and velocity sizes; SI units; free flyer `q = [x, y, z, qx, qy, qz, qw]`, its
+velocity `[v; w]` in the base frame; spatial vectors `[linear; angular]` (Pinocchio's conventions)."""
+
+from os import PathLike
+from typing import Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+F64 = npt.NDArray[np.float64]
+StrPath = Union[str, "PathLike[str]"]
+State = Tuple[F64, F64]
+
+class MrqpError(ValueError):
+    """An error of the Rust library; the message says where (file, line, frame, joint) and how to fix it."""
+
+class ReferenceFrame:
+    """The frame a Jacobian is expressed in (Pinocchio's `ReferenceFrame`)."""
+
+    WORLD: "ReferenceFrame"
+    LOCAL: "ReferenceFrame"
+    LOCAL_WORLD_ALIGNED: "ReferenceFrame"
+
+WORLD: ReferenceFrame
+LOCAL: ReferenceFrame
+LOCAL_WORLD_ALIGNED: ReferenceFrame
+
+class SE3:
+    """A rigid transform (Pinocchio's `SE3`)."""
+
+    @property
+    def translation(self) -> F64:
+        """(3,) m."""
+    @property
+    def rotation(self) -> F64:
+        """(3, 3)."""
+    @property
+    def homogeneous(self) -> F64:
+        """(4, 4)."""
+    def inverse(self) -> "SE3": ...
+    def __mul__(self, other: "SE3") -> "SE3": ...
+
+class Model:
+    """A compiled kinematic tree (Pinocchio's `Model`), immutable."""
+
+    @staticmethod
+    def from_urdf(path: StrPath, free_flyer: bool = True) -> "Model":
+        """A URDF file, the root on a free flyer unless `free_flyer=False`."""
+    @staticmethod
+    def from_urdf_string(text: str, free_flyer: bool = True) -> "Model": ...
+    @staticmethod
+    def load(name: str, free_flyer: bool = True) -> "Model":
+        """A model of the model cache (`"jvrc1"`, `"talos"`, ...; `cargo xtask models`)."""
+    @staticmethod
+    def cached_urdf_path(name: str) -> str: ...
+    def createData(self) -> "Data": ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def nq(self) -> int: ...
+    @property
+    def nv(self) -> int: ...
+    @property
+    def njoints(self) -> int: ...
+    @property
+    def nframes(self) -> int: ...
+    @property
+    def names(self) -> list[str]: ...
+    @property
+    def frame_names(self) -> list[str]: ...
+    @property
+    def idx_qs(self) -> list[int]: ...
+    @property
+    def idx_vs(self) -> list[int]: ...
+    @property
+    def parents(self) -> list[int]: ...
+    @property
+    def lowerPositionLimit(self) -> F64:
+        """(nq,)."""
+    @property
+    def upperPositionLimit(self) -> F64:
+        """(nq,)."""
+    @property
+    def velocityLimit(self) -> F64:
+        """(nv,)."""
+    @property
+    def effortLimit(self) -> F64:
+        """(nv,)."""
+    @property
+    def gravity(self) -> F64:
+        """(6,) `[g; 0]`, m/s²."""
+    def total_mass(self) -> float:
+        """kg."""
+    def has_free_flyer(self) -> bool: ...
+    def getFrameId(self, name: str) -> int:
+        """Raises `KeyError` for an unknown name."""
+    def existFrame(self, name: str) -> bool: ...
+    def getJointId(self, name: str) -> int: ...
+    def frame(self, id: int) -> Tuple[str, int, str, SE3]:
+        """(name, parent joint, kind, placement in the parent joint)."""
+
+class Data:
+    """Per-call buffers of one `Model` (Pinocchio's `Data`)."""
+
+    def __init__(self, model: Model) -> None: ...
+    @property
+    def tau(self) -> F64:
+        """(nv,) N·m, N."""
+    @property
+    def ddq(self) -> F64:
+        """(nv,)."""
+    @property
+    def M(self) -> F64:
+        """(nv, nv), full and symmetric."""
+    @property
+    def Jcom(self) -> F64:
+        """(3, nv)."""
+    @property
+    def Ag(self) -> F64:
+        """(6, nv)."""
+    @property
+    def J(self) -> F64:
+        """(6, nv), WORLD."""
+    @property
+    def hg(self) -> F64:
+        """(6,) `[p; L_G]`."""
+    @property
+    def com(self) -> list[Tuple[float, float, float]]:
+        """(njoints, 3) m."""
+    @property
+    def vcom(self) -> F64:
+        """(3,) m/s."""
+    @property
+    def acom(self) -> F64:
+        """(3,) m/s²."""
+    @property
+    def mass(self) -> list[float]:
+        """(njoints,) kg."""
+    @property
+    def oMi(self) -> list[SE3]: ...
+    @property
+    def oMf(self) -> list[SE3]: ...
+    @property
+    def liMi(self) -> list[SE3]: ...
+
+def rnea(model: Model, data: Data, q: F64, v: F64, a: F64) -> F64:
+    """Inverse dynamics, (nv,) N·m, N. q (nq,), v, a (nv,)."""
+
+def crba(model: Model, data: Data, q: F64) -> F64:
+    """The mass matrix (nv, nv), full and symmetric."""
+
+def aba(model: Model, data: Data, q: F64, v: F64, tau: F64) -> F64:
+    """Forward dynamics (nv,)."""
+
+def nonLinearEffects(model: Model, data: Data, q: F64, v: F64) -> F64:
+    """`C(q, v) v + g(q)` (nv,)."""
+
+def computeGeneralizedGravity(model: Model, data: Data, q: F64) -> F64:
+    """`g(q)` (nv,)."""
+
+def forwardKinematics(
+    model: Model, data: Data, q: F64, v: Optional[F64] = None, a: Optional[F64] = None
+) -> None: ...
+def updateFramePlacements(model: Model, data: Data) -> None: ...
+def updateFramePlacement(model: Model, data: Data, frame_id: int) -> SE3: ...
+def framesForwardKinematics(model: Model, data: Data, q: F64) -> None: ...
+def computeJointJacobians(model: Model, data: Data, q: F64) -> F64:
+    """(6, nv), WORLD."""
+
+def getFrameJacobian(model: Model, data: Data, frame_id: int, rf: ReferenceFrame) -> F64:
+    """(6, nv)."""
+
+def computeFrameJacobian(
+    model: Model, data: Data, q: F64, frame_id: int, rf: ReferenceFrame = ...
+) -> F64:
+    """(6, nv), default LOCAL."""
+
+def getJointJacobian(model: Model, data: Data, joint_id: int, rf: ReferenceFrame) -> F64:
+    """(6, nv)."""
+
+def centerOfMass(
+    model: Model, data: Data, q: F64, v: Optional[F64] = None, a: Optional[F64] = None
+) -> F64:
+    """(3,) m, world."""
+
+def jacobianCenterOfMass(model: Model, data: Data, q: F64) -> F64:
+    """(3, nv)."""
+
+def ccrba(model: Model, data: Data, q: F64, v: F64) -> F64:
+    """`A_G` (6, nv)."""
+
+def computeCentroidalMomentum(model: Model, data: Data, q: F64, v: F64) -> F64:
+    """`h_G` (6,)."""
+
+def neutral(model: Model) -> F64:
+    """(nq,)."""
+
+def integrate(model: Model, q: F64, v: F64) -> F64:
+    """`q ⊕ v` (nq,)."""
+
+def difference(model: Model, q0: F64, q1: F64) -> F64:
+    """`q1 ⊖ q0` (nv,)."""
+
+def randomConfiguration(model: Model) -> F64:
+    """(nq,), seeded by `seed`."""
+
+def seed(seed: int) -> None: ...
+def human(
+    height_m: float,
+    mass_kg: float,
+    sex: str = "male",
+    segment_points: Optional[Mapping[str, Mapping[str, Sequence[float]]]] = None,
+) -> Tuple[Model, str]:
+    """The generated human (m, kg, "male" or "female") and its URDF text."""
+
+def repository_root() -> str: ...
+
+class Take:
+    """A motion-capture take in MVN's 23 segments and world (Z up, m, s). T: normal frames, S: segments."""
+
+    def __len__(self) -> int: ...
+    @property
+    def path(self) -> str: ...
+    @property
+    def format(self) -> str: ...
+    @property
+    def subject(self) -> str: ...
+    @property
+    def frame_rate(self) -> float:
+        """Hz."""
+    @property
+    def n_frames(self) -> int: ...
+    @property
+    def configuration(self) -> Optional[str]: ...
+    @property
+    def special_frames(self) -> list[str]: ...
+    @property
+    def time(self) -> F64:
+        """(T,) s."""
+    @property
+    def segment_names(self) -> list[str]: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def positions(self) -> F64:
+        """(T, S, 3) m."""
+    @property
+    def orientations(self) -> F64:
+        """(T, S, 4) `[qx, qy, qz, qw]`, world <- segment."""
+    @property
+    def center_of_mass(self) -> Optional[F64]:
+        """(T, 3) m, or None."""
+    def joint_angles(self, sequence: str = "zxy") -> F64:
+        """(T, 22, 3) degrees, MVN's jointAngle ("zxy") or jointAngleXZY ("xzy")."""
+    @property
+    def segment_points(self) -> dict[str, dict[str, Tuple[float, float, float]]]:
+        """{segment: {point: (x, y, z)}} m, segment frame."""
+
+def read_take(path: StrPath, up_axis: Optional[str] = None, length_unit_m: Optional[float] = None) -> Take:
+    """MVNX v3/v4 or BVH, the format from the content."""
+
+class Retargeted:
+    """A take on the generated human: t (T,) s, q (T, nq), v, a (T, nv), the model and its URDF."""
+
+    def __len__(self) -> int: ...
+    @property
+    def t(self) -> F64: ...
+    @property
+    def q(self) -> F64: ...
+    @property
+    def v(self) -> F64: ...
+    @property
+    def a(self) -> F64: ...
+    @property
+    def model(self) -> Model: ...
+    @property
+    def urdf(self) -> str: ...
+    @property
+    def q_names(self) -> list[str]: ...
+    @property
+    def v_names(self) -> list[str]: ...
+    @property
+    def max_segment_residual_m(self) -> float: ...
+
+def retarget(
+    take: Take,
+    rate_hz: Optional[float] = None,
+    height_m: Optional[float] = None,
+    mass_kg: float = 70.0,
+    sex: str = "male",
+    fit_subject: bool = True,
+) -> Retargeted: ...
+
+class ComTaskId:
+    @property
+    def name(self) -> str: ...
+
+class PostureTaskId:
+    @property
+    def name(self) -> str: ...
+
+class FramePoseTaskId:
+    @property
+    def name(self) -> str: ...
+
+class MirroredHandTaskId:
+    @property
+    def name(self) -> str: ...
+
+class ContactId:
+    @property
+    def name(self) -> str: ...
+
+class Step:
+    """One step's result; its arrays are the controller's, overwritten by the next step."""
+
+    @property
+    def status(self) -> str: ...
+    @property
+    def fallback(self) -> bool: ...
+    @property
+    def objective(self) -> float: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def primal_residual(self) -> float: ...
+    @property
+    def accelerations(self) -> Tuple[F64, ...]:
+        """Per entity (nv,)."""
+    @property
+    def torques(self) -> Tuple[F64, ...]:
+        """Per entity (nv,) N·m, N."""
+    @property
+    def wrenches(self) -> F64:
+        """(n_contacts, 6) `[f; n]` world axes, moment about the world origin (N, N·m)."""
+    @property
+    def contact_active(self) -> npt.NDArray[np.bool_]:
+        """(n_contacts,)."""
+    @property
+    def timings_us(self) -> F64:
+        """(7,) µs, `Controller.timing_names`."""
+
+class Controller:
+    """The multi-robot QP controller of a scenario (robot, human, pole)."""
+
+    @staticmethod
+    def from_scenario(path_or_name: StrPath, **overrides: object) -> "Controller": ...
+    @property
+    def dt(self) -> float:
+        """s."""
+    @property
+    def entity_names(self) -> list[str]: ...
+    @property
+    def models(self) -> list[Model]: ...
+    @property
+    def contact_names(self) -> list[str]: ...
+    @property
+    def task_names(self) -> list[str]: ...
+    @property
+    def timing_names(self) -> list[str]: ...
+    def initial_states(self) -> list[State]: ...
+    @property
+    def robot_com(self) -> ComTaskId: ...
+    @property
+    def robot_hands(self) -> Tuple[MirroredHandTaskId, MirroredHandTaskId]: ...
+    @property
+    def robot_grips(self) -> Tuple[ContactId, ContactId]: ...
+    @property
+    def human_posture(self) -> Optional[PostureTaskId]: ...
+    @property
+    def human_palms(self) -> Optional[Tuple[FramePoseTaskId, FramePoseTaskId]]: ...
+    def step(self, states: Sequence[State]) -> Step: ...
+    def set_com_target(
+        self, task: ComTaskId, c: F64, dc: Optional[F64] = None, ddc: Optional[F64] = None
+    ) -> None:
+        """c (3,) m, dc m/s, ddc m/s², world."""
+    def set_posture_target(
+        self, task: PostureTaskId, q: F64, v: Optional[F64] = None, a: Optional[F64] = None
+    ) -> None: ...
+    def set_frame_target(
+        self,
+        task: FramePoseTaskId,
+        placement: SE3,
+        velocity: Optional[F64] = None,
+        acceleration: Optional[F64] = None,
+    ) -> None:
+        """velocity, acceleration (6,) `[linear; angular]`."""
+    def set_mirrored_hand_inputs(
+        self, task: MirroredHandTaskId, world_from_robot_ref: SE3, human_ref_from_hand: SE3
+    ) -> None: ...
+    def set_contact_active(self, contact: ContactId, active: bool) -> None: ...
+    def contact_active(self, contact: ContactId) -> bool: ...
