@@ -1,7 +1,9 @@
 //! `cargo xtask python`: the Python package `mrqp` (crates/mrqp-py) built and tested. Creates a venv under
 //! `target/python-venv` (once), installs the pinned build and test tools, builds the abi3 wheel with
 //! `maturin build --release` into `target/wheels`, installs it and runs pytest on `crates/mrqp-py/tests_py`.
-//! The models are fetched first (the tests compare against Pinocchio on JVRC-1 of the model cache).
+//! The models are fetched first (the tests compare against Pinocchio on JVRC-1 of the model cache). The full
+//! run (no pytest arguments) then installs the package with `pip install crates/mrqp-py` into a fresh venv
+//! and runs a smoke test in it; `--bench` runs the overhead benchmark instead of the tests.
 
 use std::path::Path;
 use std::process::Command;
@@ -46,6 +48,41 @@ pub fn run_all(root: &Path, pytest_args: &[String]) -> Result<()> {
             .args(pytest_args)
             .current_dir(root.join("crates/mrqp-py")),
         "pytest",
+    )?;
+    if pytest_args.is_empty() {
+        pip_install_check(root)?;
+    }
+    Ok(())
+}
+
+/// `pip install crates/mrqp-py` into a fresh venv (`target/python-pip-check`, made anew each time; maturin
+/// is the build backend of `pyproject.toml`), then `crates/mrqp-py/tools/pip_smoke.py` in it: the package
+/// installed from the repository imports, finds the models, the takes and the scenarios, and ships its
+/// stubs. Run after the full pytest run (no pytest arguments).
+fn pip_install_check(root: &Path) -> Result<()> {
+    let venv = root.join("target").join("python-pip-check");
+    if venv.exists() {
+        std::fs::remove_dir_all(&venv).with_context(|| format!("removing {}", venv.display()))?;
+    }
+    run(
+        Command::new(crate::models::python())
+            .args(["-m", "venv"])
+            .arg(&venv),
+        "creating the pip-install venv",
+    )?;
+    let py = venv.join("bin").join("python");
+    eprintln!("python: pip install crates/mrqp-py into {}", venv.display());
+    run(
+        Command::new(&py)
+            .args(["-m", "pip", "install", "--quiet"])
+            .arg(root.join("crates/mrqp-py")),
+        "pip install crates/mrqp-py",
+    )?;
+    run(
+        Command::new(&py)
+            .arg(root.join("crates/mrqp-py/tools/pip_smoke.py"))
+            .current_dir(&venv),
+        "the installed package's smoke test",
     )
 }
 

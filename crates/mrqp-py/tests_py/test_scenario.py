@@ -3,6 +3,7 @@ pole-placement --duration 1 --out DIR`, its summary.json), wall-clock fields asi
 
 import json
 import subprocess
+from pathlib import Path
 
 import mrqp
 
@@ -32,6 +33,9 @@ def test_python_run_equals_the_command_line(root, tmp_path):
     assert strip_wall_clock(other["summary"]) != strip_wall_clock(cli)
     assert len(py["log"]) == py["summary"]["ticks"]
     assert any(p.endswith(".png") for p in py["plots"])
+    # The library writes the 3D replay beside the plots (mrqp_scenario::run::run_scenario), as the CLI does.
+    assert py["replay"] is not None and py["replay"].endswith("replay.html"), py["summary"].get("notes")
+    assert all(Path(p).is_file() for p in py["plots"] + [py["replay"]])
 
 
 def test_mujoco_is_refused_with_the_reason():
