@@ -63,9 +63,21 @@ fn type_name(obj: &Bound<'_, PyAny>) -> String {
 
 /// Reads a 1-D float64 array named `what` (expected length `n`, for the messages).
 pub(crate) fn vector<'py>(obj: &Bound<'py, PyAny>, what: &str, n: usize) -> PyResult<Vector<'py>> {
-    let shape = format!("({n},)");
-    let arr = untyped(obj, what, &shape)?;
-    if arr.ndim() != 1 {
+    vector_named(obj, n, || what.to_string())
+}
+
+/// As [`vector`], the name made only for an error message (nothing formatted on the good path).
+pub(crate) fn vector_named<'py>(
+    obj: &Bound<'py, PyAny>,
+    n: usize,
+    what: impl Fn() -> String,
+) -> PyResult<Vector<'py>> {
+    let f64_ok = obj
+        .cast::<PyUntypedArray>()
+        .is_ok_and(|a| a.ndim() == 1 && a.dtype().is_equiv_to(&numpy::dtype::<f64>(obj.py())));
+    if !f64_ok {
+        let (what, shape) = (what(), format!("({n},)"));
+        let arr = untyped(obj, &what, &shape)?;
         return Err(PyValueError::new_err(format!(
             "{what} must have shape {shape}, got shape {:?} (flatten it with .ravel())",
             arr.shape()

@@ -29,7 +29,7 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use crate::arrays::{Vector, vector};
+use crate::arrays::{Vector, vector, vector_named};
 use crate::dynamics::{PyModel, PySe3};
 use crate::errors::{io_err, rust_err};
 
@@ -419,8 +419,8 @@ impl PyController {
             })?;
             let m = &model.get().inner;
             out.push((
-                vector(&q, &format!("states[{i}] ({name}) q"), m.nq)?,
-                vector(&v, &format!("states[{i}] ({name}) v"), m.nv)?,
+                vector_named(&q, m.nq, || format!("states[{i}] ({name}) q"))?,
+                vector_named(&v, m.nv, || format!("states[{i}] ({name}) v"))?,
             ));
         }
         Ok(out)

@@ -497,6 +497,34 @@ fn same(model: &PyModel, data: &PyData) -> PyResult<()> {
     }
 }
 
+/// The first checks of every wrapper that takes a state: `data` made for `model`, then `q` (nq,) read.
+fn state_q<'py>(model: &PyModel, data: &PyData, q: &Bound<'py, PyAny>) -> PyResult<Vector<'py>> {
+    same(model, data)?;
+    q_in(model, q)
+}
+
+/// [`state_q`] and one velocity-sized array (`(name, array)`, nv).
+fn state_qv<'py>(
+    model: &PyModel,
+    data: &PyData,
+    q: &Bound<'py, PyAny>,
+    (what, v): (&str, &Bound<'py, PyAny>),
+) -> PyResult<(Vector<'py>, Vector<'py>)> {
+    Ok((state_q(model, data, q)?, v_in(model, v, what)?))
+}
+
+/// [`state_q`] and two velocity-sized arrays.
+fn state_qvv<'py>(
+    model: &PyModel,
+    data: &PyData,
+    q: &Bound<'py, PyAny>,
+    (w1, x1): (&str, &Bound<'py, PyAny>),
+    (w2, x2): (&str, &Bound<'py, PyAny>),
+) -> PyResult<(Vector<'py>, Vector<'py>, Vector<'py>)> {
+    let (q, x1) = state_qv(model, data, q, (w1, x1))?;
+    Ok((q, x1, v_in(model, x2, w2)?))
+}
+
 fn q_in<'py>(model: &PyModel, q: &Bound<'py, PyAny>) -> PyResult<Vector<'py>> {
     vector(q, "q", model.inner.nq)
 }
@@ -514,8 +542,7 @@ fn rnea<'py>(
     v: &Bound<'py, PyAny>,
     a: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    same(&model, &data)?;
-    let (q, v, a) = (q_in(&model, q)?, v_in(&model, v, "v")?, v_in(&model, a, "a")?);
+    let (q, v, a) = state_qvv(&model, &data, q, ("v", v), ("a", a))?;
     dyn_::rnea(
         &model.inner,
         &mut data.inner,
@@ -535,8 +562,7 @@ fn crba<'py>(
     mut data: PyRefMut<'py, PyData>,
     q: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    same(&model, &data)?;
-    let q = q_in(&model, q)?;
+    let q = state_q(&model, &data, q)?;
     dyn_::crba(&model.inner, &mut data.inner, q.as_slice()).map_err(rust_err)?;
     out_faer(py, data.inner.mass_matrix())
 }
@@ -551,8 +577,7 @@ fn aba<'py>(
     v: &Bound<'py, PyAny>,
     tau: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    same(&model, &data)?;
-    let (q, v, tau) = (q_in(&model, q)?, v_in(&model, v, "v")?, v_in(&model, tau, "tau")?);
+    let (q, v, tau) = state_qvv(&model, &data, q, ("v", v), ("tau", tau))?;
     dyn_::aba(
         &model.inner,
         &mut data.inner,
@@ -575,8 +600,7 @@ fn non_linear_effects<'py>(
     q: &Bound<'py, PyAny>,
     v: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    same(&model, &data)?;
-    let (q, v) = (q_in(&model, q)?, v_in(&model, v, "v")?);
+    let (q, v) = state_qv(&model, &data, q, ("v", v))?;
     dyn_::nonlinear_effects(&model.inner, &mut data.inner, q.as_slice(), v.as_slice()).map_err(rust_err)?;
     Ok(out_vector(py, &data.inner.tau))
 }
@@ -590,8 +614,7 @@ fn compute_generalized_gravity<'py>(
     mut data: PyRefMut<'py, PyData>,
     q: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    same(&model, &data)?;
-    let q = q_in(&model, q)?;
+    let q = state_q(&model, &data, q)?;
     dyn_::generalized_gravity(&model.inner, &mut data.inner, q.as_slice()).map_err(rust_err)?;
     Ok(out_vector(py, &data.inner.tau))
 }
@@ -607,8 +630,7 @@ fn forward_kinematics<'py>(
     v: Option<&Bound<'py, PyAny>>,
     a: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<()> {
-    same(&model, &data)?;
-    let q = q_in(&model, q)?;
+    let q = state_q(&model, &data, q)?;
     let v = opt_vector(v, "v", model.inner.nv)?;
     let a = opt_vector(a, "a", model.inner.nv)?;
     let (m, d) = (&*model.inner, &mut data.inner);
@@ -654,8 +676,7 @@ fn frames_forward_kinematics<'py>(
     mut data: PyRefMut<'py, PyData>,
     q: &Bound<'py, PyAny>,
 ) -> PyResult<()> {
-    same(&model, &data)?;
-    let q = q_in(&model, q)?;
+    let q = state_q(&model, &data, q)?;
     dyn_::forward_kinematics(&model.inner, &mut data.inner, q.as_slice()).map_err(rust_err)?;
     dyn_::update_frame_placements(&model.inner, &mut data.inner);
     Ok(())
@@ -670,8 +691,7 @@ fn compute_joint_jacobians<'py>(
     mut data: PyRefMut<'py, PyData>,
     q: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    same(&model, &data)?;
-    let q = q_in(&model, q)?;
+    let q = state_q(&model, &data, q)?;
     dyn_::compute_joint_jacobians(&model.inner, &mut data.inner, q.as_slice()).map_err(rust_err)?;
     out_faer(py, data.inner.joint_jacobians())
 }
@@ -715,8 +735,7 @@ fn compute_frame_jacobian<'py>(
     frame_id: usize,
     rf: PyReferenceFrame,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    same(&model, &data)?;
-    let q = q_in(&model, q)?;
+    let q = state_q(&model, &data, q)?;
     dyn_::compute_joint_jacobians(&model.inner, &mut data.inner, q.as_slice()).map_err(rust_err)?;
     frame_jac(py, &model, &mut data, frame_id, rf)
 }
@@ -750,8 +769,7 @@ fn center_of_mass<'py>(
     v: Option<&Bound<'py, PyAny>>,
     a: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    same(&model, &data)?;
-    let q = q_in(&model, q)?;
+    let q = state_q(&model, &data, q)?;
     let v = opt_vector(v, "v", model.inner.nv)?;
     let a = opt_vector(a, "a", model.inner.nv)?;
     let c = dyn_::center_of_mass(
@@ -774,8 +792,7 @@ fn jacobian_center_of_mass<'py>(
     mut data: PyRefMut<'py, PyData>,
     q: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    same(&model, &data)?;
-    let q = q_in(&model, q)?;
+    let q = state_q(&model, &data, q)?;
     dyn_::jacobian_center_of_mass(&model.inner, &mut data.inner, q.as_slice()).map_err(rust_err)?;
     out_faer(py, data.inner.com_jacobian())
 }
@@ -790,8 +807,7 @@ fn ccrba<'py>(
     q: &Bound<'py, PyAny>,
     v: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    same(&model, &data)?;
-    let (q, v) = (q_in(&model, q)?, v_in(&model, v, "v")?);
+    let (q, v) = state_qv(&model, &data, q, ("v", v))?;
     dyn_::ccrba(&model.inner, &mut data.inner, q.as_slice(), v.as_slice()).map_err(rust_err)?;
     out_faer(py, data.inner.centroidal_momentum_matrix())
 }
@@ -807,8 +823,7 @@ fn compute_centroidal_momentum<'py>(
     q: &Bound<'py, PyAny>,
     v: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    same(&model, &data)?;
-    let (q, v) = (q_in(&model, q)?, v_in(&model, v, "v")?);
+    let (q, v) = state_qv(&model, &data, q, ("v", v))?;
     dyn_::ccrba(&model.inner, &mut data.inner, q.as_slice(), v.as_slice()).map_err(rust_err)?;
     let h = data.inner.centroidal_momentum;
     Ok(out_vector(
@@ -903,8 +918,7 @@ fn time_rnea<'py>(
     a: &Bound<'py, PyAny>,
     n: usize,
 ) -> PyResult<f64> {
-    same(&model, &data)?;
-    let (q, v, a) = (q_in(&model, q)?, v_in(&model, v, "v")?, v_in(&model, a, "a")?);
+    let (q, v, a) = state_qvv(&model, &data, q, ("v", v), ("a", a))?;
     let (q, v, a) = (q.as_slice(), v.as_slice(), a.as_slice());
     let m = model.inner.clone();
     let d = &mut data.inner;
