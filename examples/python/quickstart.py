@@ -28,3 +28,19 @@ print(human, human.total_mass(), "kg")
 # %% A scenario file with overrides (kinematic integrator): summary dict, log, plots.
 run = mrqp.run_scenario("pole-placement", duration_s=1.0)
 print(run["completed"], run["summary"]["ticks"], run["plots"][:2])
+print(run["replay"])  # replay.html: open it in a browser
+
+# %% Motion capture: any take (MVNX v3/v4, BVH) in MVN's world (Z up, m, s), then on the generated human.
+take = mrqp.read_take(f"{mrqp.repository_root()}/fixtures/mocap/balance-assist.mvnx")
+print(take, take.positions.shape, take.orientations.shape)  # (T, 23, 3) m, (T, 23, 4) [qx, qy, qz, qw]
+angles = take.joint_angles()  # (T, 22, 3) degrees, MVN's jointAngle; rows: take.joint_names
+traj = mrqp.retarget(take, rate_hz=200.0, height_m=1.75)  # the shipped takes are of a 1.75 m subject
+print(traj, traj.t.shape, traj.q.shape, traj.v.shape)  # (T,), (T, 73), (T, 72); traj.model, traj.urdf
+
+# %% The controller the scenario runs (JVRC-1, the human and the pole in one QP), stepped from Python.
+c = mrqp.Controller.from_scenario("balance-assist")
+states = c.initial_states()  # one (q, v) pair per entity: c.entity_names
+c.set_com_target(c.robot_com, np.array([0.0, 0.0, 0.75]))  # a typed handle, not a name
+step = c.step(states)
+print(step.status, step.objective, step.accelerations[0].shape, step.wrenches.shape)  # wrenches: [f; n], world
+print(dict(zip(c.timing_names, step.timings_us)))  # µs per stage; the arrays are overwritten by the next step
