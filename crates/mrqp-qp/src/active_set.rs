@@ -232,6 +232,17 @@ struct Workspace {
     reg: Vec<f64>,
     /// Columns `m_i = L⁻¹ a_i` for every constraint (n × n_tot); bound columns are formed on demand.
     mt: Mat<f64>,
+    /// The general rows `a_i` themselves as columns (n × n_gen): the original data, read contiguously by
+    /// the refinement and the residuals.
+    at: Mat<f64>,
+    /// Nonzero column range of each general row `a_i`.
+    raw_range: Vec<(usize, usize)>,
+    /// The block structure and the columns of this solve are formed (the residuals may use them).
+    formed: bool,
+    /// Scratch for one block's triangular solve: the block segments of the columns touching it (n × n_gen).
+    tri: Mat<f64>,
+    /// The general columns touching the current block.
+    touching: Vec<usize>,
     col_ready: Vec<bool>,
     /// Nonzero row range of each column of `mt`.
     col_range: Vec<(usize, usize)>,
@@ -281,6 +292,11 @@ impl Workspace {
             block_of: vec![0; n],
             reg: vec![0.0; n],
             mt: Mat::zeros(n, n_tot),
+            at: Mat::zeros(n, n_gen),
+            raw_range: vec![(0, 0); n_gen],
+            formed: false,
+            tri: Mat::zeros(n, n_gen),
+            touching: Vec::with_capacity(n_gen),
             col_ready: vec![false; n_tot],
             col_range: vec![(0, 0); n_tot],
             col_norm2: vec![0.0; n_tot],
@@ -330,16 +346,16 @@ impl Workspace {
         let h = problem.hessian();
         self.block_start.clear();
         self.block_start.push(0);
+        let hm = problem.hessian_mat();
         let mut reach = 0;
         for j in 0..n {
-            let col = h.col(j);
-            let mut last = j;
-            for i in (j + 1..n).rev() {
-                if col[i] != 0.0 {
-                    last = i;
-                    break;
-                }
-            }
+            // Rows below the current reach cannot move it: scan only below.
+            let from = reach.max(j) + 1;
+            let last = if from < n {
+                last_nonzero(&hm.col_as_slice(j)[from..]).map_or(j, |p| from + p)
+            } else {
+                j
+            };
             reach = reach.max(last);
             if reach == j {
                 self.block_start.push(j + 1);
@@ -392,34 +408,136 @@ impl Workspace {
         true
     }
 
-    /// Forms `m_i = L⁻¹ a_i` for the general rows (equalities and inequality rows).
+    /// Forms `m_i = L⁻¹ a_i` for the general rows (equalities and inequality rows): the rows transposed
+    /// into `at` (stripes of rows, so that reads and writes stay in cache) and their nonzero ranges; then, per
+    /// diagonal block of `L`, one blocked triangular solve over the block segments of the columns whose row
+    /// touches the block (`L⁻¹` is block diagonal: a segment where `a_i` is zero stays zero).
     fn form_general_columns(&mut self, problem: &QpProblem) {
         let (n, n_eq, n_gen) = (self.n, self.n_eq, self.n_gen);
-        let a_eq = problem.eq_matrix();
-        let c = problem.ineq_matrix();
-        for j in 0..n {
-            for i in 0..n_eq {
-                self.mt[(j, i)] = a_eq[(i, j)];
-            }
-            for i in 0..(n_gen - n_eq) {
-                self.mt[(j, n_eq + i)] = c[(i, j)];
+        transpose_into(problem.eq_mat(), &mut self.at, 0);
+        transpose_into(problem.ineq_mat(), &mut self.at, n_eq);
+        for i in 0..n_gen {
+            let a = self.at.col_as_slice(i);
+            let first = first_nonzero(a).unwrap_or(n);
+            let last = last_nonzero(a).map_or(first, |p| p + 1).max(first);
+            self.raw_range[i] = (first, last);
+            // Only the range the solve can fill: entries of `mt` outside a column's range are never read.
+            if first < last {
+                let stop = self.block_start[self.block_of[last - 1] + 1];
+                self.mt.col_as_slice_mut(i)[first..stop].copy_from_slice(&a[first..stop]);
             }
         }
         for b in 0..self.block_start.len() - 1 {
             let (s, e) = (self.block_start[b], self.block_start[b + 1]);
-            let l = self.lh.as_ref().submatrix(s, s, e - s, e - s);
-            let rhs = self.mt.as_mut().submatrix_mut(s, 0, e - s, n_gen);
-            solve_lower_triangular_in_place(l, rhs, Par::Seq);
+            self.touching.clear();
+            for i in 0..n_gen {
+                let (f, l) = self.raw_range[i];
+                if f < l && f < e && l > s {
+                    self.touching.push(i);
+                }
+            }
+            let k = self.touching.len();
+            if k == 0 {
+                continue;
+            }
+            let len = e - s;
+            for (t, &i) in self.touching.iter().enumerate() {
+                let from = self.raw_range[i].0.max(s);
+                let (src, dst) = (self.mt.col_as_slice(i), self.tri.col_as_slice_mut(t));
+                dst[..from - s].fill(0.0);
+                dst[from - s..len].copy_from_slice(&src[from..e]);
+            }
+            let l = self.lh.as_ref().submatrix(s, s, len, len);
+            solve_lower_triangular_in_place(l, self.tri.as_mut().submatrix_mut(0, 0, len, k), Par::Seq);
+            for (t, &i) in self.touching.iter().enumerate() {
+                let from = self.raw_range[i].0.max(s);
+                let (src, dst) = (self.tri.col_as_slice(t), self.mt.col_as_slice_mut(i));
+                dst[from..e].copy_from_slice(&src[from - s..len]);
+            }
         }
         for i in 0..n_gen {
+            let (first, last) = self.raw_range[i];
             let col = self.mt.col_as_slice(i);
-            let first = col.iter().position(|&v| v != 0.0).unwrap_or(n);
-            let last = col.iter().rposition(|&v| v != 0.0).map_or(first, |p| p + 1);
-            self.col_range[i] = (first, last.max(first));
-            self.col_norm2[i] = dot(&col[first..last.max(first)], &col[first..last.max(first)]);
+            let end = if first < last {
+                let stop = self.block_start[self.block_of[last - 1] + 1];
+                last_nonzero(&col[first..stop]).map_or(first, |p| first + p + 1)
+            } else {
+                first
+            };
+            self.col_range[i] = (first, end);
+            self.col_norm2[i] = dot(&col[first..end], &col[first..end]);
             self.col_ready[i] = true;
         }
         self.col_ready[n_gen..].fill(false);
+    }
+
+    /// `a_iᵀ x` of general row `i` on the original data.
+    fn row_value(&self, i: usize, x: &[f64]) -> f64 {
+        let (s, e) = self.raw_range[i];
+        dot(&self.at.col_as_slice(i)[s..e], &x[s..e])
+    }
+
+    /// `½ xᵀ H x + gᵀ x` over the diagonal blocks of `H` (zero outside them, as the factorisation found).
+    fn objective(&self, problem: &QpProblem, x: &[f64]) -> f64 {
+        let h = problem.hessian_mat();
+        let mut quad = 0.0;
+        for b in 0..self.block_start.len() - 1 {
+            let (s, e) = (self.block_start[b], self.block_start[b + 1]);
+            for j in s..e {
+                let col = h.col_as_slice(j);
+                quad += (0.5 * col[j] * x[j] + dot(&col[j + 1..e], &x[j + 1..e])) * x[j];
+            }
+        }
+        quad + dot(problem.gradient(), x)
+    }
+
+    /// Largest violation of `x` over the rows (original data), the bounds and nothing else (no cone rows
+    /// here), as [`QpProblem::primal_residual`].
+    fn primal_residual(&self, x: &[f64]) -> f64 {
+        let mut r: f64 = 0.0;
+        for i in 0..self.n_tot {
+            let v = if i < self.n_gen {
+                self.row_value(i, x)
+            } else {
+                x[i - self.n_gen]
+            };
+            r = if i < self.n_eq {
+                r.max((v - self.lo[i]).abs())
+            } else {
+                r.max(self.lo[i] - v).max(v - self.hi[i])
+            };
+        }
+        r
+    }
+
+    /// Stationarity residual `‖H x + g + A_eqᵀ y + Cᵀ z + w‖∞` with the multipliers of the working set (zero
+    /// elsewhere), over the blocks of `H` and the rows' ranges, as [`QpProblem::dual_residual`].
+    fn dual_residual(&self, problem: &QpProblem, x: &[f64], scratch: &mut [f64]) -> f64 {
+        scratch.copy_from_slice(problem.gradient());
+        let h = problem.hessian_mat();
+        for b in 0..self.block_start.len() - 1 {
+            let (s, e) = (self.block_start[b], self.block_start[b + 1]);
+            for j in s..e {
+                let col = h.col_as_slice(j);
+                let xj = x[j];
+                scratch[j] += col[j] * xj + dot(&col[j + 1..e], &x[j + 1..e]);
+                for (r, c) in scratch[j + 1..e].iter_mut().zip(&col[j + 1..e]) {
+                    *r += c * xj;
+                }
+            }
+        }
+        for p in 0..self.q() {
+            let (i, lam) = (self.w_idx[p], self.lam[p]);
+            if i >= self.n_gen {
+                scratch[i - self.n_gen] += lam;
+                continue;
+            }
+            let (s, e) = self.raw_range[i];
+            for (r, a) in scratch[s..e].iter_mut().zip(&self.at.col_as_slice(i)[s..e]) {
+                *r += a * lam;
+            }
+        }
+        scratch.iter().fold(0.0, |m: f64, v| m.max(v.abs()))
     }
 
     /// Forms the column of bound `j` (`L⁻¹ e_j`, nonzero in `j..block end`) if not yet done in this solve.
@@ -458,28 +576,14 @@ impl Workspace {
     }
 
     /// `x_u = −(H + E)⁻¹ g_eff` and `a_iᵀ x_u` for the general rows.
-    fn unconstrained(&mut self, problem: &QpProblem) {
+    fn unconstrained(&mut self) {
         for (xu, g) in self.xu.iter_mut().zip(&self.g_eff) {
             *xu = -g;
         }
         block_forward(&self.lh, &self.block_start, &mut self.xu);
         block_backward(&self.lh, &self.block_start, &mut self.xu);
-        let (n_eq, n_gen) = (self.n_eq, self.n_gen);
-        let a_eq = problem.eq_matrix();
-        let c = problem.ineq_matrix();
-        self.axu.fill(0.0);
-        for (j, &xj) in self.xu.iter().enumerate() {
-            if xj == 0.0 {
-                continue;
-            }
-            let ce = a_eq.col(j);
-            for i in 0..n_eq {
-                self.axu[i] += ce[i] * xj;
-            }
-            let ci = c.col(j);
-            for i in 0..(n_gen - n_eq) {
-                self.axu[n_eq + i] += ci[i] * xj;
-            }
+        for i in 0..self.n_gen {
+            self.axu[i] = self.row_value(i, &self.xu);
         }
     }
 
@@ -556,8 +660,12 @@ impl Workspace {
             for k in 0..nc {
                 let i = self.candidates[k].index;
                 self.ensure_column(i);
+                // Zero outside the column's range (`mt` holds stale values there).
+                let (s, e) = self.col_range[i];
                 let (src, dst) = (self.mt.col_as_slice(i), self.gathered.col_as_slice_mut(k));
-                dst.copy_from_slice(src);
+                dst[..s].fill(0.0);
+                dst[s..e].copy_from_slice(&src[s..e]);
+                dst[e..].fill(0.0);
             }
             let y = self.gathered.as_ref().submatrix(0, 0, n, nc);
             let mut s_mat = MatMut::from_column_major_slice_with_stride_mut(&mut self.ls[..], nc, nc, n);
@@ -661,11 +769,9 @@ impl Workspace {
 
     /// Corrects the multipliers so that the working-set rows hold more exactly at `x` (see
     /// [`ActiveSetSettings::refinement_steps`]), then recomputes `x`.
-    fn refine(&mut self, problem: &QpProblem, steps: u32) {
+    fn refine(&mut self, steps: u32) {
         let q = self.q();
-        let (n_eq, n_gen) = (self.n_eq, self.n_gen);
-        let a_eq = problem.eq_matrix();
-        let c = problem.ineq_matrix();
+        let n_gen = self.n_gen;
         for _ in 0..steps {
             for p in 0..q {
                 let i = self.w_idx[p];
@@ -675,10 +781,8 @@ impl Workspace {
                 } else {
                     self.lo[i]
                 };
-                let value = if i < n_eq {
-                    crate::problem::row_dot(a_eq, i, &self.x)
-                } else if i < n_gen {
-                    crate::problem::row_dot(c, i - n_eq, &self.x)
+                let value = if i < n_gen {
+                    self.row_value(i, &self.x)
                 } else {
                     self.x[i - n_gen]
                 };
@@ -820,7 +924,7 @@ impl Workspace {
             }
             match worst {
                 None => {
-                    self.refine(problem, settings.refinement_steps);
+                    self.refine(settings.refinement_steps);
                     return Inner::Optimal;
                 }
                 Some((i, side, lam, sigma)) => {
@@ -967,6 +1071,51 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
 }
 
+/// Index of the first nonzero of `v`, tested eight at a time.
+fn first_nonzero(v: &[f64]) -> Option<usize> {
+    let mut base = 0;
+    for c in v.chunks(8) {
+        if c.iter().fold(false, |a, &x| a | (x != 0.0)) {
+            return c.iter().position(|&x| x != 0.0).map(|p| base + p);
+        }
+        base += c.len();
+    }
+    None
+}
+
+/// Index of the last nonzero of `v`, tested eight at a time from the end.
+fn last_nonzero(v: &[f64]) -> Option<usize> {
+    let mut end = v.len();
+    while end > 0 {
+        let start = end.saturating_sub(8);
+        let c = &v[start..end];
+        if c.iter().fold(false, |a, &x| a | (x != 0.0)) {
+            return c.iter().rposition(|&x| x != 0.0).map(|p| start + p);
+        }
+        end = start;
+    }
+    None
+}
+
+/// Writes the rows of `src` (m × n) as columns `offset .. offset + m` of `dst` (n × ·), eight rows at a
+/// time: each column of `src` is read once per stripe and the stripe's eight destination columns are written
+/// in order.
+fn transpose_into(src: &Mat<f64>, dst: &mut Mat<f64>, offset: usize) {
+    const STRIPE: usize = 8;
+    let (m, n) = (src.nrows(), src.ncols());
+    let mut r0 = 0;
+    while r0 < m {
+        let len = STRIPE.min(m - r0);
+        for j in 0..n {
+            let col = &src.col_as_slice(j)[r0..r0 + len];
+            for (k, &v) in col.iter().enumerate() {
+                dst[(j, offset + r0 + k)] = v;
+            }
+        }
+        r0 += len;
+    }
+}
+
 /// Solves `L y = b` in place (`l` column-major with leading dimension `ld`, leading q × q used).
 fn forward(l: &[f64], ld: usize, b: &mut [f64]) {
     let q = b.len();
@@ -1053,6 +1202,13 @@ impl ActiveSetBackend {
         Ok(())
     }
 
+    /// Sets [`ActiveSetSettings::time_limit`] alone (allocation-free: for a per-tick budget, e.g. what is left
+    /// of a control period). `Some(Duration::ZERO)` makes the next solve stop at once with
+    /// [`SolveStatus::MaxTime`], its warm start kept.
+    pub fn set_time_limit(&mut self, limit: Option<Duration>) {
+        self.settings.time_limit = limit;
+    }
+
     /// The inequality and bound members of the working set kept for the next warm start (empty after a cold
     /// reset or a failed solve other than [`SolveStatus::PrimalInfeasible`]). Equalities are always active
     /// and not listed.
@@ -1081,8 +1237,9 @@ impl ActiveSetBackend {
             return (SolveStatus::InvalidInput, 0);
         };
         let deadline = settings.time_limit.map(|t| start + t);
+        ws.formed = false;
         if deadline.is_some_and(|d| Instant::now() >= d) {
-            self.has_saved = false;
+            // Nothing done: the warm start of the previous solve stays as it was.
             self.multipliers.clear();
             return (SolveStatus::MaxTime, 0);
         }
@@ -1092,10 +1249,11 @@ impl ActiveSetBackend {
             return (SolveStatus::NumericalError, 0);
         }
         ws.form_general_columns(problem);
+        ws.formed = true;
         let proximal = ws.reg.iter().any(|&r| r != 0.0);
         ws.x_center.fill(0.0);
         ws.g_eff.copy_from_slice(problem.gradient());
-        ws.unconstrained(problem);
+        ws.unconstrained();
 
         // Working set: every equality, then (warm start) the previous inequality members.
         ws.candidates.clear();
@@ -1170,7 +1328,7 @@ impl ActiveSetBackend {
                 ws.x_center[k] = ws.x[k];
                 ws.g_eff[k] = problem.gradient()[k] - ws.reg[k] * ws.x[k];
             }
-            ws.unconstrained(problem);
+            ws.unconstrained();
             iterations += 1;
         }
 
@@ -1191,7 +1349,12 @@ impl ActiveSetBackend {
             }
         }
         ws.saved.clear();
-        if matches!(status, SolveStatus::Solved | SolveStatus::PrimalInfeasible) {
+        // A solve stopped at its time limit keeps its working set too: every working set of the dual method is
+        // dual feasible, so the next solve continues from where this one stopped instead of starting cold.
+        if matches!(
+            status,
+            SolveStatus::Solved | SolveStatus::PrimalInfeasible | SolveStatus::MaxTime
+        ) {
             for p in 0..ws.q() {
                 if ws.w_side[p] != ActiveSide::Equal {
                     ws.saved.push(ActiveConstraint {
@@ -1234,18 +1397,32 @@ impl QpBackend for ActiveSetBackend {
         {
             x.copy_from_slice(&ws.x);
         }
-        let (y, z, w) = (
-            self.multipliers.eq(),
-            self.multipliers.ineq(),
-            self.multipliers.bounds(),
-        );
-        let dual_residual = problem.dual_residual(x, y, z, w, &mut self.scratch);
+        let (objective, primal_residual, dual_residual) = match self.ws.as_ref() {
+            // The factorisation's block structure and the transposed rows serve the residuals.
+            Some(ws) if ws.formed => (
+                ws.objective(problem, x),
+                ws.primal_residual(x),
+                ws.dual_residual(problem, x, &mut self.scratch),
+            ),
+            _ => {
+                let (y, z, w) = (
+                    self.multipliers.eq(),
+                    self.multipliers.ineq(),
+                    self.multipliers.bounds(),
+                );
+                (
+                    problem.objective(x),
+                    problem.primal_residual(x),
+                    problem.dual_residual(x, y, z, w, &mut self.scratch),
+                )
+            }
+        };
         SolveReport {
             status,
             iterations,
-            objective: problem.objective(x),
+            objective,
             solve_time: start.elapsed(),
-            primal_residual: problem.primal_residual(x),
+            primal_residual,
             dual_residual,
             error: None,
         }

@@ -222,7 +222,7 @@ impl QpAssembler {
             }
         }
         let spans = &self.spans;
-        let mut h = self.problem.hessian_mut();
+        let mut h = self.problem.hessian_mut_mirrored();
         for (bi, pi) in blocks.iter().enumerate() {
             for pj in &blocks[..=bi] {
                 // H[cols_i, cols_j] += P_iᵀ diag(w) P_j, mirrored into H[cols_j, cols_i].
@@ -241,10 +241,7 @@ impl QpAssembler {
                             continue;
                         }
                         let col_i = &pi.matrix.col_as_slice(a)[lo..hi];
-                        let mut s = 0.0;
-                        for ((x, y), wt) in col_i.iter().zip(&col_j[lo..hi]).zip(&w[lo..hi]) {
-                            s += x * wt * y;
-                        }
+                        let s = weighted_dot(col_i, &w[lo..hi], &col_j[lo..hi]);
                         if s != 0.0 {
                             h[(ca, cb)] += s;
                             if ca != cb {
@@ -407,7 +404,7 @@ impl QpAssembler {
         if !(weight.is_finite() && weight >= 0.0) {
             return Err(AssemblyError::BadWeight(weight));
         }
-        let mut h = self.problem.hessian_mut();
+        let mut h = self.problem.hessian_mut_mirrored();
         for cols in &self.force_columns {
             for c in cols.clone() {
                 h[(c, c)] += weight;
@@ -422,7 +419,7 @@ impl QpAssembler {
             return Err(AssemblyError::BadWeight(epsilon));
         }
         let n = self.problem.dims().n;
-        let mut h = self.problem.hessian_mut();
+        let mut h = self.problem.hessian_mut_mirrored();
         for i in 0..n {
             h[(i, i)] += epsilon;
         }
@@ -445,6 +442,26 @@ impl QpAssembler {
         }
         Ok(&self.problem)
     }
+}
+
+/// `Σ a_i w_i b_i` with four partial sums (a single running sum is bound by the latency of one addition per
+/// row; the task products of `H` are sums over up to a few hundred rows).
+fn weighted_dot(a: &[f64], w: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(w.len()).min(b.len());
+    let (a, w, b) = (&a[..n], &w[..n], &b[..n]);
+    let mut acc = [0.0f64; 4];
+    let (ca, cw, cb) = (a.chunks_exact(4), w.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rw, rb) = (ca.remainder(), cw.remainder(), cb.remainder());
+    for ((x, wt), y) in ca.zip(cw).zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * wt[k] * y[k];
+        }
+    }
+    let mut tail = 0.0;
+    for ((x, wt), y) in ra.iter().zip(rw).zip(rb) {
+        tail += x * wt * y;
+    }
+    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
 }
 
 /// Writes the pieces of `j` into rows `r0 .. r0 + k` of `out` (the other columns of those rows stay as they

@@ -98,6 +98,10 @@ pub struct QpProblem {
     soc_matrix: Mat<f64>,
     soc_offset: Vec<f64>,
     soc_cones: Vec<usize>,
+    /// `H` is symmetric by construction: zeros, or written since by mirrored updates only (the assembler's,
+    /// through [`hessian_mut_mirrored`](Self::hessian_mut_mirrored)); [`hessian_mut`](Self::hessian_mut)
+    /// clears it, and [`validate`](Self::validate) then checks the symmetry entry by entry.
+    mirrored: bool,
 }
 
 impl QpProblem {
@@ -132,6 +136,7 @@ impl QpProblem {
             soc_matrix: Mat::zeros(n_soc, n),
             soc_offset: vec![0.0; n_soc],
             soc_cones: cone_sizes.to_vec(),
+            mirrored: true,
         }
     }
 
@@ -146,7 +151,26 @@ impl QpProblem {
     }
     /// `H` (n × n), writable.
     pub fn hessian_mut(&mut self) -> MatMut<'_, f64> {
+        self.mirrored = false;
         self.hessian.as_mut()
+    }
+    /// `H` (n × n), writable, for writers that keep it symmetric (every off-diagonal update written to
+    /// both `H[i, j]` and `H[j, i]` with the same value): [`validate`](Self::validate) then skips its
+    /// entry-by-entry symmetry check.
+    pub(crate) fn hessian_mut_mirrored(&mut self) -> MatMut<'_, f64> {
+        self.hessian.as_mut()
+    }
+    /// `H` as its owned dense storage (contiguous columns).
+    pub(crate) fn hessian_mat(&self) -> &Mat<f64> {
+        &self.hessian
+    }
+    /// `A_eq` as its owned dense storage (contiguous columns).
+    pub(crate) fn eq_mat(&self) -> &Mat<f64> {
+        &self.eq_matrix
+    }
+    /// `C` as its owned dense storage (contiguous columns).
+    pub(crate) fn ineq_mat(&self) -> &Mat<f64> {
+        &self.ineq_matrix
     }
     /// `g` (n).
     pub fn gradient(&self) -> &[f64] {
@@ -250,6 +274,7 @@ impl QpProblem {
         self.upper_bounds.fill(f64::INFINITY);
         self.soc_matrix.fill(0.0);
         self.soc_offset.fill(0.0);
+        self.mirrored = true;
     }
 
     /// Tasks-style static Hessian regularisation: adds `added` to every diagonal entry `H[i, i] < threshold`.
@@ -273,8 +298,11 @@ impl QpProblem {
     /// Allocates nothing; on failure the error names the first offending entry.
     pub fn validate(&self) -> Result<(), QpError> {
         let n = self.dims.n;
-        check_finite_mat("hessian", self.hessian.as_ref())?;
+        check_finite_mat("hessian", &self.hessian)?;
         for j in 0..n {
+            if self.mirrored {
+                break;
+            }
             for i in (j + 1)..n {
                 let a = self.hessian[(i, j)];
                 let b = self.hessian[(j, i)];
@@ -284,9 +312,9 @@ impl QpProblem {
             }
         }
         check_finite_vec("gradient", &self.gradient)?;
-        check_finite_mat("eq_matrix", self.eq_matrix.as_ref())?;
+        check_finite_mat("eq_matrix", &self.eq_matrix)?;
         check_finite_vec("eq_rhs", &self.eq_rhs)?;
-        check_finite_mat("ineq_matrix", self.ineq_matrix.as_ref())?;
+        check_finite_mat("ineq_matrix", &self.ineq_matrix)?;
         check_sides("ineq", &self.ineq_lower, &self.ineq_upper)?;
         check_sides("bounds", &self.lower_bounds, &self.upper_bounds)?;
         if let Some(index) = self.soc_cones.iter().position(|&k| k < 2) {
@@ -303,7 +331,7 @@ impl QpProblem {
                 found: total,
             });
         }
-        check_finite_mat("soc_matrix", self.soc_matrix.as_ref())?;
+        check_finite_mat("soc_matrix", &self.soc_matrix)?;
         check_finite_vec("soc_offset", &self.soc_offset)?;
         Ok(())
     }
@@ -329,15 +357,14 @@ impl QpProblem {
     /// The cone part assumes valid cone sizes (see [`validate`](Self::validate)); cones past the rows of `D`
     /// are ignored.
     pub fn primal_residual(&self, x: &[f64]) -> f64 {
-        let QpDims { n, n_eq, n_in, .. } = self.dims;
+        let n = self.dims.n;
         let mut r: f64 = 0.0;
-        for i in 0..n_eq {
-            r = r.max((row_dot(self.eq_matrix.as_ref(), i, x) - self.eq_rhs[i]).abs());
-        }
-        for i in 0..n_in {
-            let c = row_dot(self.ineq_matrix.as_ref(), i, x);
+        rows_times(&self.eq_matrix, x, |i, v| {
+            r = r.max((v - self.eq_rhs[i]).abs());
+        });
+        rows_times(&self.ineq_matrix, x, |i, c| {
             r = r.max(self.ineq_lower[i] - c).max(c - self.ineq_upper[i]);
-        }
+        });
         for j in 0..n {
             r = r
                 .max(self.lower_bounds[j] - x[j])
@@ -438,18 +465,63 @@ pub(crate) fn row_dot(m: MatRef<'_, f64>, i: usize, x: &[f64]) -> f64 {
     s
 }
 
-fn check_finite_mat(what: &'static str, m: MatRef<'_, f64>) -> Result<(), QpError> {
-    for j in 0..m.ncols() {
-        for i in 0..m.nrows() {
-            if !m[(i, j)].is_finite() {
-                return Err(QpError::NonFinite { what, row: i, col: j });
+/// The products of every row of `m` with `x`, row `i`'s given to `each(i, value)` in row order, each summed
+/// over `j` in order like [`row_dot`], but read in stripes of 8 rows so that every cache line of a column is
+/// used once (a row at a time strides through the column-major storage).
+pub(crate) fn rows_times(m: &Mat<f64>, x: &[f64], mut each: impl FnMut(usize, f64)) {
+    const STRIPE: usize = 8;
+    let rows = m.nrows();
+    let mut r0 = 0;
+    while r0 < rows {
+        let len = STRIPE.min(rows - r0);
+        let mut acc = [0.0f64; STRIPE];
+        for (j, &xj) in x.iter().enumerate().take(m.ncols()) {
+            let col = &m.col_as_slice(j)[r0..r0 + len];
+            for (a, c) in acc.iter_mut().zip(col) {
+                *a += c * xj;
             }
+        }
+        for (k, a) in acc.iter().enumerate().take(len) {
+            each(r0 + k, *a);
+        }
+        r0 += len;
+    }
+}
+
+/// `true` when every entry of `v` is finite: `Σ 0·v_i` is 0 unless some `v_i` is infinite or NaN; eight
+/// partial sums, so that the pass runs at the speed of the loads.
+fn all_finite(v: &[f64]) -> bool {
+    let mut acc = [0.0f64; 8];
+    let chunks = v.chunks_exact(8);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for k in 0..8 {
+            acc[k] += c[k] * 0.0;
+        }
+    }
+    for (k, t) in tail.iter().enumerate() {
+        acc[k] += t * 0.0;
+    }
+    acc.iter().all(|a| *a == 0.0)
+}
+
+fn check_finite_mat(what: &'static str, m: &Mat<f64>) -> Result<(), QpError> {
+    for j in 0..m.ncols() {
+        let col = m.col_as_slice(j);
+        if all_finite(col) {
+            continue;
+        }
+        if let Some(i) = col.iter().position(|x| !x.is_finite()) {
+            return Err(QpError::NonFinite { what, row: i, col: j });
         }
     }
     Ok(())
 }
 
 fn check_finite_vec(what: &'static str, v: &[f64]) -> Result<(), QpError> {
+    if all_finite(v) {
+        return Ok(());
+    }
     match v.iter().position(|x| !x.is_finite()) {
         Some(i) => Err(QpError::NonFinite { what, row: i, col: 0 }),
         None => Ok(()),
