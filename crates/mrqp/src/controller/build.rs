@@ -255,6 +255,11 @@ fn build(b: &ControllerBuilder) -> Result<Controller, ControllerError> {
         kinematic_only: b.kinematic_only,
         cost_scratch: vec![0.0; max_rows],
         output,
+        tick_limit: None,
+        backend_limit: match &b.backend {
+            BackendChoice::ActiveSet(s) => s.time_limit,
+            BackendChoice::Clarabel(_) => None,
+        },
     })
 }
 

@@ -131,6 +131,11 @@ pub struct Controller {
     kinematic_only: bool,
     cost_scratch: Vec<f64>,
     output: StepOutput,
+    /// Wall-time budget of a step's solves, from the step's start (`None`: no limit); see
+    /// [`Controller::set_tick_time_limit`].
+    tick_limit: Option<std::time::Duration>,
+    /// The active-set backend's own `time_limit` setting from the builder (kept under a tick limit).
+    backend_limit: Option<std::time::Duration>,
 }
 
 impl Controller {

@@ -1,11 +1,11 @@
 //! [`Controller::step`]: one control tick.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use mrqp_contact::{ContactError, Side};
 use mrqp_dynamics::spatial::Vec3;
 use mrqp_dynamics::{crba, nonlinear_effects};
-use mrqp_qp::SolveStatus;
+use mrqp_qp::{ActiveSetBackend, QpBackend, SolveStatus};
 use mrqp_tasks::{VariableBlock, prepare_entity};
 
 use super::contacts::{MAX_CONTACTS_PER_ENTITY, empty_term, fill_terms};
@@ -14,7 +14,51 @@ use super::{Controller, EntityInput, MAX_STAGE_ENTITIES};
 use crate::error::ControllerError;
 use crate::output::{StepOutput, StepTimings};
 
+/// The active-set backend's time limit for a solve starting now in a step that started at `t0`: what is left
+/// of the tick's `limit`, or the backend's own setting `configured` if that is shorter (or the only one).
+fn arm_time_limit(
+    backend: &mut dyn QpBackend,
+    limit: Option<Duration>,
+    configured: Option<Duration>,
+    t0: Instant,
+) {
+    let Some(limit) = limit else {
+        return;
+    };
+    let left = limit.saturating_sub(t0.elapsed());
+    let backend: &mut dyn std::any::Any = backend;
+    if let Some(b) = backend.downcast_mut::<ActiveSetBackend>() {
+        b.set_time_limit(Some(configured.map_or(left, |c| c.min(left))));
+    }
+}
+
 impl Controller {
+    /// Bounds the wall time of every later step's solves: they stop `limit` after the step's start (the
+    /// first stage of a cascade and this controller's solve share the budget, the second getting what the
+    /// first left), and a solve that reaches it reports [`SolveStatus::MaxTime`] and the step falls back
+    /// ([`StepOutput::fallback`]) with the solver's working set kept, so the next tick continues from it.
+    /// `None` (the default): no limit. Applies to the active-set backend; a Clarabel backend keeps its own
+    /// settings. The dynamics, rows and assembly before the solve are not interrupted: the bound is on the
+    /// solver's iterations, the part whose length depends on the problem.
+    pub fn set_tick_time_limit(&mut self, limit: Option<Duration>) {
+        self.tick_limit = limit;
+        if limit.is_none() {
+            // Back to the backend's own setting.
+            let backend: &mut dyn std::any::Any = self.backend.as_mut();
+            if let Some(b) = backend.downcast_mut::<ActiveSetBackend>() {
+                b.set_time_limit(self.backend_limit);
+            }
+        }
+        if let Some(c) = &mut self.cascade {
+            c.stage.set_tick_time_limit(limit);
+        }
+    }
+
+    /// The budget of [`set_tick_time_limit`](Self::set_tick_time_limit).
+    pub fn tick_time_limit(&self) -> Option<Duration> {
+        self.tick_limit
+    }
+
     fn fail(&mut self, status: SolveStatus) {
         let out = &mut self.output;
         out.status = status;
@@ -161,9 +205,13 @@ impl Controller {
         match stage_failed {
             Some(status) => {
                 self.fail(status);
-                self.backend.reset_warm_start();
+                // A first stage out of time leaves this stage's working set as good as it was.
+                if status != SolveStatus::MaxTime {
+                    self.backend.reset_warm_start();
+                }
             }
             None => {
+                arm_time_limit(self.backend.as_mut(), self.tick_limit, self.backend_limit, t0);
                 let out = &mut self.output;
                 let report = self.backend.solve(problem, &mut out.x);
                 if report.status.is_solved() && out.x.iter().all(|v| v.is_finite()) {
@@ -178,7 +226,12 @@ impl Controller {
                     // A certified infeasible solve leaves a working set that is still dual feasible and
                     // makes a repeat of the infeasibility cheap (measured on the squat QP: 154 working-set
                     // changes cold, 1 warm); other failures may leave a bad one.
-                    if report.status != SolveStatus::PrimalInfeasible {
+                    // A solve stopped at its time limit keeps its working set as well (dual feasible): the
+                    // next tick continues from it.
+                    if !matches!(
+                        report.status,
+                        SolveStatus::PrimalInfeasible | SolveStatus::MaxTime
+                    ) {
                         self.backend.reset_warm_start();
                     }
                 }
