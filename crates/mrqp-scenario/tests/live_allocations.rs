@@ -19,7 +19,7 @@ use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
 use mrqp_mocap::stream::{Faults, PlayOptions, play};
 use mrqp_scenario::run::{
-    ComTarget, LiveOptions, Method, REACH_S, RunOptions, TickObserver, Tuning, run_live_scenario,
+    ComTarget, LiveOptions, Method, REACH_S, RunOptions, TickInfo, TickObserver, Tuning, run_live_scenario,
 };
 
 #[global_allocator]
@@ -85,7 +85,8 @@ fn counted_live_run(motion_s: f64, allocate_at_s: Option<f64>) -> (Arc<Counts>, 
     let seen = counts.clone();
     let counting = std::sync::atomic::AtomicBool::new(false);
     let mut live = LiveOptions::new(addr);
-    live.on_tick = Some(TickObserver(Arc::new(move |t: f64| {
+    live.on_tick = Some(TickObserver(Arc::new(move |tick: &TickInfo| {
+        let t = tick.t;
         if t < 1.0 {
             return;
         }

@@ -73,12 +73,25 @@ impl LiveOptions {
 }
 
 /// Instrumentation of a live run's loop: called on the run's thread at the start of every tick, before the
-/// tick waits for its wall-clock time, with the tick's run time `t` (s). Between two calls lies exactly one
-/// tick of the loop: the wait, the socket read, the reference, the controller step, the integration, the
-/// metrics and the log row. For allocation counters, watchdogs or memory probes; it must return quickly (its
+/// tick waits for its wall-clock time, with [`TickInfo`]. Between two calls lies exactly one tick of the
+/// loop: the wait, the socket read, the reference, the controller step, the integration, the metrics and the
+/// log row. For allocation counters, latency probes, watchdogs or memory probes; it must return quickly (its
 /// time counts against the tick).
 #[derive(Clone)]
-pub struct TickObserver(pub Arc<dyn Fn(f64) + Send + Sync>);
+pub struct TickObserver(pub Arc<dyn Fn(&TickInfo) + Send + Sync>);
+
+/// What a [`TickObserver`] is told at a tick's start.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct TickInfo {
+    /// The tick's run time (s).
+    pub t: f64,
+    /// How far the references have come: the newest pose an earlier tick's reference used is the
+    /// `poses_used`-th complete pose taken from the stream (0: none yet; a pose whose time code does not
+    /// advance is not taken). The previous tick's commands are out when the observer is called, so that pose
+    /// has reached the controller's output.
+    pub poses_used: u64,
+}
 
 impl std::fmt::Debug for TickObserver {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -484,7 +497,10 @@ impl ReferenceSource for LiveReference<'_> {
         out: &mut Sample,
     ) -> Result<ReferenceStatus, ScenarioError> {
         if let Some(observer) = &self.opts.on_tick {
-            (observer.0)(t);
+            (observer.0)(&TickInfo {
+                t,
+                poses_used: self.last_used.map_or(0, |s| s + 1),
+            });
         }
         let start = *self.start.get_or_insert_with(Instant::now);
         // Pace: wait for the tick's wall-clock time.

@@ -29,7 +29,7 @@ mod qp_dump;
 pub mod robot;
 mod system;
 
-pub use live::{LiveOptions, TickObserver, run_live_scenario};
+pub use live::{LiveOptions, TickInfo, TickObserver, run_live_scenario};
 pub use outputs::{COP_EDGE_M, Outcome, physics_run, run_scenario};
 pub use physics::{
     ControlMode, EngineFactory, HUMAN_ARMATURE, HUMAN_FALL_DROP_M, HUMAN_FALL_TILT_DEG, HUMAN_GRIPS,
