@@ -72,18 +72,25 @@ pub(crate) fn vector_named<'py>(
     n: usize,
     what: impl Fn() -> String,
 ) -> PyResult<Vector<'py>> {
-    let f64_ok = obj
-        .cast::<PyUntypedArray>()
-        .is_ok_and(|a| a.ndim() == 1 && a.dtype().is_equiv_to(&numpy::dtype::<f64>(obj.py())));
-    if !f64_ok {
+    // The good path checks type, dimensions and dtype once (numpy's own extraction); only a refused input
+    // is examined again to say what is wrong.
+    let Ok(a) = obj.extract::<PyReadonlyArray1<'py, f64>>() else {
         let (what, shape) = (what(), format!("({n},)"));
         let arr = untyped(obj, &what, &shape)?;
+        if arr.ndim() == 1 {
+            // A float64 vector numpy would not lend (e.g. already borrowed mutably): numpy's reason.
+            return Err(obj
+                .extract::<PyReadonlyArray1<'py, f64>>()
+                .err()
+                .unwrap_or_else(|| {
+                    PyValueError::new_err(format!("{what} cannot be read as a float64 array"))
+                }));
+        }
         return Err(PyValueError::new_err(format!(
             "{what} must have shape {shape}, got shape {:?} (flatten it with .ravel())",
             arr.shape()
         )));
-    }
-    let a: PyReadonlyArray1<'py, f64> = obj.extract()?;
+    };
     if a.as_slice().is_ok() {
         Ok(Vector::View(a))
     } else {
