@@ -7,7 +7,7 @@
 //! Pass 3 (root to leaves): `a'_i = i_from_λ a_λ + c_i` (`a_0 = -g`), `q̈_i = D_i⁻¹ (u_i - U_iᵀ a'_i)`,
 //! `a_i = a'_i + S_i q̈_i`.
 
-use mrqp_spatial::{Force, Motion};
+use mrqp_spatial::{Force, Motion, Se3};
 
 use crate::check;
 use crate::data::Data;
@@ -78,8 +78,9 @@ fn aba_impl(
     fext: Option<&[Force]>,
 ) -> Result<(), DynamicsError> {
     // Pass 1.
+    let mut o = Se3::IDENTITY;
     for i in 1..model.njoints {
-        joint_placement(model, data, q, i);
+        o = joint_placement(model, data, q, i, &o);
         let (iv, nvi) = (model.idx_v[i], model.nvs[i]);
         let jt = &model.joints[i];
         let p = model.parents[i];
@@ -147,15 +148,33 @@ fn aba_impl(
         let p = model.parents[i];
         if p > 0 {
             let mut ia_red = ia;
-            ia_red.sub_low_rank(&u_cols[..nvi], &d[..nvi * nvi]);
-            // p^a = p^A + I^a c + U D⁻¹ u
-            let mut pa = data.bias_force[i] + ia_red.mul_motion(&data.a[i]);
-            for r in 0..nvi {
-                let mut dinv_u = 0.0;
-                for k in 0..nvi {
-                    dinv_u += d[r * nvi + k] * data.aba_tau[iv + k];
+            // W = U D⁻¹ (6 × nv_i), then I^a = I^A - W Uᵀ (symmetric: the upper triangle, mirrored):
+            // 6·k² + 21·k products instead of 21·2k² for the entries one by one.
+            let mut w = [[0.0; 6]; 6];
+            for (c, wc) in w.iter_mut().enumerate().take(nvi) {
+                for (b, ub) in u_cols.iter().enumerate().take(nvi) {
+                    let dbc = d[b * nvi + c];
+                    for r in 0..6 {
+                        wc[r] += ub[r] * dbc;
+                    }
                 }
-                pa += Force::from_slice(&u_cols[r]) * dinv_u;
+            }
+            for r in 0..6 {
+                for c in r..6 {
+                    let mut s = 0.0;
+                    for k in 0..nvi {
+                        s += w[k][r] * u_cols[k][c];
+                    }
+                    ia_red.m[r][c] -= s;
+                    if c != r {
+                        ia_red.m[c][r] -= s;
+                    }
+                }
+            }
+            // p^a = p^A + I^a c + U D⁻¹ u = p^A + I^a c + W u
+            let mut pa = data.bias_force[i] + ia_red.mul_motion(&data.a[i]);
+            for (k, wk) in w.iter().enumerate().take(nvi) {
+                pa += Force::from_slice(wk) * data.aba_tau[iv + k];
             }
             let li = data.parent_from_joint[i];
             let moved = ia_red.congruence_force_motion(&li);

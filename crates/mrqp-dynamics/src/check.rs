@@ -7,6 +7,10 @@ use crate::model::Model;
 
 /// Tolerance on the norm of configuration quaternions and `(cos, sin)` pairs.
 pub const UNIT_NORM_TOLERANCE: f64 = 1e-6;
+/// `(1 - tol)²` and `(1 + tol)²`, slightly inside the exact bounds so that a squared norm between them is
+/// certainly within the tolerance; the rare value outside them is decided on the norm itself.
+const UNIT_NORM_LOW2: f64 = (1.0 - UNIT_NORM_TOLERANCE) * (1.0 - UNIT_NORM_TOLERANCE) * (1.0 + 1e-12);
+const UNIT_NORM_HIGH2: f64 = (1.0 + UNIT_NORM_TOLERANCE) * (1.0 + UNIT_NORM_TOLERANCE) * (1.0 - 1e-12);
 
 pub(crate) fn vector(what: &'static str, x: &[f64], expected: usize) -> Result<(), DynamicsError> {
     if x.len() != expected {
@@ -16,7 +20,10 @@ pub(crate) fn vector(what: &'static str, x: &[f64], expected: usize) -> Result<(
             got: x.len(),
         });
     }
-    if let Some((index, &value)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+    // One branch-free pass (it vectorises); the index is searched only when something is wrong.
+    if x.iter().fold(false, |bad, v| bad | !v.is_finite())
+        && let Some((index, &value)) = x.iter().enumerate().find(|(_, v)| !v.is_finite())
+    {
         return Err(DynamicsError::NonFinite { what, index, value });
     }
     Ok(())
@@ -32,7 +39,12 @@ pub(crate) fn configuration(model: &Model, q: &[f64]) -> Result<(), DynamicsErro
             JointType::RevoluteUnbounded(_) => (iq, 2, false),
             _ => continue,
         };
-        let norm = q[start..start + len].iter().map(|x| x * x).sum::<f64>().sqrt();
+        let n2 = q[start..start + len].iter().map(|x| x * x).sum::<f64>();
+        // |‖x‖ - 1| ≤ tol  ⟺  (1 - tol)² ≤ ‖x‖² ≤ (1 + tol)²: no square root on the valid path.
+        if (UNIT_NORM_LOW2..=UNIT_NORM_HIGH2).contains(&n2) {
+            continue;
+        }
+        let norm = n2.sqrt();
         if (norm - 1.0).abs() > UNIT_NORM_TOLERANCE {
             let joint = model.names[j].clone();
             return Err(if quat {

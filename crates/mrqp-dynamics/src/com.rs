@@ -4,7 +4,7 @@
 //! For coordinate `k` of joint `j`, with world motion axis `[v_k; ω_k]` (at the world origin) and `m_j`, `c_j`
 //! the mass and world CoM of the subtree of `j`: `J_com[:, k] = (m_j / m) (v_k + ω_k × c_j)`.
 
-use mrqp_spatial::Vec3;
+use mrqp_spatial::{Se3, Vec3};
 
 use crate::check;
 use crate::data::Data;
@@ -88,8 +88,9 @@ pub fn center_of_mass(
 /// the joint Jacobians as by-products. `q`: nq. Returns the CoM.
 pub fn jacobian_center_of_mass(model: &Model, data: &mut Data, q: &[f64]) -> Result<Vec3, DynamicsError> {
     check::configuration(model, q)?;
+    let mut o = Se3::IDENTITY;
     for i in 1..model.njoints {
-        crate::kinematics::joint_placement(model, data, q, i);
+        o = crate::kinematics::joint_placement(model, data, q, i, &o);
     }
     subtree_coms(model, data);
     let total = data.subtree_mass[0];

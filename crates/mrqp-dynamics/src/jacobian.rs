@@ -28,9 +28,9 @@ pub enum ReferenceFrame {
 /// Computes forward kinematics and the joint Jacobians `J` (6 × nv, WORLD convention). `q`: nq.
 pub fn compute_joint_jacobians(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynamicsError> {
     check::configuration(model, q)?;
+    let mut o = Se3::IDENTITY;
     for i in 1..model.njoints {
-        joint_placement(model, data, q, i);
-        let o = data.world_from_joint[i];
+        o = joint_placement(model, data, q, i, &o);
         let jt = model.joints[i];
         let iv = model.idx_v[i];
         for k in 0..model.nvs[i] {

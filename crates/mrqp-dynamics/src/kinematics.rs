@@ -11,21 +11,34 @@ use crate::data::Data;
 use crate::error::DynamicsError;
 use crate::model::{FrameId, Model};
 
+/// Writes `parent_from_joint[i]` and `world_from_joint[i]` and returns the latter. `prev` is
+/// `world_from_joint[i - 1]`, just computed by the caller: along a chain (parent `i - 1`, the common case of
+/// the depth-first order) the parent's placement is taken from registers instead of being read back from the
+/// store that has just written it.
 #[inline(always)]
-pub(crate) fn joint_placement(model: &Model, data: &mut Data, q: &[f64], i: usize) {
+pub(crate) fn joint_placement(model: &Model, data: &mut Data, q: &[f64], i: usize, prev: &Se3) -> Se3 {
     let jt = &model.joints[i];
     let iq = model.idx_q[i];
     let li = jt.placed_transform(&model.joint_placements[i], &q[iq..iq + model.nqs[i]]);
     data.parent_from_joint[i] = li;
     let p = model.parents[i];
-    data.world_from_joint[i] = if p == 0 { li } else { data.world_from_joint[p] * li };
+    let o = if p == 0 {
+        li
+    } else if p + 1 == i {
+        *prev * li
+    } else {
+        data.world_from_joint[p] * li
+    };
+    data.world_from_joint[i] = o;
+    o
 }
 
 /// Computes `parent_from_joint` and `world_from_joint` of every joint. `q`: nq.
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynamicsError> {
     check::configuration(model, q)?;
+    let mut o = Se3::IDENTITY;
     for i in 1..model.njoints {
-        joint_placement(model, data, q, i);
+        o = joint_placement(model, data, q, i, &o);
     }
     Ok(())
 }
@@ -39,8 +52,9 @@ pub fn forward_kinematics_velocity(
 ) -> Result<(), DynamicsError> {
     check::configuration(model, q)?;
     check::vector("v", v, model.nv)?;
+    let mut o = Se3::IDENTITY;
     for i in 1..model.njoints {
-        joint_placement(model, data, q, i);
+        o = joint_placement(model, data, q, i, &o);
         let iv = model.idx_v[i];
         let vj = model.joints[i].motion(&v[iv..iv + model.nvs[i]]);
         let p = model.parents[i];
@@ -65,8 +79,9 @@ pub fn forward_kinematics_acceleration(
     check::configuration(model, q)?;
     check::vector("v", v, model.nv)?;
     check::vector("a", a, model.nv)?;
+    let mut o = Se3::IDENTITY;
     for i in 1..model.njoints {
-        joint_placement(model, data, q, i);
+        o = joint_placement(model, data, q, i, &o);
         let (iv, nvi) = (model.idx_v[i], model.nvs[i]);
         let jt = &model.joints[i];
         let vj = jt.motion(&v[iv..iv + nvi]);

@@ -4,7 +4,7 @@
 //! `a_i = i_from_λ a_λ + S_i q̈_i + v_i × S_i q̇_i` with `a_0 = -g`, `f_i = I_i a_i + v_i ×* I_i v_i - f_ext,i`.
 //! Backward pass: `τ_i = S_iᵀ f_i`, `f_λ += λ_from_i f_i`.
 
-use mrqp_spatial::{Force, Motion};
+use mrqp_spatial::{Force, Motion, Se3};
 
 use crate::check;
 use crate::data::Data;
@@ -22,8 +22,9 @@ pub(crate) fn rnea_impl(
     gravity: bool,
 ) {
     let g0 = if gravity { -model.gravity } else { Motion::ZERO };
+    let mut o = Se3::IDENTITY;
     for i in 1..model.njoints {
-        joint_placement(model, data, q, i);
+        o = joint_placement(model, data, q, i, &o);
         let (iv, nvi) = (model.idx_v[i], model.nvs[i]);
         let jt = &model.joints[i];
         let p = model.parents[i];
