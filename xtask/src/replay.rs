@@ -10,12 +10,14 @@
 //!   whose log is in `DIR`, a drawn link is farther than the tolerance from the forward kinematics of the
 //!   configuration `log.csv` holds for that tick (the robot from the URDF the page carries, the human from
 //!   the URDF of its generated model the page carries), the pole from the log's `pole_*` columns, a CoM
-//!   marker from the log's `*_com_*` columns, or a force arrow from the log's contact wrench;
+//!   marker from the log's `*_com_*` columns, or a force arrow from the log's contact wrench; or, in the
+//!   main run, a collision mesh from the forward kinematics of its frame and its placement in that frame;
 //! - a screenshot (grasp, largest lean, end; the paper's view) is blank: fewer than 2 % of the 3D view's
 //!   pixels differ from the background or fewer than 64 distinct colours, or, at the largest lean, no red
 //!   force arrow.
 //!
-//! It writes the screenshots (`replay-grasp.png`, `replay-lean.png`, `replay-end.png`) and
+//! It writes the screenshots (`replay-grasp.png`, `replay-lean.png`, `replay-end.png`, and
+//! `replay-collision.png` with the collision geometry layer on when the page has one) and
 //! `replay-check.json` (every figure measured) into `DIR` (or `--out`).
 
 use std::collections::BTreeMap;
@@ -26,7 +28,7 @@ use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
-use mrqp_dynamics::spatial::{Quat, Vec3};
+use mrqp_dynamics::spatial::{Quat, Se3, Vec3};
 use mrqp_dynamics::{
     Data, FrameKind, Model, RootJoint, forward_kinematics, frame_placement, update_frame_placements,
 };
@@ -89,6 +91,8 @@ pub struct Report {
     pub max_force_error_n: f64,
     /// Poses compared.
     pub poses_checked: usize,
+    /// Collision meshes compared with the forward kinematics of their frames (at the checked times).
+    pub collision_checked: usize,
     /// Drawn STL meshes compared with their files in the model cache (key, vertex count, box in the link).
     pub meshes_checked: usize,
     /// Screenshots written.
@@ -514,6 +518,15 @@ fn pos_error(a: &[f64], b: &[f64]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
+/// `[x, y, z, qx, qy, qz, qw]` as a placement.
+fn se3(v: &Value) -> Option<Se3> {
+    let p = as_f64s(v).filter(|p| p.len() == 7)?;
+    Some(Se3::from_quat(
+        &Quat::from_xyzw(&p[3..7]),
+        Vec3::new(p[0], p[1], p[2]),
+    ))
+}
+
 fn as_f64s(v: &Value) -> Option<Vec<f64>> {
     v.as_array()?.iter().map(Value::as_f64).collect()
 }
@@ -570,6 +583,15 @@ impl Kin {
         let model = Model::compile(&spec).context("compiling the page's URDF")?;
         let data = Data::new(&model);
         Ok(Kin { model, data })
+    }
+    /// The world placement of the frame named `frame` (any kind) at `q`.
+    fn frame(&mut self, q: &[f64], frame: &str) -> Result<Option<Se3>> {
+        forward_kinematics(&self.model, &mut self.data, q)?;
+        update_frame_placements(&self.model, &mut self.data);
+        Ok(self
+            .model
+            .frame_id(frame)
+            .and_then(|f| frame_placement(&self.model, &self.data, f).ok()))
     }
     fn poses(&mut self, q: &[f64], links: &[String]) -> Result<Vec<Option<[f64; 7]>>> {
         forward_kinematics(&self.model, &mut self.data, q)?;
@@ -713,6 +735,69 @@ fn compare(
                 if d.is_nan() || d > POSITION_TOL_M {
                     fails.push(format!(
                         "{label}: the {name} CoM marker at t = {tf:.3} s is {d:.4} m from {com_prefix}_*"
+                    ));
+                }
+            }
+        }
+        // The main run's collision meshes: each placed by the forward kinematics of its own frame and the
+        // page's frame_from_mesh (independent of the link the page hangs it on).
+        if i == 0 {
+            let drawn = b.eval_json("mrqpReplay.drawnCollision()")?;
+            for c in drawn.as_array().into_iter().flatten() {
+                let (entity, frame) = (
+                    c["entity"].as_str().unwrap_or(""),
+                    c["frame"].as_str().unwrap_or(""),
+                );
+                let what = format!("{label}: collision shape {} ({entity}, {frame})", c["name"]);
+                let model_name = (run["entities"].as_array().into_iter().flatten())
+                    .find(|e| e["name"] == entity)
+                    .and_then(|e| e["model"].as_str())
+                    .unwrap_or("");
+                let Some(k) = kins.get_mut(model_name) else {
+                    fails.push(format!("{what}: its entity has no model in the page"));
+                    continue;
+                };
+                let cols = &mrqp_scenario::report::state_columns(entity, &k.model)[..k.model.nq];
+                let Some(q) = log.q(row, cols).filter(|q| q.iter().all(|x| x.is_finite())) else {
+                    continue;
+                };
+                // The frame from the page's URDF, or (a frame the run added, e.g. a palm) from its link.
+                let want = match k.frame(&q, frame)? {
+                    Some(x) => Some(x),
+                    None => match (
+                        k.frame(&q, c["link"].as_str().unwrap_or(""))?,
+                        se3(&c["link_from_frame"]),
+                    ) {
+                        (Some(l), Some(lf)) => Some(l * lf),
+                        _ => None,
+                    },
+                };
+                let (Some(want), Some(frame_from_mesh), Some(got)) = (
+                    want,
+                    se3(&c["frame_from_mesh"]),
+                    as_f64s(&c["pose"]).filter(|x| x.len() == 7),
+                ) else {
+                    fails.push(format!("{what}: its frame or pose is missing"));
+                    continue;
+                };
+                let x = want * frame_from_mesh;
+                let r = Quat::from_rotation(&x.rotation);
+                let w = [
+                    x.translation.x,
+                    x.translation.y,
+                    x.translation.z,
+                    r.x,
+                    r.y,
+                    r.z,
+                    r.w,
+                ];
+                let (dp, dr) = (pos_error(&w, &got), rot_error(&w, &got));
+                report.collision_checked += 1;
+                report.max_position_error_m = report.max_position_error_m.max(dp);
+                report.max_rotation_error_rad = report.max_rotation_error_rad.max(dr);
+                if !(dp <= POSITION_TOL_M && dr <= ROTATION_TOL_RAD) {
+                    fails.push(format!(
+                        "{what} at t = {tf:.3} s is drawn {dp:.4} m, {dr:.4} rad from its frame"
                     ));
                 }
             }
@@ -1157,6 +1242,22 @@ pub fn check(opts: &Options) -> Result<Report> {
         }
         report.screenshots.push(path);
     }
+    // The controller's collision geometry at the largest lean, when the page has any (the layer on).
+    if b.eval_json("mrqpReplay.drawnCollision().length")?
+        .as_u64()
+        .unwrap_or(0)
+        > 0
+    {
+        let t = snap(lean);
+        b.eval(&format!(
+            "mrqpReplay.setLayer('collision', true); mrqpReplay.seek({t})"
+        ))?;
+        let png = b.screenshot()?;
+        b.eval("mrqpReplay.setLayer('collision', false)")?;
+        let path = out.join("replay-collision.png");
+        std::fs::write(&path, &png).with_context(|| format!("writing {}", path.display()))?;
+        report.screenshots.push(path);
+    }
     let mut fps = Value::Null;
     if opts.fps_seconds > 0.0 {
         fps = b.eval_json(&format!("mrqpReplay.measureFps({})", opts.fps_seconds))?;
@@ -1179,6 +1280,7 @@ pub fn check(opts: &Options) -> Result<Report> {
         "load_s": report.load_s,
         "playback_headless_software_gl": fps,
         "poses_checked": report.poses_checked,
+        "collision_checked": report.collision_checked,
         "meshes_checked": report.meshes_checked,
         "max_position_error_m": report.max_position_error_m,
         "max_rotation_error_rad": report.max_rotation_error_rad,
@@ -1197,11 +1299,13 @@ pub fn check(opts: &Options) -> Result<Report> {
 pub fn run(opts: &Options) -> Result<()> {
     let r = check(opts)?;
     println!(
-        "replay-check {}: {} poses compared (worst {:.1e} m, {:.1e} rad, forces {:.1e} N); ready in {:.1} s; \
+        "replay-check {}: {} poses and {} collision meshes compared (worst {:.1e} m, {:.1e} rad, forces {:.1e} N); \
+         ready in {:.1} s; \
          {:.1} frames/s (headless, software rendering; {:.2} ms a frame in the page's script); page {:.2} MB; \
          {} console warnings; {:.1} s",
         opts.dir.display(),
         r.poses_checked,
+        r.collision_checked,
         r.max_position_error_m,
         r.max_rotation_error_rad,
         r.max_force_error_n,
@@ -1382,11 +1486,14 @@ mod tests {
         let r = check(&o).unwrap();
         assert!(r.failures.is_empty(), "{:#?}", r.failures);
         assert!(r.poses_checked > 500, "{}", r.poses_checked);
+        // Palms, chest, torso, head at each checked time.
+        assert!(r.collision_checked >= 5, "{}", r.collision_checked);
         assert!(
             r.max_position_error_m < 1e-4 && r.max_force_error_n < 0.01,
             "{r:?}"
         );
-        assert_eq!(r.screenshots.len(), 3);
+        // Grasp, lean, end, and the collision geometry.
+        assert_eq!(r.screenshots.len(), 4);
         assert!(r.screenshots.iter().all(|p| p.is_file()));
 
         // Negative control: the robot drawn 3 cm off.
@@ -1407,6 +1514,28 @@ mod tests {
         assert!(
             r.failures.iter().all(|f| f.contains("jvrc1")),
             "only the robot is off: {:#?}",
+            r.failures
+        );
+
+        // Negative control: the first collision shape (the right palm's ball) hung 3 cm off in its link.
+        let moved = dir.path().join("collision-moved");
+        copy_dir(&good, &moved);
+        let path = moved.join("replay.html");
+        let html = std::fs::read_to_string(&path).unwrap();
+        let key = "\"link_from_mesh\":[";
+        let at = html.find(key).expect("the page has collision shapes") + key.len();
+        let end = at + html[at..].find(',').unwrap();
+        let x: f64 = html[at..end].parse().unwrap();
+        std::fs::write(&path, format!("{}{}{}", &html[..at], x + 0.03, &html[end..])).unwrap();
+        let mut o = Options::new(&moved);
+        o.fps_seconds = 0.0;
+        let r = check(&o).unwrap();
+        assert!(
+            !r.failures.is_empty()
+                && r.failures
+                    .iter()
+                    .all(|f| f.contains("collision shape") && f.contains("right_palm")),
+            "{:#?}",
             r.failures
         );
     }
@@ -1573,6 +1702,7 @@ mod tests {
                 },
             ],
             ghosts: vec![],
+            collision: vec![],
             contacts: vec![ContactArrow {
                 contact: "robot_left_foot".into(),
                 entity: "jvrc1".into(),

@@ -284,6 +284,8 @@ impl Page {
                     e.name
                 )));
             }
+            let mut links = links;
+            meta["collision"] = json!(crate::collision::collision_meta(e, &input.collision, &mut links)?);
             meta["links"] = json!(links.iter().map(|(n, _)| n).collect::<Vec<_>>());
             model_meta.push(meta);
             tracked.push(Tracked { links });

@@ -34,6 +34,7 @@
 //! `drawnPoses()`, `drawnArrows()`, `measureFps(seconds)`; see `web/replay.js`.
 
 mod assets;
+mod collision;
 mod columns;
 mod encode;
 mod error;
@@ -114,6 +115,46 @@ pub struct ContactArrow {
     pub at: ArrowAt,
 }
 
+/// The convex shape of a [`CollisionShape`], in its own frame (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CollisionKind {
+    /// A ball of this radius centred at the origin.
+    Sphere {
+        /// Radius (m).
+        radius: f64,
+    },
+    /// The points within `radius` of the segment `a`-`b`.
+    Capsule {
+        /// First end point (m).
+        a: [f64; 3],
+        /// Second end point (m).
+        b: [f64; 3],
+        /// Radius (m).
+        radius: f64,
+    },
+    /// A box centred at the origin, axis-aligned in its frame.
+    Box {
+        /// Half extents along x, y, z (m).
+        half_extents: [f64; 3],
+    },
+}
+
+/// A collision geometry the controller keeps away from another, drawn in the page's "collision geometry"
+/// layer (hidden until toggled on): a convex shape fixed in a frame of an entity.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CollisionShape {
+    /// The entity (an [`Entity::name`]).
+    pub entity: String,
+    /// The frame of the entity's model that carries it (any kind: a body or an operational frame).
+    pub frame: String,
+    /// Its name (shown in the page).
+    pub name: String,
+    /// The shape.
+    pub kind: CollisionKind,
+    /// Its placement in `frame`.
+    pub frame_from_shape: mrqp_dynamics::spatial::Se3,
+}
+
 /// One run to show.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunInput {
@@ -140,6 +181,8 @@ pub struct ReplayInput<'a> {
     pub ghosts: Vec<Ghost<'a>>,
     /// Contact arrows (drawn when a run's log has their columns).
     pub contacts: Vec<ContactArrow>,
+    /// Collision geometries (the "collision geometry" layer).
+    pub collision: Vec<CollisionShape>,
     /// The runs; the first is the main run, the others are comparisons (hidden until toggled on).
     pub runs: Vec<RunInput>,
     /// The run's `summary.json` content, shown in the page.

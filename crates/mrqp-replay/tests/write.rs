@@ -7,10 +7,11 @@ use std::fmt::Write as _;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-use mrqp_dynamics::spatial::{Quat, Vec3};
+use mrqp_dynamics::spatial::{Quat, Se3, Vec3};
 use mrqp_dynamics::{InertialSpec, Model, ModelSpec, RootJoint};
 use mrqp_replay::{
-    ArrowAt, ContactArrow, DISPLAY_RATE_HZ, Entity, Ghost, Look, Replay, ReplayError, ReplayInput, RunInput,
+    ArrowAt, CollisionKind, CollisionShape, ContactArrow, DISPLAY_RATE_HZ, Entity, Ghost, Look, Replay,
+    ReplayError, ReplayInput, RunInput,
 };
 use serde_json::Value;
 
@@ -227,6 +228,26 @@ fn input<'a>(f: &'a Fixture, logs: &[(&str, PathBuf)]) -> ReplayInput<'a> {
                 at: ArrowAt::Frame("palm".into()),
             },
         ],
+        collision: vec![
+            CollisionShape {
+                entity: "bot".into(),
+                frame: "palm".into(),
+                name: "palm ball".into(),
+                kind: CollisionKind::Sphere { radius: 0.06 },
+                frame_from_shape: Se3::IDENTITY,
+            },
+            CollisionShape {
+                entity: "human".into(),
+                frame: "T8".into(),
+                name: "torso".into(),
+                kind: CollisionKind::Capsule {
+                    a: [0.0, 0.0, -0.1],
+                    b: [0.0, 0.0, 0.15],
+                    radius: 0.12,
+                },
+                frame_from_shape: Se3::IDENTITY,
+            },
+        ],
         runs: logs
             .iter()
             .map(|(label, log)| RunInput {
@@ -336,6 +357,53 @@ fn the_page_holds_the_library_models_and_every_run_frame() {
         "JSON is escaped inside the script element"
     );
     assert_eq!(m["summary"]["note"], "</script>");
+    // The collision shapes: the palm ball drawn in the arm's link (the palm is a fixed child 0.3 m below
+    // it), in its own frame at the origin; the torso capsule on T8, turned from three.js's y onto z.
+    let bot = m["models"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|x| x["name"] == "bot")
+        .unwrap();
+    let ball = &bot["collision"][0];
+    assert_eq!(
+        (ball["kind"].as_str(), ball["link"].as_str()),
+        (Some("sphere"), Some("arm"))
+    );
+    assert_eq!(ball["radius"], 0.06);
+    let p: Vec<f64> = ball["link_from_mesh"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(
+        (p[2] + 0.3).abs() < 1e-12 && p[0].abs() < 1e-12 && (p[6] - 1.0).abs() < 1e-12,
+        "{p:?}"
+    );
+    let human = m["models"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|x| x["name"] == "human")
+        .unwrap();
+    let torso = &human["collision"][0];
+    assert_eq!(
+        (torso["kind"].as_str(), torso["link"].as_str()),
+        (Some("capsule"), Some("T8"))
+    );
+    assert!((torso["length"].as_f64().unwrap() - 0.25).abs() < 1e-12);
+    let p: Vec<f64> = torso["frame_from_mesh"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let q = Quat::from_xyzw(&p[3..7]);
+    assert!(
+        (q.rotate(Vec3::Y) - Vec3::Z).norm() < 1e-12 && (p[2] - 0.025).abs() < 1e-12,
+        "{p:?}"
+    );
     // The library's modules, relative imports rewritten to the import map's names.
     let module = String::from_utf8(asset(&html, "three/build/three.module.js")).unwrap();
     assert!(module.contains("from 'three/build/three.core.js'"), "{module}");
@@ -500,7 +568,7 @@ fn missing_files_and_bad_input_are_errors_that_say_what_to_do() {
     let mut i = input(&f, &[]);
     i.display_rate_hz = DISPLAY_RATE_HZ;
     assert!(Replay::build(&i).unwrap_err().to_string().contains("no run"));
-    let mut i = input(&f, &[("main", log)]);
+    let mut i = input(&f, &[("main", log.clone())]);
     i.contacts[1].at = ArrowAt::Frame("no_such_frame".into());
     std::fs::write(f.urdf.parent().unwrap().join("meshes/skin.jpg"), [0u8]).unwrap();
     assert!(
@@ -509,6 +577,10 @@ fn missing_files_and_bad_input_are_errors_that_say_what_to_do() {
             .to_string()
             .contains("no_such_frame")
     );
+    let mut i = input(&f, &[("main", log)]);
+    i.collision[0].frame = "no_such_palm".into();
+    let msg = Replay::build(&i).unwrap_err().to_string();
+    assert!(msg.contains("no_such_palm") && msg.contains("palm ball"), "{msg}");
 }
 
 #[test]

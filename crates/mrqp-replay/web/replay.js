@@ -20,7 +20,7 @@ const FLOOR_M_PER_N = 0.001;
 const HAND_M_PER_N = 0.005;
 const COLORS = {
   robot: 0x1f77b4, human: 0xe8743b, force: 0xd62728, pole: 0x3a3a3a,
-  skin: 0xd8b59a, ghost: 0x6fa8dc, runs: [0x000000, 0x2ca02c, 0x9467bd, 0x8c564b],
+  skin: 0xd8b59a, ghost: 0x6fa8dc, collision: 0x17becf, runs: [0x000000, 0x2ca02c, 0x9467bd, 0x8c564b],
 };
 const $ = (id) => document.getElementById(id);
 
@@ -301,10 +301,15 @@ const materials = {
   skin: new THREE.MeshStandardMaterial({ color: COLORS.skin, roughness: 0.7 }),
   pole: new THREE.MeshStandardMaterial({ color: COLORS.pole, roughness: 0.35, metalness: 0.6 }),
   // Translucent copies lie on or next to opaque surfaces (the ghost on the reconstruction, a comparison run on
-  // the main one): a depth offset towards the camera makes the coincident fragments always the translucent
-  // copy's, instead of alternating between the two from pixel to pixel and frame to frame (z-fighting).
+  // the main one): a depth offset away from the camera makes the coincident fragments always the opaque
+  // surface's, instead of alternating between the two from pixel to pixel and frame to frame (z-fighting),
+  // so that a copy shows where it departs from what it lies on.
   ghost: new THREE.MeshStandardMaterial({
     color: COLORS.ghost, transparent: true, opacity: 0.28, depthWrite: false,
+    polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 4,
+  }),
+  collision: new THREE.MeshStandardMaterial({
+    color: COLORS.collision, transparent: true, opacity: 0.4, depthWrite: false, roughness: 0.9,
     polygonOffset: true, polygonOffsetFactor: -1, polygonOffsetUnits: -4,
   }),
   force: new THREE.MeshStandardMaterial({ color: COLORS.force, roughness: 0.5, depthTest: false, transparent: true, opacity: 0.92 }),
@@ -312,7 +317,7 @@ const materials = {
 function tinted(color) {
   return new THREE.MeshStandardMaterial({
     color, transparent: true, opacity: 0.35, depthWrite: false, roughness: 0.8,
-    polygonOffset: true, polygonOffsetFactor: -1, polygonOffsetUnits: -4,
+    polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 4,
   });
 }
 function arrowTint(color) {
@@ -396,6 +401,30 @@ const entityColor = (name) => (name === (meta.models[0] && meta.models[0].name) 
 const runs = [];
 const tmpV = new THREE.Vector3(), tmpV2 = new THREE.Vector3(), tmpQ = new THREE.Quaternion(), tmpQ2 = new THREE.Quaternion();
 
+// A collision shape's mesh as a child of its link's group, placed by the page's `link_from_mesh` (the
+// capsule along its y axis, as three.js makes it); hidden until the layer is switched on.
+function addCollision(model, groups) {
+  const out = [];
+  for (const c of (model && model.collision) || []) {
+    const l = model.links.indexOf(c.link);
+    if (l < 0 || !groups[l]) continue;
+    let geom;
+    if (c.kind === 'sphere') geom = new THREE.SphereGeometry(c.radius, 24, 16);
+    else if (c.kind === 'capsule') geom = new THREE.CapsuleGeometry(c.radius, c.length, 8, 24);
+    else geom = new THREE.BoxGeometry(...c.size);
+    const mesh = new THREE.Mesh(geom, materials.collision);
+    const p = c.link_from_mesh;
+    mesh.position.set(p[0], p[1], p[2]);
+    mesh.quaternion.set(p[3], p[4], p[5], p[6]);
+    mesh.name = `collision: ${c.name}`;
+    mesh.renderOrder = 1;
+    mesh.visible = layers.collision;
+    groups[l].add(mesh);
+    out.push({ meta: c, mesh });
+  }
+  return out;
+}
+
 async function buildRuns(templates) {
   for (let i = 0; i < meta.runs.length; i++) {
     const r = meta.runs[i];
@@ -416,12 +445,14 @@ async function buildRuns(templates) {
         root.add(c);
         return c;
       });
+      // The controller's collision geometries, on the main run's entities only (the "collision geometry" layer).
+      const collision = main && !e.ghost ? addCollision(meta.models.find((m) => m.name === e.model), groups) : [];
       let com = null;
       if (e.com !== null && e.com !== undefined && !e.ghost) {
         com = new ComMarker(entityColor(e.model));
         root.add(com.group);
       }
-      return { meta: e, groups, com };
+      return { meta: e, groups, com, collision };
     });
     const arrows = r.arrows.map((a) => {
       const arrow = new Arrow(main ? materials.force : arrowTint(COLORS.runs[i % COLORS.runs.length]));
@@ -437,7 +468,7 @@ async function buildRuns(templates) {
   }
 }
 
-const layers = { forces: true, supports: true, com: true, ghost: true };
+const layers = { forces: true, supports: true, com: true, ghost: true, collision: false };
 
 function placeRun(run, t) {
   const b = bracket(run.times, t);
@@ -575,14 +606,16 @@ function buildPanel() {
     runsBox.appendChild(lab);
   }
   const layersBox = $('layers');
-  const names = { forces: 'contact forces', supports: 'support polygons', com: 'CoM and its ground projection', ghost: 'mocap reference (ghost)' };
+  const names = { forces: 'contact forces', supports: 'support polygons', com: 'CoM and its ground projection', ghost: 'mocap reference (ghost)', collision: 'collision geometry (controller)' };
   for (const k of Object.keys(layers)) {
     if (k === 'ghost' && !runs.some((r) => r.entities.some((e) => e.meta.ghost))) continue;
+    if (k === 'collision' && !runs.some((r) => r.entities.some((e) => e.collision.length))) continue;
     const lab = document.createElement('label');
     const cb = document.createElement('input');
     cb.type = 'checkbox';
     cb.checked = layers[k];
-    cb.addEventListener('change', () => { layers[k] = cb.checked; state.dirty = true; });
+    cb.addEventListener('change', () => { setLayer(k, cb.checked); });
+    layerBoxes[k] = cb;
     lab.append(cb, document.createTextNode(' ' + names[k]));
     layersBox.appendChild(lab);
   }
@@ -851,6 +884,14 @@ function readHash() {
 // The interface for tests and scripts
 
 const nextFrame = () => new Promise((r) => requestAnimationFrame(() => r()));
+const layerBoxes = {};
+function setLayer(k, on) {
+  layers[k] = on;
+  if (layerBoxes[k]) layerBoxes[k].checked = on;
+  if (k === 'collision') for (const r of runs) for (const e of r.entities) for (const c of e.collision) c.mesh.visible = on;
+  state.dirty = true;
+}
+
 function poseOf(obj) {
   obj.updateWorldMatrix(true, false);
   const p = new THREE.Vector3(), q = new THREE.Quaternion(), s = new THREE.Vector3();
@@ -882,6 +923,14 @@ Object.assign(api, {
       com: e.com && e.com.group.visible ? e.com.pos.toArray() : null,
     }])),
   })),
+  setLayer: (k, on) => { setLayer(k, on); render(); },
+  // The main run's collision meshes: entity, name, frame, kind and size, and the mesh's world placement
+  // [x, y, z, qx, qy, qz, qw] (m) read from the scene graph (whether the layer is shown or not).
+  drawnCollision: () => (runs[0] ? runs[0].entities.flatMap((e) => e.collision.map(({ meta: c, mesh }) => ({
+    entity: e.meta.name, name: c.name, frame: c.frame, kind: c.kind, frame_from_mesh: c.frame_from_mesh,
+    link: c.link, link_from_frame: c.link_from_frame,
+    visible: mesh.visible, pose: poseOf(mesh),
+  }))) : []),
   // Run i's drawn robot meshes, per URDF entity and link: each mesh's inlined file (`mesh/<key>`), its
   // vertex count and the box [min x, y, z, max x, y, z] (m) of its vertices in the link's frame, as drawn
   // (the visual's origin and scale applied), read from the scene graph.

@@ -458,6 +458,41 @@ pub(super) fn main_figures(
     Ok(())
 }
 
+/// The controller's collision geometries ([`super::system::collision_parts`]) as the replay draws them.
+fn collision_shapes(
+    profile: &super::robot::RobotProfile,
+    robot: &str,
+) -> Result<Vec<mrqp_replay::CollisionShape>, String> {
+    use mrqp_collision::Shape;
+    use mrqp_replay::{CollisionKind, CollisionShape};
+    let parts = super::system::collision_parts(profile).map_err(|e| e.to_string())?;
+    Ok(parts
+        .into_iter()
+        .filter_map(|p| {
+            let kind = match p.geometry.shape() {
+                Shape::Sphere { radius } => CollisionKind::Sphere { radius: *radius },
+                Shape::Capsule { a, b, radius } => CollisionKind::Capsule {
+                    a: a.to_array(),
+                    b: b.to_array(),
+                    radius: *radius,
+                },
+                Shape::Cuboid { half_extents } => CollisionKind::Box {
+                    half_extents: half_extents.to_array(),
+                },
+                // The scenarios have no hull; the page draws the three kinds above.
+                _ => return None,
+            };
+            Some(CollisionShape {
+                entity: if p.on_robot { robot } else { super::HUMAN }.to_string(),
+                frame: p.frame.to_string(),
+                name: p.name.to_string(),
+                kind,
+                frame_from_shape: *p.geometry.link_from_geometry(),
+            })
+        })
+        .collect())
+}
+
 /// Writes `<out_dir>/replay.html` from the runs' logs (named as [`run_scenario`] names them); the models are
 /// built again from `opts` (the take is read again for the human).
 fn write_replay(
@@ -548,6 +583,7 @@ fn write_replay(
             arrow("human_left_grip", HUMAN, at(HUMAN_PALMS[1])),
             arrow("human_hand_target", POLE, at(POLE)),
         ],
+        collision: collision_shapes(m.profile, robot)?,
         runs,
         summary: serde_json::to_value(summary).ok(),
         web_dir: None,

@@ -565,12 +565,23 @@ pub const COLLISION_DAMPER: DamperParams = DamperParams {
     damping_offset: 0.02,
 };
 
-fn collision_part(
-    b: &mut ControllerBuilder,
-    robot: EntityId,
-    human: EntityId,
-    profile: &RobotProfile,
-) -> Result<(), ScenarioError> {
+/// One collision geometry of the scenarios (see [`COLLISION_DAMPER`]): on the robot or on the human, the frame
+/// that carries it, its name.
+#[derive(Clone, Debug)]
+pub struct CollisionPart {
+    /// On the robot (`true`) or on the human.
+    pub on_robot: bool,
+    /// The frame of the entity's model that carries it.
+    pub frame: &'static str,
+    /// Its name (`right_palm`, ..., `head`).
+    pub name: &'static str,
+    /// The shape and its placement in `frame`.
+    pub geometry: Geometry,
+}
+
+/// The robot's collision geometries (palms, chest) and the human's (torso, head), for the profile's robot:
+/// the controller keeps every robot part away from every human part; the replay draws them.
+pub fn collision_parts(profile: &RobotProfile) -> Result<Vec<CollisionPart>, ScenarioError> {
     let palm = Geometry::sphere(0.06, Se3::IDENTITY)?;
     let ([hx, hy, hz], [cx, cy, cz]) = (profile.chest_half, profile.chest_centre);
     let chest = Geometry::cuboid(
@@ -585,27 +596,45 @@ fn collision_part(
         Se3::IDENTITY,
     )?;
     let head = Geometry::sphere(0.1, Se3::from_translation(Vec3::new(0.0, 0.0, 0.1)))?;
-    let robot_parts = [
-        (
-            "right_palm",
-            b.add_collision_geometry(robot, palms[0], "right_palm", palm.clone()),
-        ),
-        (
-            "left_palm",
-            b.add_collision_geometry(robot, palms[1], "left_palm", palm),
-        ),
-        (
-            "chest",
-            b.add_collision_geometry(robot, profile.chest_link, "chest", chest),
-        ),
-    ];
-    let human_parts = [
-        ("torso", b.add_collision_geometry(human, "T8", "torso", torso)),
-        ("head", b.add_collision_geometry(human, "Head", "head", head)),
-    ];
-    for (r, gr) in robot_parts {
-        for (h, gh) in human_parts {
-            b.add_collision_avoidance(format!("{r}_{h}"), gr, gh, COLLISION_DAMPER);
+    let part = |on_robot, frame, name, geometry| CollisionPart {
+        on_robot,
+        frame,
+        name,
+        geometry,
+    };
+    Ok(vec![
+        part(true, palms[0], "right_palm", palm.clone()),
+        part(true, palms[1], "left_palm", palm),
+        part(true, profile.chest_link, "chest", chest),
+        part(false, "T8", "torso", torso),
+        part(false, "Head", "head", head),
+    ])
+}
+
+fn collision_part(
+    b: &mut ControllerBuilder,
+    robot: EntityId,
+    human: EntityId,
+    profile: &RobotProfile,
+) -> Result<(), ScenarioError> {
+    let mut robot_parts = Vec::new();
+    let mut human_parts = Vec::new();
+    for p in collision_parts(profile)? {
+        if p.on_robot {
+            robot_parts.push((
+                p.name,
+                b.add_collision_geometry(robot, p.frame, p.name, p.geometry),
+            ));
+        } else {
+            human_parts.push((
+                p.name,
+                b.add_collision_geometry(human, p.frame, p.name, p.geometry),
+            ));
+        }
+    }
+    for (r, gr) in &robot_parts {
+        for (h, gh) in &human_parts {
+            b.add_collision_avoidance(format!("{r}_{h}"), *gr, *gh, COLLISION_DAMPER);
         }
     }
     Ok(())
