@@ -18,12 +18,7 @@ pub(crate) fn composite_inertias_and_jacobians(model: &Model, data: &mut Data, q
     for i in 1..model.njoints {
         o = joint_placement(model, data, q, i, &o);
         data.world_composite_inertia[i] = OriginInertia::from_placed(&o, &model.inertias[i]);
-        let jt = model.joints[i];
-        let iv = model.idx_v[i];
-        for k in 0..model.nvs[i] {
-            jt.world_subspace_column(&o, k)
-                .write_to(&mut data.jacobian_world[6 * (iv + k)..6 * (iv + k) + 6]);
-        }
+        crate::jacobian::write_world_columns(model, data, i, &o);
     }
     data.world_composite_inertia[0] = OriginInertia::ZERO;
 }

@@ -31,14 +31,20 @@ pub fn compute_joint_jacobians(model: &Model, data: &mut Data, q: &[f64]) -> Res
     let mut o = Se3::IDENTITY;
     for i in 1..model.njoints {
         o = joint_placement(model, data, q, i, &o);
-        let jt = model.joints[i];
-        let iv = model.idx_v[i];
-        for k in 0..model.nvs[i] {
-            let col = jt.world_subspace_column(&o, k);
-            col.write_to(&mut data.jacobian_world[6 * (iv + k)..6 * (iv + k) + 6]);
-        }
+        write_world_columns(model, data, i, &o);
     }
     Ok(())
+}
+
+/// Writes the columns of joint `i` of the joint Jacobians (`world_from_joint · S`) from its world placement `o`.
+#[inline(always)]
+pub(crate) fn write_world_columns(model: &Model, data: &mut Data, i: usize, o: &Se3) {
+    let jt = model.joints[i];
+    let (iv, nvi) = (model.idx_v[i], model.nvs[i]);
+    let (cols, _) = data.jacobian_world[6 * iv..6 * (iv + nvi)].as_chunks_mut::<6>();
+    for (k, c) in cols.iter_mut().enumerate() {
+        *c = jt.world_subspace_column(o, k).to_array();
+    }
 }
 
 fn express(rf: ReferenceFrame, world_from_frame: &Se3, m: &Motion) -> Motion {

@@ -152,7 +152,12 @@ impl JointType {
                 placement.rotation,
                 placement.translation + placement.rotation * (ax.vector() * q[0]),
             ),
-            _ => *placement * self.transform(q),
+            // A ball joint does not move the joint origin: `P · (R(q), 0) = (P_R R(q), P_t)`.
+            JointType::Spherical => Se3::new(
+                placement.rotation * Quat::from_xyzw(&q[0..4]).to_rotation(),
+                placement.translation,
+            ),
+            JointType::FreeFlyer => *placement * self.transform(q),
         }
     }
     /// Column `k` of `S` mapped to the world by `world_from_joint` (`world_from_joint · S_k`), without the
