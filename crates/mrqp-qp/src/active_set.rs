@@ -429,6 +429,10 @@ impl Workspace {
         }
         for b in 0..self.block_start.len() - 1 {
             let (s, e) = (self.block_start[b], self.block_start[b + 1]);
+            if e - s == 1 {
+                // 1 × 1 blocks (a diagonal force regularisation has one per coefficient): below.
+                continue;
+            }
             self.touching.clear();
             for i in 0..n_gen {
                 let (f, l) = self.raw_range[i];
@@ -457,6 +461,20 @@ impl Workspace {
         }
         for i in 0..n_gen {
             let (first, last) = self.raw_range[i];
+            if first < last {
+                // The 1 × 1 blocks in the column's range: one division each.
+                let stop = self.block_start[self.block_of[last - 1] + 1];
+                let col = self.mt.col_as_slice_mut(i);
+                let mut k = first;
+                while k < stop {
+                    let b = self.block_of[k];
+                    let e = self.block_start[b + 1];
+                    if e - self.block_start[b] == 1 && col[k] != 0.0 {
+                        col[k] /= self.lh[(k, k)];
+                    }
+                    k = e;
+                }
+            }
             let col = self.mt.col_as_slice(i);
             let end = if first < last {
                 let stop = self.block_start[self.block_of[last - 1] + 1];
