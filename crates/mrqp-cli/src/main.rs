@@ -20,14 +20,18 @@ use anyhow::{Context, Result, bail};
 use clap::{CommandFactory, Parser, Subcommand, ValueEnum};
 use mrqp_scenario::report::error_chain;
 use mrqp_scenario::run::robot::{JVRC1, RobotProfile};
-use mrqp_scenario::run::{ComTarget, ControlMode, HumanDrive, Method, RunOptions, Tuning, run_scenario};
+use mrqp_scenario::run::{
+    ComTarget, ControlMode, HumanDrive, Method, MocapInput, RunOptions, Tuning, run_scenario,
+};
 use mrqp_scenario::spec::ScenarioSpec;
 
 /// The exit codes, as `--help` states them.
 const EXIT_CODES: &str = "Exit status: 0 done; 1 the run failed or stopped early (the outputs it had are \
                           written); 2 a usage error (an unknown option, a value out of its range).";
 
-use mrqp_scenario::spec::{DURATION_S, HEIGHT_M, LEAN_SCALE, MASS_KG, PHYSICS_STEP_S, RATE_HZ};
+use mrqp_scenario::spec::{
+    DURATION_S, HEIGHT_M, LEAN_SCALE, MASS_KG, PHYSICS_STEP_S, RATE_HZ, parse_unit, parse_up,
+};
 
 #[derive(Parser)]
 #[command(
@@ -140,6 +144,18 @@ struct RunArgs {
     /// content) (default: the scenario's shipped take).
     #[arg(long, value_name = "FILE")]
     mocap: Option<PathBuf>,
+    /// Hold untracked legs standing (an MVN UpperBody take): the legs straight below the recorded pelvis,
+    /// the pelvis at the standing legs' height (mrqp_mocap::legs); a take with tracked legs is used as
+    /// recorded.
+    #[arg(long)]
+    legs_standing: bool,
+    /// A BVH take's up axis, instead of the one detected from its rest pose.
+    #[arg(long, value_name = "AXIS", value_parser = parse_up)]
+    mocap_up: Option<mrqp_scenario::spec::UpAxis>,
+    /// A BVH take's length unit: m, dm, cm, mm, inch, ft or cmu (1/0.45 inch), instead of the one detected
+    /// from the stature.
+    #[arg(long, value_name = "UNIT", value_parser = parse_unit)]
+    mocap_unit: Option<f64>,
     /// Output folder (default: target/scenarios/<scenario>-<method>-<rate>hz[-mujoco-<control>]).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
@@ -351,7 +367,13 @@ fn options(a: &RunArgs) -> Result<(RunOptions, PathBuf)> {
             rate_hz: a.rate,
             robot_urdf,
             mocap,
-            mocap_input: Default::default(),
+            mocap_input: {
+                let mut m = MocapInput::default();
+                m.legs_standing = a.legs_standing;
+                m.skeleton.up = a.mocap_up;
+                m.skeleton.length_unit_m = a.mocap_unit;
+                m
+            },
             height_m: height,
             mass_kg: a.mass,
             sex,

@@ -126,9 +126,52 @@ fn bend_deg(clip_frame: &crate::Frame, a: usize, b: usize) -> f64 {
     za.dot(zb).clamp(-1.0, 1.0).acos().to_degrees()
 }
 
+/// How a take will be used, for [`check_take_with`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct CheckOptions {
+    /// The legs are held standing ([`crate::legs::hold_legs_standing`], already applied to the clip): an
+    /// upper-body take is then a warning, not a refusal.
+    pub legs_standing: bool,
+}
+
+impl CheckOptions {
+    /// With the legs held standing (or not).
+    pub fn legs_standing(legs_standing: bool) -> Self {
+        CheckOptions { legs_standing }
+    }
+}
+
+/// True when the take's legs are not tracked: MVN's `UpperBody` configuration, or a pelvis that stays at
+/// the origin (see the module docs).
+pub fn legs_untracked(clip: &Clip) -> bool {
+    let upper_config = clip
+        .subject()
+        .configuration
+        .as_deref()
+        .is_some_and(|c| c.to_ascii_lowercase().contains("upperbody"));
+    let Some(first) = clip.frames.first() else {
+        return upper_config;
+    };
+    let Some(&p0) = first.position.first() else {
+        return upper_config;
+    };
+    let pelvis_still = clip
+        .frames
+        .iter()
+        .all(|f| f.position.first().is_some_and(|p| (*p - p0).norm() < 1e-3));
+    upper_config || (pelvis_still && p0.norm() < 0.05)
+}
+
 /// Checks a take (see the module docs); `stature_m`: the subject's stature when known (else estimated from
 /// the subject's points, [`crate::retarget::estimate_height`]).
 pub fn check_take(clip: &Clip, stature_m: Option<f64>) -> TakeCheck {
+    check_take_with(clip, stature_m, &CheckOptions::default())
+}
+
+/// [`check_take`] for a take used as `opts` says (an upper-body take whose legs are held standing is
+/// accepted with a note).
+pub fn check_take_with(clip: &Clip, stature_m: Option<f64>, opts: &CheckOptions) -> TakeCheck {
     let subject = clip.subject();
     let mut issues = Vec::new();
     let mut push = |kind, severity, message: String| {
@@ -191,18 +234,29 @@ pub fn check_take(clip: &Clip, stature_m: Option<f64>) -> TakeCheck {
     let p0 = first.position[0];
     let pelvis_still = clip.frames.iter().all(|f| (f.position[0] - p0).norm() < 1e-3);
     let pelvis_fixed = pelvis_still && p0.norm() < 0.05;
-    if upper_config || pelvis_fixed {
+    let why = if upper_config {
+        "MVN UpperBody configuration"
+    } else {
+        "the pelvis stays at the origin"
+    };
+    if opts.legs_standing {
+        push(
+            IssueKind::UpperBodyOnly,
+            Severity::Warning,
+            format!(
+                "the legs are not tracked: they are held standing (--legs-standing), the pelvis at the standing \
+                 legs' height, {:.3} m",
+                p0.z
+            ),
+        );
+    } else if upper_config || pelvis_fixed {
         push(
             IssueKind::UpperBodyOnly,
             Severity::Refusal,
             format!(
-                "the legs are not tracked ({}): a scenario needs the feet and the pelvis; record with MVN's FullBody \
-                 configuration (the scenarios cannot hold untracked legs standing yet)",
-                if upper_config {
-                    "MVN UpperBody configuration"
-                } else {
-                    "the pelvis stays at the origin"
-                }
+                "the legs are not tracked ({why}): a scenario needs the feet and the pelvis; record with MVN's \
+                 FullBody configuration, or hold the legs standing under the tracked upper body with \
+                 --legs-standing (a scenario file's mocap.legs = \"standing\")"
             ),
         );
     }
@@ -217,7 +271,7 @@ pub fn check_take(clip: &Clip, stature_m: Option<f64>) -> TakeCheck {
     }
     report.lowest_foot_m = lowest;
     report.pelvis_height_m = p0.z;
-    if !upper_config && !pelvis_fixed {
+    if (!upper_config && !pelvis_fixed) || opts.legs_standing {
         if lowest > 0.10 {
             push(
                 IssueKind::OffTheGround,

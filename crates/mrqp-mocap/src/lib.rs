@@ -51,6 +51,7 @@ pub mod clip;
 pub mod convention;
 pub mod error;
 pub mod info;
+pub mod legs;
 pub mod mvn;
 pub mod mvnx;
 pub mod retarget;

@@ -146,6 +146,40 @@ impl UpAxis {
     }
 }
 
+impl UpAxis {
+    /// `y` or `z` (either case); `None` for anything else.
+    pub fn parse(s: &str) -> Option<UpAxis> {
+        match s {
+            "y" | "Y" => Some(UpAxis::Y),
+            "z" | "Z" => Some(UpAxis::Z),
+            _ => None,
+        }
+    }
+}
+
+/// The length units a BVH take may be declared in (`--mocap-unit`), with their size in metres: the SI
+/// ones, the international inch and foot (exactly 0.0254 m and 0.3048 m since 1959), and CMU's ASF unit
+/// (`:units length 0.45`: 1/0.45 inch).
+pub const UNIT_NAMES: [(&str, f64); 7] = [
+    ("m", 1.0),
+    ("dm", 0.1),
+    ("cm", 0.01),
+    ("mm", 0.001),
+    ("inch", 0.0254),
+    ("ft", 0.3048),
+    ("cmu", 0.0254 / 0.45),
+];
+
+/// Metres per `name` ([`UNIT_NAMES`]; `in` and `foot` also accepted); `None` for an unknown unit.
+pub fn length_unit_m(name: &str) -> Option<f64> {
+    let name = match name {
+        "in" => "inch",
+        "foot" | "feet" => "ft",
+        other => other,
+    };
+    UNIT_NAMES.iter().find(|(n, _)| *n == name).map(|(_, m)| *m)
+}
+
 /// Overrides of what the skeleton map detects.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SkeletonOptions {

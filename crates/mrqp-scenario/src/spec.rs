@@ -7,6 +7,10 @@
 //! method = "single"                   # or "cascaded" (paper, section III-B)
 //! rate_hz = 200.0
 //! # mocap = "my-take.mvnx"            # relative to this file; default: the scenario's shipped take
+//! # mocap.file = "upper-body.bvh"     # or as a table with the take's options:
+//! # mocap.legs = "standing"           #   hold untracked legs standing (MVN UpperBody takes)
+//! # mocap.up = "z"                    #   a BVH take's up axis, y or z (default: detected)
+//! # mocap.unit = "cm"                 #   its length unit, m dm cm mm inch ft cmu (default: detected)
 //! # duration_s = 5.0                  # default: the whole take
 //! [robot]
 //! model = "jvrc1"                     # or "talos"; from the model cache (`cargo xtask models`)
@@ -29,6 +33,8 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
+
+pub use mrqp_mocap::UpAxis;
 
 use crate::report::Range;
 use crate::run::Tuning;
@@ -119,6 +125,18 @@ pub struct SimulatorSpec {
     pub step_s: Option<f64>,
 }
 
+/// The `mocap` table's options (`mocap.legs = "standing"`, `mocap.up = "y"`, `mocap.unit = "cm"`), beside its
+/// `mocap.file`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MocapOptionsSpec {
+    /// `"standing"`: hold untracked legs standing (an MVN `UpperBody` take); `"tracked"`: as recorded.
+    pub legs: Option<String>,
+    /// A BVH take's up axis, `"y"` or `"z"` (default: detected).
+    pub up: Option<String>,
+    /// A BVH take's length unit ([`parse_unit`]; default: detected).
+    pub unit: Option<String>,
+}
+
 /// A scenario file (see the [module docs](self)).
 #[derive(Clone, Debug, Default, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -129,8 +147,12 @@ pub struct ScenarioSpec {
     pub method: Option<String>,
     /// Control rate (Hz).
     pub rate_hz: Option<f64>,
-    /// The take (MVNX), relative to the file.
+    /// The take (MVNX or BVH), relative to the file: `mocap = "take.bvh"`, or `mocap.file = "take.bvh"`
+    /// beside the options of [`ScenarioSpec::mocap_options`].
     pub mocap: Option<PathBuf>,
+    /// How the take is read and used: `mocap.legs`, `mocap.up`, `mocap.unit`.
+    #[serde(skip)]
+    pub mocap_options: MocapOptionsSpec,
     /// Stop after this much of the take (s).
     pub duration_s: Option<f64>,
     /// Scale of the take's motion about its first frame.
@@ -175,6 +197,20 @@ pub const PHYSICS_STEP_S: Range = Range::above(0.0, 0.002, "s");
 /// (the CoM 4.5 cm out of the support) becomes 45 cm, beyond any foothold, so larger scales only measure
 /// the inverse kinematics failing.
 pub const LEAN_SCALE: Range = Range::closed(0.0, 10.0, "");
+/// A BVH take's up axis (`--mocap-up`, `mocap.up`): `y` or `z`.
+pub fn parse_up(s: &str) -> Result<mrqp_mocap::UpAxis, String> {
+    mrqp_mocap::UpAxis::parse(s).ok_or_else(|| format!("`{s}` is not an up axis: give y or z"))
+}
+
+/// A BVH take's length unit (`--mocap-unit`, `mocap.unit`), in metres: a name of
+/// [`mrqp_mocap::skeleton::UNIT_NAMES`].
+pub fn parse_unit(s: &str) -> Result<f64, String> {
+    mrqp_mocap::skeleton::length_unit_m(s).ok_or_else(|| {
+        let names: Vec<&str> = mrqp_mocap::skeleton::UNIT_NAMES.iter().map(|(n, _)| *n).collect();
+        format!("`{s}` is not a length unit: give one of {}", names.join(", "))
+    })
+}
+
 /// Weights, stiffnesses, dampings: non-negative and finite.
 const NON_NEGATIVE: Range = Range::closed(0.0, f64::MAX, "");
 
@@ -196,6 +232,11 @@ fn line_of(text: &str, key: &str) -> Option<usize> {
         let k = k.trim();
         let here: Vec<&str> = table.iter().map(String::as_str).collect();
         if here == tables && k == *last {
+            return Some(i + 1);
+        }
+        // A dotted key `mocap.legs = ...` (in its table, or at the top level).
+        let dotted: Vec<&str> = here.iter().copied().chain(k.split('.').map(str::trim)).collect();
+        if k.contains('.') && dotted == parts {
             return Some(i + 1);
         }
         // An inline table `name = { last = ... }` inside `tables[..n-1]`.
@@ -274,6 +315,30 @@ impl ScenarioSpec {
         for s in sets {
             set(&mut table, s)?;
         }
+        // `mocap` is a file name, or a table of the file and its options: the options come out here.
+        let mut mocap_options = MocapOptionsSpec::default();
+        if let Some(toml::Value::Table(m)) = table.get("mocap").cloned() {
+            let bad = |key: &str, message: String| SpecError {
+                origin: origin.to_string(),
+                line: line_of(text, &format!("mocap.{key}")).or_else(|| line_of(text, "mocap")),
+                message: format!("`mocap.{key}` {message}"),
+            };
+            table.remove("mocap");
+            for (k, v) in m {
+                let toml::Value::String(v) = v else {
+                    return Err(bad(&k, format!("must be a string, got {v}")));
+                };
+                match k.as_str() {
+                    "file" => {
+                        table.insert("mocap".to_string(), toml::Value::String(v));
+                    }
+                    "legs" => mocap_options.legs = Some(v),
+                    "up" => mocap_options.up = Some(v),
+                    "unit" => mocap_options.unit = Some(v),
+                    _ => return Err(bad(&k, "is not a key: give file, legs, up or unit".to_string())),
+                }
+            }
+        }
         let mut spec = ScenarioSpec::deserialize(toml::Value::Table(table)).map_err(|e| {
             let key = e.message().to_string();
             SpecError {
@@ -283,6 +348,7 @@ impl ScenarioSpec {
             }
         })?;
         spec.base_dir = base_dir;
+        spec.mocap_options = mocap_options;
         spec.check().map_err(|(key, message)| {
             let set = sets
                 .iter()
@@ -306,6 +372,14 @@ impl ScenarioSpec {
             )),
             _ => Ok(()),
         };
+        let m = &self.mocap_options;
+        one_of("mocap.legs", &m.legs, &["standing", "tracked"])?;
+        if let Some(up) = &m.up {
+            parse_up(up).map_err(|e| ("mocap.up".to_string(), e))?;
+        }
+        if let Some(unit) = &m.unit {
+            parse_unit(unit).map_err(|e| ("mocap.unit".to_string(), e))?;
+        }
         let range = |key: &str, v: Option<f64>, r: &Range| match v {
             Some(x) if !r.contains(x) => Err((key.to_string(), format!("must be in {r}, got {x}"))),
             _ => Ok(()),
@@ -422,6 +496,12 @@ impl ScenarioSpec {
         if let Some(v) = &self.mocap {
             push("mocap", path(v));
         }
+        if let Some(v) = &self.mocap_options.up {
+            push("mocap-up", v.clone());
+        }
+        if let Some(v) = &self.mocap_options.unit {
+            push("mocap-unit", v.clone());
+        }
         if let Some(v) = self.duration_s {
             push("duration", v.to_string());
         }
@@ -457,6 +537,9 @@ impl ScenarioSpec {
         }
         if let Some(v) = self.simulator.step_s {
             push("physics-step", v.to_string());
+        }
+        if self.mocap_options.legs.as_deref() == Some("standing") {
+            a.push("--legs-standing".to_string());
         }
         a
     }
@@ -558,5 +641,44 @@ mod tests {
             )
             .is_err()
         );
+    }
+
+    #[test]
+    fn the_mocap_table_gives_the_file_and_its_options() {
+        let text = "scenario = \"balance-assist\"\nmocap.file = \"takes/u.bvh\"\nmocap.legs = \"standing\"\n\
+                    mocap.up = \"z\"\nmocap.unit = \"cm\"\n";
+        let spec = parse(text, &[]).unwrap();
+        let args = spec.to_args();
+        for want in [
+            &["--mocap", "/base/takes/u.bvh"][..],
+            &["--mocap-up", "z"],
+            &["--mocap-unit", "cm"],
+            &["--legs-standing"],
+        ] {
+            assert!(
+                args.windows(want.len()).any(|w| w == want),
+                "{want:?} in {args:?}"
+            );
+        }
+        // A plain file name has no options.
+        let plain = parse("scenario = \"balance-assist\"\nmocap = \"a.mvnx\"\n", &[]).unwrap();
+        assert_eq!(plain.mocap_options, MocapOptionsSpec::default());
+        assert!(
+            !plain
+                .to_args()
+                .iter()
+                .any(|a| a.starts_with("--legs") || a.starts_with("--mocap-u"))
+        );
+        // Wrong values and keys are refused with the line and the key.
+        for (bad, key, line) in [
+            ("mocap.legs = \"sitting\"", "mocap.legs", 2),
+            ("mocap.up = \"x\"", "mocap.up", 2),
+            ("mocap.unit = \"furlong\"", "mocap.unit", 2),
+            ("mocap.speed = \"fast\"", "mocap.speed", 2),
+        ] {
+            let e = parse(&format!("scenario = \"balance-assist\"\n{bad}\n"), &[]).unwrap_err();
+            assert!(e.message.contains(&format!("`{key}`")), "{e}");
+            assert_eq!(e.line, Some(line), "{e}");
+        }
     }
 }

@@ -178,6 +178,9 @@ pub struct RunOptions {
 pub struct MocapInput {
     /// Overrides of the BVH skeleton map's detected up axis and length unit ([`mrqp_mocap::skeleton`]).
     pub skeleton: mrqp_mocap::SkeletonOptions,
+    /// Hold untracked legs (MVN's `UpperBody` take) standing ([`mrqp_mocap::legs`]); a take whose legs are
+    /// tracked is used as recorded.
+    pub legs_standing: bool,
 }
 
 /// The robot's CoM target during a run.
@@ -280,9 +283,17 @@ fn read_take(opts: &RunOptions) -> Result<(mrqp_mocap::Clip, mrqp_human::HumanMo
     let take = mrqp_mocap::TakeOptions {
         skeleton: opts.mocap_input.skeleton.clone(),
     };
-    let clip = mrqp_mocap::read_take(&opts.mocap, &take)?;
+    let mut clip = mrqp_mocap::read_take(&opts.mocap, &take)?;
+    let legs_standing = opts.mocap_input.legs_standing && mrqp_mocap::check::legs_untracked(&clip);
+    if legs_standing {
+        mrqp_mocap::legs::hold_legs_standing(&mut clip)?;
+    }
     // Before any work: can the take drive a scenario (full body, on the ground, not seated, rate, gaps)?
-    let check = mrqp_mocap::check::check_take(&clip, opts.height_m);
+    let check = mrqp_mocap::check::check_take_with(
+        &clip,
+        opts.height_m,
+        &mrqp_mocap::check::CheckOptions::legs_standing(legs_standing),
+    );
     if !check.can_drive() {
         return Err(ScenarioError::TakeCannotDrive {
             file: opts.mocap.clone(),
