@@ -25,6 +25,42 @@ fn spd_inverse(d: &mut [f64; 36], k: usize, tol: f64) -> Result<(), f64> {
         d[0] = 1.0 / d[0];
         return Ok(());
     }
+    if k == 3 {
+        // Ball joints: the same pivots as the Cholesky factorisation below (its squared diagonal, LDLᵀ's D:
+        // d₀₀, m₂ / d₀₀, det / m₂ with m₂ the leading 2 × 2 minor), then the inverse by cofactors (no square
+        // root, one division).
+        let m = *d;
+        let (a, b, c, e, f, i) = (m[0], m[1], m[2], m[4], m[5], m[8]);
+        if a.is_nan() || a <= tol {
+            return Err(a);
+        }
+        let m2 = a * e - b * b;
+        let p2 = m2 / a;
+        if p2.is_nan() || p2 <= tol {
+            return Err(p2);
+        }
+        let (c00, c01, c02) = (e * i - f * f, c * f - b * i, b * f - c * e);
+        let det = a * c00 + b * c01 + c * c02;
+        let p3 = det / m2;
+        if p3.is_nan() || p3 <= tol {
+            return Err(p3);
+        }
+        let inv = 1.0 / det;
+        let (c11, c12, c22) = (a * i - c * c, b * c - a * f, m2);
+        *d = [0.0; 36];
+        d[..9].copy_from_slice(&[
+            c00 * inv,
+            c01 * inv,
+            c02 * inv,
+            c01 * inv,
+            c11 * inv,
+            c12 * inv,
+            c02 * inv,
+            c12 * inv,
+            c22 * inv,
+        ]);
+        return Ok(());
+    }
     // Cholesky L (lower) in l.
     let mut l = [0.0; 36];
     for i in 0..k {
