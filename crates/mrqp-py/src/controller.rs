@@ -48,18 +48,18 @@ macro_rules! handle {
     ($py:ident, $name:literal, $inner:ty, $doc:literal) => {
         #[doc = $doc]
         #[pyclass(name = $name, module = "mrqp", frozen, from_py_object)]
-        #[derive(Clone, Copy)]
+        #[derive(Clone)]
         pub(crate) struct $py {
             id: $inner,
             /// The task's or contact's name (for display only: the handle, not the name, selects it).
-            name: &'static str,
+            name: Arc<str>,
         }
         #[pymethods]
         impl $py {
             /// The task's or contact's name (for display; the handle itself selects it).
             #[getter]
-            fn name(&self) -> &'static str {
-                self.name
+            fn name(&self) -> &str {
+                &self.name
             }
             fn __repr__(&self) -> String {
                 format!("{}('{}')", $name, self.name)
@@ -172,9 +172,9 @@ pub(crate) struct PyController {
     human_model: Option<Arc<Model>>,
 }
 
-/// Names the handles keep (static, so that a handle is plain data).
-fn leak_name(name: &str) -> &'static str {
-    Box::leak(name.to_string().into_boxed_str())
+/// The name a handle keeps for display.
+fn handle_name(name: &str) -> Arc<str> {
+    Arc::from(name)
 }
 
 fn status_name(s: mrqp::SolveStatus) -> &'static str {
@@ -326,24 +326,24 @@ impl PyController {
         let handles = Handles {
             robot_com: PyComTaskId {
                 id: h.robot_com,
-                name: leak_name(&name_of(h.robot_com.index(), "task")),
+                name: handle_name(&name_of(h.robot_com.index(), "task")),
             },
             robot_hands: h.robot_hands.map(|id| PyMirroredHandTaskId {
                 id,
-                name: leak_name(&name_of(id.index(), "task")),
+                name: handle_name(&name_of(id.index(), "task")),
             }),
             robot_grips: h.robot_grips.map(|id| PyContactId {
                 id,
-                name: leak_name(&name_of(id.index(), "contact")),
+                name: handle_name(&name_of(id.index(), "contact")),
             }),
             human_posture: h.human.map(|t| PyPostureTaskId {
                 id: t.posture,
-                name: leak_name(&name_of(t.posture.index(), "task")),
+                name: handle_name(&name_of(t.posture.index(), "task")),
             }),
             human_palms: h.human.map(|t| {
                 t.palms.map(|id| PyFramePoseTaskId {
                     id,
-                    name: leak_name(&name_of(id.index(), "task")),
+                    name: handle_name(&name_of(id.index(), "task")),
                 })
             }),
         };
@@ -604,27 +604,32 @@ impl PyController {
     /// The robot's CoM task.
     #[getter]
     fn robot_com(&self) -> PyComTaskId {
-        self.handles.robot_com
+        self.handles.robot_com.clone()
     }
     /// The robot's mirrored-hand tasks (right, left).
     #[getter]
     fn robot_hands(&self) -> (PyMirroredHandTaskId, PyMirroredHandTaskId) {
-        (self.handles.robot_hands[0], self.handles.robot_hands[1])
+        let [r, l] = &self.handles.robot_hands;
+        (r.clone(), l.clone())
     }
     /// The robot's grips on the pole (right, left), inactive until the grasp.
     #[getter]
     fn robot_grips(&self) -> (PyContactId, PyContactId) {
-        (self.handles.robot_grips[0], self.handles.robot_grips[1])
+        let [r, l] = &self.handles.robot_grips;
+        (r.clone(), l.clone())
     }
     /// The human's whole-body posture task (`None` for the hand-target method, which has no human).
     #[getter]
     fn human_posture(&self) -> Option<PyPostureTaskId> {
-        self.handles.human_posture
+        self.handles.human_posture.clone()
     }
     /// The human's palm pose tasks (right, left), or `None`.
     #[getter]
     fn human_palms(&self) -> Option<(PyFramePoseTaskId, PyFramePoseTaskId)> {
-        self.handles.human_palms.map(|p| (p[0], p[1]))
+        self.handles
+            .human_palms
+            .as_ref()
+            .map(|[r, l]| (r.clone(), l.clone()))
     }
 
     /// One control tick. `states`: one `(q, v)` pair per entity in `entity_names` order (float64 arrays of
