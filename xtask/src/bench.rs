@@ -305,7 +305,10 @@ pub struct CppRun {
 pub type PinocchioCpp = std::result::Result<CppRun, String>;
 
 /// One model's output of the C++ program: `(model, version, RNEA error, [(id, µs)])`.
-pub fn parse_cpp_output(text: &str) -> Result<(String, String, f64, Vec<(String, f64)>)> {
+pub type CppOutput = (String, String, f64, Vec<(String, f64)>);
+
+/// Parses and checks one model's output of the C++ program.
+pub fn parse_cpp_output(text: &str) -> Result<CppOutput> {
     let v: Value = serde_json::from_str(text.trim()).context("the C++ program printed invalid JSON")?;
     let field = |k: &str| {
         v.get(k)
