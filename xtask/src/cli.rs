@@ -230,7 +230,10 @@ pub enum Command {
     ///
     /// Creates target/python-venv (once), installs pinned maturin, numpy, pytest, pin (Pinocchio) and pandas,
     /// builds the abi3 wheel (`maturin build --release`) into target/wheels, installs it and runs pytest on
-    /// crates/mrqp-py/tests_py with the arguments given (e.g. `-k dynamics`).
+    /// crates/mrqp-py/tests_py with the arguments given (e.g. `-k dynamics`). With no arguments the run also
+    /// checks `pip install crates/mrqp-py` in a fresh venv (target/python-pip-check). `--bench [--quick]` as
+    /// the only arguments runs the per-call overhead benchmark (crates/mrqp-py/tools/bench_overhead.py,
+    /// beside Pinocchio's binding and its C++) instead of the tests.
     #[command(after_help = AFTER_HELP)]
     Python {
         /// Arguments for pytest.
