@@ -37,3 +37,41 @@ fn a_frame_time_with_an_infinite_rate_or_overflowing_time_stamps_is_refused() {
         assert!(clip.frames.iter().all(|f| f.time_ms.is_finite()), "{time}");
     }
 }
+
+/// The three-frame MVNX seed of `fuzz/corpus/mvnx/` with `comment` as the file's `<comment>`.
+fn mvnx_with_comment(comment: &str) -> std::path::PathBuf {
+    let seed = mrqp_test_support::workspace_root().join("fuzz/corpus/mvnx/balance-assist-3-frames-v4.mvnx");
+    let text = std::fs::read_to_string(seed).unwrap().replacen(
+        "<comment>synthetic motion `balance-assist` (mrqp, cargo xtask mocap synth balance-assist)</comment>",
+        &format!("<comment>{comment}</comment>"),
+        1,
+    );
+    assert!(text.contains(comment));
+    let dir = tempfile::tempdir().unwrap().keep();
+    let path = dir.join("comment.mvnx");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn cdata_in_a_comment_is_kept_verbatim_and_entities_are_resolved_once() {
+    // Noticed while fuzzing: `<![CDATA[a & b]]>` was refused ("Cannot find ';' after '&'"): the CDATA
+    // section was unescaped with the text around it.
+    let cases = [
+        ("<![CDATA[a & b]]>", "a & b"),
+        ("<![CDATA[&lt; stays]]>", "&lt; stays"),
+        ("x &amp; <![CDATA[&]]> &#38; &lt;", "x & & & <"),
+        // The controls: plain text with the predefined entities, as before.
+        ("a &amp; b", "a & b"),
+        ("&quot;q&quot; &apos;", "\"q\" '"),
+    ];
+    for (comment, want) in cases {
+        let clip = mrqp_mocap::mvnx::read_clip(mvnx_with_comment(comment)).unwrap();
+        assert_eq!(clip.header.comment.as_deref(), Some(want), "{comment}");
+    }
+    // An entity XML does not define is still refused, naming it and the file.
+    let e = mrqp_mocap::mvnx::read_clip(mvnx_with_comment("a &bogus; b"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("&bogus;") && e.contains("comment.mvnx"), "{e}");
+}

@@ -243,6 +243,8 @@ pub struct MvnxReader<R: BufRead> {
     buf: Vec<u8>,
     text: Vec<u8>,
     collecting: bool,
+    /// An entity reference in the collected text that XML does not define (`&name;`), if any.
+    bad_entity: Option<String>,
     last_empty: bool,
     attrs: Vec<(String, String)>,
     other_name: String,
@@ -299,6 +301,7 @@ impl<R: BufRead> MvnxReader<R> {
             buf: Vec::with_capacity(4096),
             text: Vec::with_capacity(4096),
             collecting: false,
+            bad_entity: None,
             last_empty: false,
             attrs: Vec::new(),
             other_name: String::new(),
@@ -481,10 +484,24 @@ impl<R: BufRead> MvnxReader<R> {
                     Ev::Text
                 }
                 Event::GeneralRef(r) => {
+                    // Resolved here, so that CDATA sections (copied verbatim above) are never unescaped.
                     if self.collecting {
-                        self.text.push(b'&');
-                        self.text.extend_from_slice(&r);
-                        self.text.push(b';');
+                        let name = String::from_utf8_lossy(&r);
+                        match r.resolve_char_ref() {
+                            Ok(Some(c)) => {
+                                let mut utf8 = [0u8; 4];
+                                self.text.extend_from_slice(c.encode_utf8(&mut utf8).as_bytes());
+                            }
+                            Ok(None) => match quick_xml::escape::resolve_predefined_entity(&name) {
+                                Some(v) => self.text.extend_from_slice(v.as_bytes()),
+                                None => {
+                                    self.bad_entity.get_or_insert_with(|| format!("&{name};"));
+                                }
+                            },
+                            Err(_) => {
+                                self.bad_entity.get_or_insert_with(|| format!("&{name};"));
+                            }
+                        }
                     }
                     Ev::Text
                 }
@@ -524,23 +541,26 @@ impl<R: BufRead> MvnxReader<R> {
     /// After `Start(tag)`: collects the text up to the matching end tag into `self.text`.
     fn read_text(&mut self, what: &str, frame: Option<&str>) -> Result<(), MocapError> {
         self.text.clear();
+        self.bad_entity = None;
         self.collecting = true;
         let r = self.skip(what, frame);
         self.collecting = false;
         r
     }
 
-    /// The collected text as an unescaped, trimmed string.
+    /// The collected text (entity references resolved as they were read, CDATA verbatim), trimmed.
     fn text_string(&self) -> Result<String, MocapError> {
-        let raw = String::from_utf8_lossy(&self.text);
-        match quick_xml::escape::unescape(&raw) {
-            Ok(s) => Ok(s.trim().to_string()),
-            Err(e) => Err(MocapError::Xml {
+        if let Some(entity) = &self.bad_entity {
+            return Err(MocapError::Xml {
                 file: self.file.clone(),
                 at: self.at(),
-                message: e.to_string(),
-            }),
+                message: format!(
+                    "unknown entity reference {entity}: XML defines &amp; &lt; &gt; &quot; &apos; and character \
+                     references (&#38;); write a literal & as &amp; or inside <![CDATA[...]]>"
+                ),
+            });
         }
+        Ok(String::from_utf8_lossy(&self.text).trim().to_string())
     }
 
     /// Parses the collected text as whitespace-separated numbers into `self.nums`.
