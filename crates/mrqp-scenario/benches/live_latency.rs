@@ -148,7 +148,11 @@ impl LiveBench {
         let k = self.sent as usize;
         let n = self.frames.len();
         // Back and forth through the take.
-        let i = if (k / n).is_multiple_of(2) { k % n } else { n - 1 - k % n };
+        let i = if (k / n).is_multiple_of(2) {
+            k % n
+        } else {
+            n - 1 - k % n
+        };
         let bytes = self
             .encoder
             .datagram(self.sent as u32, now_ms, &self.frames[i], 0)
