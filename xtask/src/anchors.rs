@@ -3,7 +3,9 @@
 //! Transcribed from the project's performance anchors (`shared/reference/anchors.md`: medians in µs measured
 //! on a 2-core x86-64 machine of the project's kind; Pinocchio 4.1.0 and TSID 1.10.0 from their wheels, C++
 //! compiled header-only with `-O3 -march=native` against the wheels' headers). Compare ratios measured in one
-//! run, not absolute numbers across days: those machines drift by up to 1.6x.
+//! run, not absolute numbers across days: those machines drift by up to 1.6x. (The "pinocchio C++" column of
+//! `cargo xtask bench` is measured in the same run instead, built for generic x86-64 like the Rust side:
+//! ADR 0021.)
 //!
 //! Where the source gives a range, [`Anchor::us`] is its midpoint and [`Anchor::source`] quotes the range.
 
