@@ -699,10 +699,10 @@ fn run_inner(
                 fallback: o.fallback,
             });
         }
+        source.commands_out();
         if let Some(d) = qp_dump.as_mut() {
             d.after_step(k, t, &c)?;
         }
-        source.commands_out();
         let failed = c.output().fallback;
         if failed {
             failures += 1;
