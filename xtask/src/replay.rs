@@ -1403,27 +1403,18 @@ mod tests {
     // ------------------------------------------------------------------------------------------------------
     // In the browser (Chromium and the model cache with three.js: `cargo xtask models`).
 
-    use mrqp_scenario::run::{ComTarget, Method, RunOptions, Tuning, run_scenario};
+    use mrqp_scenario::run::{RunOptions, run_scenario};
 
     fn options(seconds: f64) -> RunOptions {
         let root = crate::workspace_root();
         RunOptions {
-            scenario: "balance-assist".into(),
-            method: Method::Single,
-            rate_hz: 200.0,
-            robot_urdf: mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
-            mocap: root.join("fixtures/mocap/balance-assist.mvnx"),
-            mocap_input: Default::default(),
             height_m: Some(1.75),
-            mass_kg: 70.0,
-            sex: mrqp_human::Sex::Male,
             max_motion_s: Some(seconds),
-            progress: false,
-            tuning: Tuning::default(),
-            physics: None,
-            lean_scale: 1.0,
-            com_target: ComTarget::MomentRule,
-            dump_qp: None,
+            ..RunOptions::new(
+                "balance-assist",
+                mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
+                root.join("fixtures/mocap/balance-assist.mvnx"),
+            )
         }
     }
 

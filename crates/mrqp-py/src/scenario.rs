@@ -75,22 +75,16 @@ pub(crate) fn options(spec: &ScenarioSpec) -> PyResult<RunOptions> {
         .height_m
         .or_else(|| mocap.starts_with(root.join("fixtures")).then_some(1.75));
     Ok(RunOptions {
-        scenario: spec.scenario.clone(),
         method,
         rate_hz: spec.rate_hz.unwrap_or(200.0),
-        robot_urdf,
-        mocap,
         height_m,
         mass_kg: spec.human.mass_kg.unwrap_or(70.0),
         sex,
         max_motion_s: spec.duration_s,
-        progress: false,
         tuning: spec.tuning(),
-        physics: None,
         lean_scale: spec.lean_scale.unwrap_or(1.0),
         com_target,
-        mocap_input: Default::default(),
-        dump_qp: None,
+        ..RunOptions::new(spec.scenario.clone(), robot_urdf, mocap)
     })
 }
 

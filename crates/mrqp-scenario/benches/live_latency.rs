@@ -15,9 +15,7 @@ use criterion::Criterion;
 use mrqp_mocap::stream::{
     BODY_SEGMENTS, Character, PoseEncoder, PoseItem, frame_to_items, subject_segment_map,
 };
-use mrqp_scenario::run::{
-    ComTarget, LiveOptions, Method, REACH_S, RunOptions, TickInfo, TickObserver, Tuning, run_live_scenario,
-};
+use mrqp_scenario::run::{LiveOptions, REACH_S, RunOptions, TickInfo, TickObserver, run_live_scenario};
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -65,22 +63,14 @@ impl LiveBench {
             })
             .collect();
         let opts = RunOptions {
-            scenario: "balance-assist".to_string(),
-            method: Method::Single,
             rate_hz: rate_hz(),
-            robot_urdf: mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
-            mocap: take,
-            mocap_input: Default::default(),
             height_m: Some(1.75),
-            mass_kg: 70.0,
-            sex: mrqp_human::Sex::Male,
             max_motion_s: Some(600.0),
-            progress: false,
-            tuning: Tuning::default(),
-            physics: None,
-            lean_scale: 1.0,
-            com_target: ComTarget::MomentRule,
-            dump_qp: None,
+            ..RunOptions::new(
+                "balance-assist",
+                mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
+                take,
+            )
         };
         let to = UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap();
         let base = Instant::now();

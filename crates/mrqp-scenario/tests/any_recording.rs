@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use mrqp_mocap::bvh::{BvhWriteOptions, write_bvh};
-use mrqp_scenario::run::{ComTarget, Method, RunOptions, Tuning, run_scenario};
+use mrqp_scenario::run::{RunOptions, run_scenario};
 
 fn fixture(name: &str) -> PathBuf {
     mrqp_test_support::workspace_root()
@@ -16,22 +16,13 @@ fn fixture(name: &str) -> PathBuf {
 
 fn options(mocap: &Path, seconds: f64) -> RunOptions {
     RunOptions {
-        scenario: "balance-assist".to_string(),
-        method: Method::Single,
-        rate_hz: 200.0,
-        robot_urdf: mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
-        mocap: mocap.to_path_buf(),
-        mocap_input: Default::default(),
         height_m: Some(1.75),
-        mass_kg: 70.0,
-        sex: mrqp_human::Sex::Male,
         max_motion_s: Some(seconds),
-        progress: false,
-        tuning: Tuning::default(),
-        physics: None,
-        lean_scale: 1.0,
-        com_target: ComTarget::MomentRule,
-        dump_qp: None,
+        ..RunOptions::new(
+            "balance-assist",
+            mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
+            mocap.to_path_buf(),
+        )
     }
 }
 

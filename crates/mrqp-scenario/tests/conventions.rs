@@ -13,26 +13,18 @@
 use std::path::{Path, PathBuf};
 
 use mrqp_mocap::convention::{BvhConvention, ConventionOptions, write_convention_bvh};
-use mrqp_scenario::run::{ComTarget, Method, MocapInput, RunOptions, RunResult, ScenarioError, Tuning, run};
+use mrqp_scenario::run::{MocapInput, RunOptions, RunResult, ScenarioError, run};
 
 fn options(mocap: &Path, input: MocapInput) -> RunOptions {
     RunOptions {
-        scenario: "balance-assist".to_string(),
-        method: Method::Single,
-        rate_hz: 200.0,
-        robot_urdf: mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
-        mocap: mocap.to_path_buf(),
         mocap_input: input,
         height_m: Some(1.75),
-        mass_kg: 70.0,
-        sex: mrqp_human::Sex::Male,
         max_motion_s: Some(MOTION_S),
-        progress: false,
-        tuning: Tuning::default(),
-        physics: None,
-        lean_scale: 1.0,
-        com_target: ComTarget::MomentRule,
-        dump_qp: None,
+        ..RunOptions::new(
+            "balance-assist",
+            mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
+            mocap.to_path_buf(),
+        )
     }
 }
 

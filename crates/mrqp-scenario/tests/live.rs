@@ -10,9 +10,7 @@ use std::path::PathBuf;
 
 use mrqp_mocap::stream::{Faults, PlayOptions, play};
 use mrqp_scenario::report::Summary;
-use mrqp_scenario::run::{
-    ComTarget, LiveOptions, Method, REACH_S, RunOptions, Tuning, run_live_scenario, run_scenario,
-};
+use mrqp_scenario::run::{LiveOptions, REACH_S, RunOptions, run_live_scenario, run_scenario};
 
 const MOTION_S: f64 = 3.0;
 
@@ -25,22 +23,14 @@ fn fixture() -> PathBuf {
 
 fn options(seconds: f64) -> RunOptions {
     RunOptions {
-        scenario: "balance-assist".to_string(),
-        method: Method::Single,
         rate_hz: 1000.0,
-        robot_urdf: mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
-        mocap: fixture(),
-        mocap_input: Default::default(),
         height_m: Some(1.75),
-        mass_kg: 70.0,
-        sex: mrqp_human::Sex::Male,
         max_motion_s: Some(seconds),
-        progress: false,
-        tuning: Tuning::default(),
-        physics: None,
-        lean_scale: 1.0,
-        com_target: ComTarget::MomentRule,
-        dump_qp: None,
+        ..RunOptions::new(
+            "balance-assist",
+            mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
+            fixture(),
+        )
     }
 }
 

@@ -18,31 +18,21 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
 use mrqp_mocap::stream::{Faults, PlayOptions, play};
-use mrqp_scenario::run::{
-    ComTarget, LiveOptions, Method, REACH_S, RunOptions, TickInfo, TickObserver, Tuning, run_live_scenario,
-};
+use mrqp_scenario::run::{LiveOptions, REACH_S, RunOptions, TickInfo, TickObserver, run_live_scenario};
 
 #[global_allocator]
 static GLOBAL: mrqp_test_support::alloc::Counting = mrqp_test_support::alloc::Counting;
 
 fn options(seconds: f64) -> RunOptions {
     RunOptions {
-        scenario: "balance-assist".to_string(),
-        method: Method::Single,
         rate_hz: 1000.0,
-        robot_urdf: mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
-        mocap: mrqp_test_support::workspace_root().join("fixtures/mocap/balance-assist.mvnx"),
-        mocap_input: Default::default(),
         height_m: Some(1.75),
-        mass_kg: 70.0,
-        sex: mrqp_human::Sex::Male,
         max_motion_s: Some(seconds),
-        progress: false,
-        tuning: Tuning::default(),
-        physics: None,
-        lean_scale: 1.0,
-        com_target: ComTarget::MomentRule,
-        dump_qp: None,
+        ..RunOptions::new(
+            "balance-assist",
+            mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
+            mrqp_test_support::workspace_root().join("fixtures/mocap/balance-assist.mvnx"),
+        )
     }
 }
 

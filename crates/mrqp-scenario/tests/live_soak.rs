@@ -29,10 +29,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use mrqp_mocap::stream::{Faults, PlayOptions, play};
-use mrqp_scenario::run::{
-    ComTarget, LiveOptions, Method, REACH_S, RunOptions, Tick, TickInfo, TickObserver, Tuning,
-    run_live_scenario,
-};
+use mrqp_scenario::run::{LiveOptions, REACH_S, RunOptions, Tick, TickInfo, TickObserver, run_live_scenario};
 
 #[global_allocator]
 static GLOBAL: mrqp_test_support::alloc::Counting = mrqp_test_support::alloc::Counting;
@@ -54,22 +51,14 @@ fn ten_minutes_live_at_1khz_with_faults() {
     let root = mrqp_test_support::workspace_root();
     let take = root.join("fixtures/mocap/balance-assist.mvnx");
     let opts = RunOptions {
-        scenario: "balance-assist".to_string(),
-        method: Method::Single,
         rate_hz: 1000.0,
-        robot_urdf: mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
-        mocap: take.clone(),
-        mocap_input: Default::default(),
         height_m: Some(1.75),
-        mass_kg: 70.0,
-        sex: mrqp_human::Sex::Male,
         max_motion_s: Some(motion_s),
-        progress: false,
-        tuning: Tuning::default(),
-        physics: None,
-        lean_scale: 1.0,
-        com_target: ComTarget::MomentRule,
-        dump_qp: None,
+        ..RunOptions::new(
+            "balance-assist",
+            mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
+            take.clone(),
+        )
     };
     let addr: SocketAddr = UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap();
     let clip = mrqp_mocap::mvnx::read_clip(&take).unwrap();

@@ -10,27 +10,20 @@ use std::path::{Path, PathBuf};
 
 use mrqp_qp::dump::{QpDumpReader, QpRecord, Stage};
 use mrqp_qp::{ActiveSetBackend, ActiveSetSettings, QpBackend};
-use mrqp_scenario::run::{ComTarget, Method, QpDumpOptions, RunOptions, RunResult, Tuning, run};
+use mrqp_scenario::run::{Method, QpDumpOptions, RunOptions, RunResult, run};
 
 fn options(seconds: f64, dump: Option<QpDumpOptions>) -> RunOptions {
     let root = mrqp_test_support::workspace_root();
     RunOptions {
-        scenario: "pole-placement".into(),
         method: Method::Cascaded,
-        rate_hz: 200.0,
-        robot_urdf: mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
-        mocap: root.join("fixtures/mocap/pole-placement.mvnx"),
-        mocap_input: Default::default(),
         height_m: Some(1.75),
-        mass_kg: 70.0,
-        sex: mrqp_human::Sex::Male,
         max_motion_s: Some(seconds),
-        progress: false,
-        tuning: Tuning::default(),
-        physics: None,
-        lean_scale: 1.0,
-        com_target: ComTarget::MomentRule,
         dump_qp: dump,
+        ..RunOptions::new(
+            "pole-placement",
+            mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
+            root.join("fixtures/mocap/pole-placement.mvnx"),
+        )
     }
 }
 

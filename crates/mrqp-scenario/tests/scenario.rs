@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use mrqp_scenario::run::{ComTarget, Method, RunOptions, ScenarioError, Tuning, run, run_scenario};
+use mrqp_scenario::run::{Method, RunOptions, ScenarioError, run, run_scenario};
 
 fn fixture(name: &str) -> PathBuf {
     mrqp_test_support::workspace_root()
@@ -15,22 +15,15 @@ fn fixture(name: &str) -> PathBuf {
 
 fn options(scenario: &str, method: Method, rate: f64, seconds: f64) -> RunOptions {
     RunOptions {
-        scenario: scenario.to_string(),
         method,
         rate_hz: rate,
-        robot_urdf: mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
-        mocap: fixture(scenario),
-        mocap_input: Default::default(),
         height_m: Some(1.75),
-        mass_kg: 70.0,
-        sex: mrqp_human::Sex::Male,
         max_motion_s: Some(seconds),
-        progress: false,
-        tuning: Tuning::default(),
-        physics: None,
-        lean_scale: 1.0,
-        com_target: ComTarget::MomentRule,
-        dump_qp: None,
+        ..RunOptions::new(
+            scenario,
+            mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
+            fixture(scenario),
+        )
     }
 }
 

@@ -4,26 +4,17 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test helpers outside #[test] functions
 
 use mrqp_scenario::run::robot::{JVRC1, RobotProfile, TALOS};
-use mrqp_scenario::run::{ComTarget, Method, RunOptions, ScenarioError, Tuning, load_models, run_scenario};
+use mrqp_scenario::run::{RunOptions, ScenarioError, load_models, run_scenario};
 
 fn options(robot: &str, seconds: f64) -> RunOptions {
     RunOptions {
-        scenario: "balance-assist".to_string(),
-        method: Method::Single,
-        rate_hz: 200.0,
-        robot_urdf: mrqp_test_support::model_urdf_path(robot).unwrap_or_else(|e| panic!("{e}")),
-        mocap: mrqp_test_support::workspace_root().join("fixtures/mocap/balance-assist.mvnx"),
-        mocap_input: Default::default(),
         height_m: Some(1.75),
-        mass_kg: 70.0,
-        sex: mrqp_human::Sex::Male,
         max_motion_s: Some(seconds),
-        progress: false,
-        tuning: Tuning::default(),
-        physics: None,
-        lean_scale: 1.0,
-        com_target: ComTarget::MomentRule,
-        dump_qp: None,
+        ..RunOptions::new(
+            "balance-assist",
+            mrqp_test_support::model_urdf_path(robot).unwrap_or_else(|e| panic!("{e}")),
+            mrqp_test_support::workspace_root().join("fixtures/mocap/balance-assist.mvnx"),
+        )
     }
 }
 

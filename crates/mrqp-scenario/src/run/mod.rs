@@ -172,6 +172,47 @@ pub struct RunOptions {
     pub dump_qp: Option<QpDumpOptions>,
 }
 
+impl RunOptions {
+    /// The settings of `scenario` on the take `mocap` with the robot of `robot_urdf`, as `mrqp scenario` runs
+    /// them without options: the single MRQP at 200 Hz with the kinematic integrator, the whole take as
+    /// recorded, a 70 kg male subject of the take's own stature, the default [`Tuning`] and CoM target, no
+    /// progress bar, no QP dump. Change any field with struct update syntax:
+    ///
+    /// ```
+    /// use mrqp_scenario::run::{Method, RunOptions};
+    /// let opts = RunOptions {
+    ///     method: Method::Cascaded,
+    ///     rate_hz: 1000.0,
+    ///     ..RunOptions::new("balance-assist", "jvrc1.urdf", "fixtures/mocap/balance-assist.mvnx")
+    /// };
+    /// assert_eq!((opts.mass_kg, opts.max_motion_s), (70.0, None));
+    /// ```
+    pub fn new(
+        scenario: impl Into<String>,
+        robot_urdf: impl Into<PathBuf>,
+        mocap: impl Into<PathBuf>,
+    ) -> Self {
+        RunOptions {
+            scenario: scenario.into(),
+            method: Method::Single,
+            rate_hz: 200.0,
+            robot_urdf: robot_urdf.into(),
+            mocap: mocap.into(),
+            mocap_input: MocapInput::default(),
+            height_m: None,
+            mass_kg: 70.0,
+            sex: mrqp_human::Sex::Male,
+            max_motion_s: None,
+            progress: false,
+            tuning: Tuning::default(),
+            physics: None,
+            lean_scale: 1.0,
+            com_target: ComTarget::MomentRule,
+            dump_qp: None,
+        }
+    }
+}
+
 /// How a run reads and uses its take ([`RunOptions::mocap_input`]).
 #[derive(Clone, Debug, Default, PartialEq)]
 #[non_exhaustive]
