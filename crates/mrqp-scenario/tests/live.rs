@@ -52,6 +52,11 @@ fn live_run(clip: mrqp_mocap::Clip, play_opts: PlayOptions, seconds: f64, hold_s
     println!("sent {sent:?}");
     let log = std::fs::read_to_string(dir.path().join("log.csv")).unwrap();
     assert!(log.lines().next().unwrap().ends_with(",reference"));
+    assert!(
+        dir.path().join("replay.html").is_file(),
+        "no replay: {:?}",
+        out.summary.notes
+    );
     println!("{}", out.summary.to_json().unwrap());
     out.summary
 }

@@ -561,8 +561,9 @@ impl ReferenceSource for LiveReference<'_> {
 }
 
 /// A live scenario end to end: one run of `opts.method` on the live stream (`log.csv`, with the `reference`
-/// column), the CoM-versus-support plot and `summary.json` with its `live` block in `out_dir`. Only the method
-/// asked for runs: a live stream cannot be replayed for the comparison runs of a file scenario.
+/// column), the CoM-versus-support plot, `replay.html` (when the log is written) and `summary.json` with its
+/// `live` block in `out_dir`. Only the method asked for runs: a live stream cannot be replayed for the
+/// comparison runs of a file scenario.
 pub fn run_live_scenario(
     opts: &super::RunOptions,
     live: &LiveOptions,
@@ -600,6 +601,12 @@ pub fn run_live_scenario(
             .push(format!("{} run stopped early: {e}", main.method.name()));
     }
     s.live = live_summary;
+    // The 3D replay of what was logged (its human from `--mocap`'s subject); the summary says why if not.
+    if log.is_some()
+        && let Err(e) = super::outputs::write_replay(opts, out_dir, std::slice::from_ref(&main), &s)
+    {
+        s.notes.push(format!("replay.html not written: {e}"));
+    }
     crate::report::write_summary(out_dir.join("summary.json"), &s)?;
     Ok(super::Outcome {
         summary: s,

@@ -493,9 +493,9 @@ fn collision_shapes(
         .collect())
 }
 
-/// Writes `<out_dir>/replay.html` from the runs' logs (named as [`run_scenario`] names them); the models are
-/// built again from `opts` (the take is read again for the human).
-fn write_replay(
+/// Writes `<out_dir>/replay.html` from the runs' logs (named as [`run_scenario`] names them: the first run's is
+/// `log.csv`); the models are built again from `opts` (the take is read again for the human).
+pub(super) fn write_replay(
     opts: &RunOptions,
     out_dir: &Path,
     runs: &[RunResult],
