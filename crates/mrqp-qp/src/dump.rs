@@ -606,29 +606,25 @@ impl<R: Read> QpDumpReader<R> {
     pub fn new(file: impl Into<PathBuf>, mut input: R) -> Result<Self, DumpError> {
         let file = file.into();
         let header = usize::MAX;
+        let io = |source| DumpError::Io {
+            file: file.clone(),
+            action: "reading",
+            record: header,
+            source,
+        };
+        let truncated = || DumpError::Truncated {
+            file: file.clone(),
+            record: header,
+            tick: None,
+            offset: 0,
+        };
         let mut head = [0u8; 16];
-        match read_full(&mut input, &mut head) {
-            Ok(16) => {}
-            Ok(k) if k >= 8 && head[..8] != FILE_MAGIC => return Err(DumpError::NotADump { file }),
-            Ok(_) => {
-                return Err(DumpError::Truncated {
-                    file,
-                    record: header,
-                    tick: None,
-                    offset: 0,
-                });
-            }
-            Err(source) => {
-                return Err(DumpError::Io {
-                    file,
-                    action: "reading",
-                    record: header,
-                    source,
-                });
-            }
-        }
-        if head[..8] != FILE_MAGIC {
+        let got = read_full(&mut input, &mut head).map_err(io)?;
+        if got >= 8 && head[..8] != FILE_MAGIC {
             return Err(DumpError::NotADump { file });
+        }
+        if got < head.len() {
+            return Err(truncated());
         }
         let version = u32::from_le_bytes([head[8], head[9], head[10], head[11]]);
         if version != VERSION {
@@ -645,24 +641,8 @@ impl<R: Read> QpDumpReader<R> {
             });
         }
         let mut meta = vec![0u8; len as usize + 4];
-        match read_full(&mut input, &mut meta) {
-            Ok(k) if k == meta.len() => {}
-            Ok(_) => {
-                return Err(DumpError::Truncated {
-                    file,
-                    record: header,
-                    tick: None,
-                    offset: 0,
-                });
-            }
-            Err(source) => {
-                return Err(DumpError::Io {
-                    file,
-                    action: "reading",
-                    record: header,
-                    source,
-                });
-            }
+        if read_full(&mut input, &mut meta).map_err(io)? < meta.len() {
+            return Err(truncated());
         }
         let crc = u32::from_le_bytes([
             meta[len as usize],
