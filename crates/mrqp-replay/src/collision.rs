@@ -12,13 +12,8 @@ use mrqp_dynamics::spatial::{Quat, Se3, Vec3};
 use mrqp_dynamics::{FrameId, FrameKind};
 use serde_json::{Value, json};
 
+use crate::frames::pose7;
 use crate::{CollisionKind, CollisionShape, Entity, ReplayError};
-
-fn pose7(x: &Se3) -> [f64; 7] {
-    let q = Quat::from_rotation(&x.rotation).normalized();
-    let p = x.translation;
-    [p.x, p.y, p.z, q.x, q.y, q.z, q.w]
-}
 
 /// The rotation turning the unit `y` axis onto the unit vector `d`.
 fn y_onto(d: Vec3) -> Quat {

@@ -2,7 +2,7 @@
 //! (forward kinematics of the logged configuration), the contact arrows, the CoMs, the series, the grasp
 //! flag and the QP status.
 
-use mrqp_dynamics::spatial::{Quat, Vec3};
+use mrqp_dynamics::spatial::{Quat, Se3, Vec3};
 use mrqp_dynamics::{Data, FrameId, Model, center_of_mass, frame_placement, update_frame_placements};
 
 use crate::log::Log;
@@ -151,6 +151,13 @@ pub(crate) fn sample_rows(t: &[f64], rate: f64) -> Vec<usize> {
     rows
 }
 
+/// A placement as the page takes it: `[x, y, z, qx, qy, qz, qw]` (m; unit quaternion).
+pub(crate) fn pose7(x: &Se3) -> [f64; 7] {
+    let q = Quat::from_rotation(&x.rotation).normalized();
+    let p = x.translation;
+    [p.x, p.y, p.z, q.x, q.y, q.z, q.w]
+}
+
 struct Kin<'a> {
     name: String,
     model: &'a Model,
@@ -203,14 +210,7 @@ impl<'a> Kin<'a> {
         if !self.ok {
             return [f64::NAN; 7];
         }
-        match frame_placement(self.model, &self.data, frame) {
-            Ok(x) => {
-                let q = Quat::from_rotation(&x.rotation).normalized();
-                let p = x.translation;
-                [p.x, p.y, p.z, q.x, q.y, q.z, q.w]
-            }
-            Err(_) => [f64::NAN; 7],
-        }
+        frame_placement(self.model, &self.data, frame).map_or([f64::NAN; 7], |x| pose7(&x))
     }
 }
 
