@@ -584,14 +584,15 @@ impl Kin {
         let data = Data::new(&model);
         Ok(Kin { model, data })
     }
-    /// The world placement of the frame named `frame` (any kind) at `q`.
-    fn frame(&mut self, q: &[f64], frame: &str) -> Result<Option<Se3>> {
+    /// The forward kinematics and frame placements at `q`, for [`Kin::frame`].
+    fn at(&mut self, q: &[f64]) -> Result<()> {
         forward_kinematics(&self.model, &mut self.data, q)?;
         update_frame_placements(&self.model, &mut self.data);
-        Ok(self
-            .model
-            .frame_id(frame)
-            .and_then(|f| frame_placement(&self.model, &self.data, f).ok()))
+        Ok(())
+    }
+    /// The world placement of the frame named `frame` (any kind) at the last [`Kin::at`].
+    fn frame(&self, frame: &str) -> Option<Se3> {
+        (self.model.frame_id(frame)).and_then(|f| frame_placement(&self.model, &self.data, f).ok())
     }
     fn poses(&mut self, q: &[f64], links: &[String]) -> Result<Vec<Option<[f64; 7]>>> {
         forward_kinematics(&self.model, &mut self.data, q)?;
@@ -762,16 +763,11 @@ fn compare(
                     continue;
                 };
                 // The frame from the page's URDF, or (a frame the run added, e.g. a palm) from its link.
-                let want = match k.frame(&q, frame)? {
-                    Some(x) => Some(x),
-                    None => match (
-                        k.frame(&q, c["link"].as_str().unwrap_or(""))?,
-                        se3(&c["link_from_frame"]),
-                    ) {
-                        (Some(l), Some(lf)) => Some(l * lf),
-                        _ => None,
-                    },
-                };
+                k.at(&q)?;
+                let want = k.frame(frame).or_else(|| {
+                    let link = k.frame(c["link"].as_str().unwrap_or(""))?;
+                    Some(link * se3(&c["link_from_frame"])?)
+                });
                 let (Some(want), Some(frame_from_mesh), Some(got)) = (
                     want,
                     se3(&c["frame_from_mesh"]),
