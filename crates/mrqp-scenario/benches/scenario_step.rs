@@ -16,7 +16,7 @@ use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use mrqp_scenario::run::{ComTarget, Method, RunOptions, StepRecord, run_observed};
+use mrqp_scenario::run::{RunOptions, StepRecord, run_observed};
 use mrqp_scenario::spec::ScenarioSpec;
 
 /// The control rate of the benchmark (Hz): the project's 1 kHz goal.
@@ -35,25 +35,16 @@ fn options(scenario: &str) -> RunOptions {
     let spec = ScenarioSpec::load(&root.join("scenarios").join(format!("{scenario}.toml")), &[])
         .unwrap_or_else(|e| panic!("{e}"));
     RunOptions {
-        scenario: scenario.to_string(),
-        method: Method::Single,
         rate_hz: RATE_HZ,
-        robot_urdf: mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
-        mocap: root
-            .join("fixtures")
-            .join("mocap")
-            .join(format!("{scenario}.mvnx")),
-        mocap_input: Default::default(),
         height_m: Some(1.75),
-        mass_kg: 70.0,
-        sex: mrqp_human::Sex::Male,
-        max_motion_s: None,
-        progress: false,
         tuning: spec.tuning(),
-        physics: None,
-        lean_scale: 1.0,
-        com_target: ComTarget::MomentRule,
-        dump_qp: None,
+        ..RunOptions::new(
+            scenario,
+            mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
+            root.join("fixtures")
+                .join("mocap")
+                .join(format!("{scenario}.mvnx")),
+        )
     }
 }
 
