@@ -3,7 +3,7 @@
 //! seeded generator of every test and benchmark ([`SplitMix64`]) and the counting allocator of the
 //! allocation and memory tests ([`alloc::Counting`]).
 //!
-//! This crate is a leaf: it depends on no crate of the workspace (it knows the files, not the dynamics), so
+//! This crate depends only on `mrqp-models` (the cache lookup; it knows the files, not the dynamics), so
 //! every crate's tests can use it, and the `testing` features of the library crates build their sample
 //! generators on its [`SplitMix64`].
 
@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 
 /// The command that fills the model cache.
-pub const FETCH_COMMAND: &str = "cargo xtask models";
+pub use mrqp_models::FETCH_COMMAND;
 
 /// The workspace root.
 pub fn workspace_root() -> PathBuf {
@@ -31,19 +31,14 @@ pub fn golden_dir() -> PathBuf {
     workspace_root().join("fixtures").join("dynamics")
 }
 
-/// The model cache: `$MRQP_MODEL_CACHE` if set, else `$HOME/.cache/mrqp/models` (as `cargo xtask models`).
+/// The model cache: `$MRQP_MODEL_CACHE` if set, else `$HOME/.cache/mrqp/models` (as `cargo xtask models`);
+/// [`mrqp_models::cache_dir`].
 pub fn model_cache_dir() -> PathBuf {
-    if let Some(p) = std::env::var_os("MRQP_MODEL_CACHE").filter(|p| !p.is_empty()) {
-        return PathBuf::from(p);
-    }
-    let home = std::env::var_os("HOME")
-        .filter(|h| !h.is_empty())
-        .map(PathBuf::from)
-        .unwrap_or_default();
-    home.join(".cache").join("mrqp").join("models")
+    mrqp_models::cache_dir()
 }
 
-/// The URDF of a cached model (`jvrc1`, `talos`, `talos_full`, `g1`, `icub`, `romeo`, `human`).
+/// The URDF of a cached model (`jvrc1`, `talos`, `talos_full`, `g1`, `icub`, `romeo`, `human`), through
+/// [`mrqp_models::urdf_path`].
 ///
 /// The error says which file is missing and to run `cargo xtask models`.
 pub fn model_urdf_path(name: &str) -> Result<PathBuf, String> {
@@ -52,41 +47,7 @@ pub fn model_urdf_path(name: &str) -> Result<PathBuf, String> {
 
 /// [`model_urdf_path`] in an explicit cache folder.
 pub fn model_urdf_path_in(cache: &Path, name: &str) -> Result<PathBuf, String> {
-    let index_path = cache.join("index.json");
-    let text = std::fs::read_to_string(&index_path).map_err(|e| {
-        format!(
-            "model cache index {} cannot be read ({e}); run `{FETCH_COMMAND}` first",
-            index_path.display()
-        )
-    })?;
-    let index: Value = serde_json::from_str(&text).map_err(|e| {
-        format!(
-            "{} is not valid JSON ({e}); run `{FETCH_COMMAND}` again",
-            index_path.display()
-        )
-    })?;
-    let models = index.get("models").and_then(Value::as_object);
-    let Some(entry) = models.and_then(|m| m.get(name)) else {
-        let known: Vec<&str> = models
-            .map(|m| m.keys().map(String::as_str).collect())
-            .unwrap_or_default();
-        return Err(format!(
-            "model `{name}` is not in {} (known: {}); check models/registry.json and run `{FETCH_COMMAND}`",
-            index_path.display(),
-            known.join(", ")
-        ));
-    };
-    let Some(file) = entry.get("file").and_then(Value::as_str) else {
-        return Err(format!(
-            "{}: entry `{name}` has no `file`; run `{FETCH_COMMAND}` again",
-            index_path.display()
-        ));
-    };
-    let path = cache.join(file);
-    if !path.is_file() {
-        return Err(format!("{} is missing; run `{FETCH_COMMAND}`", path.display()));
-    }
-    Ok(path)
+    mrqp_models::urdf_path_in(cache, name).map_err(|e| e.to_string())
 }
 
 /// The path of a golden fixture, `fixtures/dynamics/<name>.json`.

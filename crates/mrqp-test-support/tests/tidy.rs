@@ -32,6 +32,7 @@ const COMMANDS: &[&str] = &["mrqp-cli"];
 
 /// Crates allowed to touch the file system in library code.
 const IO_ALLOWED: &[&str] = &[
+    "mrqp-models",
     "mrqp-urdf",
     "mrqp-mocap",
     "mrqp-replay",
