@@ -16,7 +16,7 @@ use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::{Context, Result, bail};
+use anyhow::Result;
 use clap::{CommandFactory, Parser, Subcommand, ValueEnum};
 use mrqp_scenario::report::error_chain;
 use mrqp_scenario::run::robot::{JVRC1, RobotProfile};
@@ -270,38 +270,11 @@ fn robot_name(s: &str) -> Result<String, String> {
     }
 }
 
-/// The URDF of the cache's model `name`: `<cache>/index.json`'s `models.<name>.file`, as `cargo xtask models`
-/// writes it.
+/// The URDF of the cache's model `name` ([`mrqp_models::urdf_path_in`]; the cache folder from `--model-cache`,
+/// else [`mrqp_models::cache_dir`]).
 fn cached_urdf(cache: Option<&Path>, name: &str) -> Result<PathBuf> {
-    let cache = match cache {
-        Some(c) => c.to_path_buf(),
-        None => match std::env::var_os("MRQP_MODEL_CACHE") {
-            Some(c) => PathBuf::from(c),
-            None => PathBuf::from(std::env::var_os("HOME").unwrap_or_default()).join(".cache/mrqp/models"),
-        },
-    };
-    let index_path = cache.join("index.json");
-    let fetch = "run `cargo xtask models` to fetch the robot models";
-    let text = std::fs::read_to_string(&index_path).with_context(|| {
-        format!(
-            "reading the model cache's index {} ({fetch})",
-            index_path.display()
-        )
-    })?;
-    let index: serde_json::Value = serde_json::from_str(&text).with_context(|| {
-        format!(
-            "{} is not the model cache's index ({fetch})",
-            index_path.display()
-        )
-    })?;
-    let file = index["models"][name]["file"]
-        .as_str()
-        .with_context(|| format!("{} lists no model `{name}` ({fetch})", index_path.display()))?;
-    let urdf = cache.join(file);
-    if !urdf.is_file() {
-        bail!("{} is missing ({fetch})", urdf.display());
-    }
-    Ok(urdf)
+    let cache = cache.map_or_else(mrqp_models::cache_dir, Path::to_path_buf);
+    Ok(mrqp_models::urdf_path_in(&cache, name)?)
 }
 
 fn options(a: &RunArgs) -> Result<(RunOptions, PathBuf)> {

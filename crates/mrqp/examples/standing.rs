@@ -1,17 +1,13 @@
 //! JVRC-1 standing on its two soles: a CoM task, a posture task, the dynamics with its torque limits,
 //! joint-limit dampers, ten ticks integrated kinematically.
 //! Run `cargo xtask models` once (JVRC-1), then `cargo run --release -p mrqp --example standing`.
-use std::sync::Arc;
 
-use mrqp::dynamics::{RootJoint, center_of_mass, integrate, neutral};
+use mrqp::dynamics::{center_of_mass, integrate, neutral};
 use mrqp::{ContactKind, ContactSpec, ContactSurface, ControllerBuilder, Data, EntityInput, EntitySpec};
-use mrqp::{Gains, Model, Se3, TaskSpec, Vec3};
+use mrqp::{Gains, Se3, TaskSpec, Vec3};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let urdf = mrqp_test_support::model_urdf_path("jvrc1")?;
-    let robot = Arc::new(Model::compile(
-        &mrqp_urdf::load_file(&urdf, RootJoint::FreeFlyer)?.spec,
-    )?);
+    let robot = mrqp::load_robot("jvrc1")?; // from the model cache, on a free-flyer root
     let mut q = vec![0.0; robot.nq];
     neutral(&robot, &mut q)?;
     let mut v = vec![0.0; robot.nv];

@@ -31,15 +31,18 @@ mod builder;
 mod controller;
 mod error;
 mod handle;
+mod load;
 mod output;
 mod spec;
 
 pub use builder::ControllerBuilder;
 pub use controller::{
-    Controller, EntityInput, MAX_CONTACTS_PER_ENTITY, MAX_STAGE_ENTITIES, TaskAccess, TaskKind,
+    CONE_CUTS_PER_POINT, Controller, EntityInput, ExactConeSettings, MAX_CONTACTS_PER_ENTITY,
+    MAX_STAGE_ENTITIES, REFINABLE_CUTS, TaskAccess, TaskKind, WrongCut,
 };
 pub use error::ControllerError;
 pub use handle::{CollisionPairId, ComDamperId, ContactId, EntityId, GeometryId, TaskId};
+pub use load::{LoadError, frame_world_placement, human_model, load_robot, load_urdf};
 pub use output::{CollisionOutput, ContactOutput, EntityOutput, StepOutput, StepTimings, TaskCost};
 pub use spec::{BackendChoice, ContactGains, ContactSpec, EntitySpec, TaskKindSpec, TaskSpec};
 
@@ -58,3 +61,7 @@ pub use mrqp_tasks::{
 pub use mrqp_dynamics as dynamics;
 /// Spatial algebra (`Se3`, `Motion`, `Force`, `Vec3`, ...).
 pub use mrqp_dynamics::spatial;
+/// The generated human (parameters, segments, standing configuration, contact surfaces).
+pub use mrqp_human as human;
+/// The robot model cache (`cargo xtask models`).
+pub use mrqp_models as models;
