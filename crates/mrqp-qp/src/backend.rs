@@ -145,7 +145,7 @@ impl Multipliers {
 /// `Any` is a supertrait so that a `&dyn QpBackend` can be downcast to its concrete backend (e.g. to read
 /// [`ActiveSetBackend::working_set`](crate::ActiveSetBackend::working_set) behind a controller's boxed
 /// backend).
-pub trait QpBackend: std::any::Any {
+pub trait QpBackend: std::any::Any + Send + Sync {
     /// Short name for reports and benchmarks (`"clarabel"`, `"active_set"`).
     fn name(&self) -> &'static str;
 

@@ -509,48 +509,16 @@ fn run_inner(
     let mut sample = Sample::new();
     source.first_into(&mut sample)?;
 
-    // Place the take: feet midpoint and heading of its first frame onto the layout's human frame.
-    let layout = SynthLayout::default();
-    let world_from_href = layout.world_from_human();
-    let align = {
-        let (r, l) = (
-            sample.contact_poses[2].translation,
-            sample.contact_poses[3].translation,
-        );
-        let mid = (r + l) * 0.5;
-        let rot = Quat::new(sample.q[3], sample.q[4], sample.q[5], sample.q[6]).to_rotation();
-        let yaw = rot.m[1][0].atan2(rot.m[0][0]);
-        world_from_href * Se3::new(Mat3::rot_z(yaw), Vec3::new(mid.x, mid.y, 0.0)).inverse()
-    };
-    if !(opts.lean_scale.is_finite() && opts.lean_scale >= 0.0 && opts.lean_scale <= 10.0) {
-        return Err(ScenarioError::Setup(format!(
-            "lean scale {} is outside [0, 10]; 1 plays the take as recorded",
-            opts.lean_scale
-        )));
-    }
-    let mut rk = RefKin {
-        data: Data::new(&m.human),
-        q: sample.q.clone(),
-        v: sample.v.clone(),
-        a: sample.a.clone(),
-        scale: opts.lean_scale,
-        q_first: None,
-        dq: vec![0.0; m.human.nv],
-        q_placed: sample.q.clone(),
-        palms: [FrameTarget::fixed(Se3::IDENTITY); 2],
-        com: Vec3::ZERO,
-    };
-    reference_kinematics(&m, &align, &sample, &mut rk)?;
-    let q_human0 = rk.q.clone();
-    // The pole between the palms, world axes.
-    let pole0 =
-        Se3::from_translation((rk.palms[0].placement.translation + rk.palms[1].placement.translation) * 0.5);
-    let palm_from_pole = rk.palms[0].placement.inverse() * pole0;
-    let grips_in_pole = rk.palms.map(|p| pole0.act_inv_point(p.placement.translation));
-    let q_pole0 = {
-        let p = pole0.translation;
-        vec![p.x, p.y, p.z, 0.0, 0.0, 0.0, 1.0]
-    };
+    // Place the take and the pole (the one definition of the first states, `initial_states`).
+    let world_from_href = SynthLayout::default().world_from_human();
+    let (first, mut rk) = place_first(&m, &sample, opts.lean_scale)?;
+    let InitialStates {
+        align,
+        q_human: q_human0,
+        q_pole: q_pole0,
+        grips_in_pole,
+        palm_from_pole,
+    } = first;
 
     let (mut builder, h) = controller_builder(&m, opts.method, dt, &q_human0, grips_in_pole, &opts.tuning)?;
     if opts.physics.is_some() {
@@ -947,6 +915,101 @@ fn run_inner(
         human_to_robot: dir,
     };
     Ok((result, live_summary))
+}
+
+/// The first states of a run and what the runner derives from them ([`initial_states`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct InitialStates {
+    /// `world_from_take`: the take's feet midpoint and heading at its first sample put on the layout's human
+    /// frame ([`SynthLayout::world_from_human`]); every sample of the take is placed by it.
+    pub align: Se3,
+    /// The human's first configuration (its model's nq): the first sample placed by `align` (and scaled by
+    /// the lean scale about itself, which leaves it where it is up to rounding).
+    pub q_human: Vec<f64>,
+    /// The pole's first configuration `[x, y, z, qx, qy, qz, qw]` (m): midway between the human's palms
+    /// ([`HUMAN_PALMS`]), world axes.
+    pub q_pole: Vec<f64>,
+    /// The human's palms (right, left) in the pole's frame (m): the grips of [`controller_builder`].
+    pub grips_in_pole: [Vec3; 2],
+    /// The pole's first placement in the human's first palm frame (`palm_from_pole`), which the hand-target
+    /// comparison's anchor follows.
+    pub palm_from_pole: Se3,
+}
+
+/// The first states of a run, as [`run`] places them: `sample` is the take's first retargeted sample (the
+/// human model's layout, [`Sample`]), `lean_scale` is [`RunOptions::lean_scale`] (in `[0, 10]`). The robot's
+/// first configuration is [`Models::q_robot`]; every velocity starts at zero. The runner and the Python
+/// package's controller use this one function, so their first states are the same to the bit.
+pub fn initial_states(m: &Models, sample: &Sample, lean_scale: f64) -> Result<InitialStates, ScenarioError> {
+    place_first(m, sample, lean_scale).map(|(first, _)| first)
+}
+
+/// [`initial_states`] and the reference kinematics of the first sample (the runner goes on from them).
+fn place_first(
+    m: &Models,
+    sample: &Sample,
+    lean_scale: f64,
+) -> Result<(InitialStates, RefKin), ScenarioError> {
+    if sample.q.len() != m.human.nq || sample.v.len() != m.human.nv || sample.a.len() != m.human.nv {
+        return Err(ScenarioError::Setup(format!(
+            "first sample has q, v, a of lengths {}, {}, {}; the human model needs {}, {}, {} (retarget the take \
+             onto this model)",
+            sample.q.len(),
+            sample.v.len(),
+            sample.a.len(),
+            m.human.nq,
+            m.human.nv,
+            m.human.nv
+        )));
+    }
+    if sample.contact_poses.len() < 4 {
+        return Err(ScenarioError::Setup(format!(
+            "first sample has {} contact poses; the feet need the retargeter's four (palms, then soles)",
+            sample.contact_poses.len()
+        )));
+    }
+    // Place the take: feet midpoint and heading of its first frame onto the layout's human frame.
+    let world_from_href = SynthLayout::default().world_from_human();
+    let align = {
+        let (r, l) = (
+            sample.contact_poses[2].translation,
+            sample.contact_poses[3].translation,
+        );
+        let mid = (r + l) * 0.5;
+        let rot = Quat::new(sample.q[3], sample.q[4], sample.q[5], sample.q[6]).to_rotation();
+        let yaw = rot.m[1][0].atan2(rot.m[0][0]);
+        world_from_href * Se3::new(Mat3::rot_z(yaw), Vec3::new(mid.x, mid.y, 0.0)).inverse()
+    };
+    if !(lean_scale.is_finite() && (0.0..=10.0).contains(&lean_scale)) {
+        return Err(ScenarioError::Setup(format!(
+            "lean scale {lean_scale} is outside [0, 10]; 1 plays the take as recorded"
+        )));
+    }
+    let mut rk = RefKin {
+        data: Data::new(&m.human),
+        q: sample.q.clone(),
+        v: sample.v.clone(),
+        a: sample.a.clone(),
+        scale: lean_scale,
+        q_first: None,
+        dq: vec![0.0; m.human.nv],
+        q_placed: sample.q.clone(),
+        palms: [FrameTarget::fixed(Se3::IDENTITY); 2],
+        com: Vec3::ZERO,
+    };
+    reference_kinematics(m, &align, sample, &mut rk)?;
+    // The pole between the palms, world axes.
+    let pole0 =
+        Se3::from_translation((rk.palms[0].placement.translation + rk.palms[1].placement.translation) * 0.5);
+    let p = pole0.translation;
+    let first = InitialStates {
+        align,
+        q_human: rk.q.clone(),
+        q_pole: vec![p.x, p.y, p.z, 0.0, 0.0, 0.0, 1.0],
+        grips_in_pole: rk.palms.map(|p| pole0.act_inv_point(p.placement.translation)),
+        palm_from_pole: rk.palms[0].placement.inverse() * pole0,
+    };
+    Ok((first, rk))
 }
 
 /// The reference human's configuration (placed by `align`), palm targets and CoM at `sample`.
