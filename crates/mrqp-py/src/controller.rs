@@ -18,12 +18,10 @@ use mrqp::{
     ComTask, ContactId, Controller, EntityInput, FramePoseTask, FrameTarget, MirroredHandTask, PostureTask,
     StepOutput, TaskId,
 };
-use mrqp_dynamics::spatial::{Mat3, Motion, Quat, Se3, Vec3};
-use mrqp_dynamics::{Data, Model};
+use mrqp_dynamics::spatial::{Motion, Vec3};
 use mrqp_mocap::retarget::{RetargetOptions, Retargeter, Sample};
-use mrqp_scenario::run::{HUMAN_PALMS, controller_builder, load_models};
+use mrqp_scenario::run::{InitialStates, controller_builder, initial_states, load_models};
 use mrqp_scenario::spec::ScenarioSpec;
-use mrqp_scenario::synth::SynthLayout;
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -35,12 +33,16 @@ use crate::errors::{io_err, rust_err};
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyController>()?;
+    m.add_class::<crate::builder::PyControllerBuilder>()?;
+    m.add_function(wrap_pyfunction!(crate::builder::standing_jvrc1_in_rust, m)?)?;
     m.add_class::<PyStep>()?;
     m.add_class::<PyComTaskId>()?;
     m.add_class::<PyPostureTaskId>()?;
     m.add_class::<PyFramePoseTaskId>()?;
     m.add_class::<PyMirroredHandTaskId>()?;
     m.add_class::<PyContactId>()?;
+    m.add_class::<PyEntityId>()?;
+    m.add_class::<PyForceRegularisationTaskId>()?;
     Ok(())
 }
 
@@ -50,9 +52,11 @@ macro_rules! handle {
         #[pyclass(name = $name, module = "mrqp", frozen, from_py_object)]
         #[derive(Clone)]
         pub(crate) struct $py {
-            id: $inner,
+            pub(crate) id: $inner,
             /// The task's or contact's name (for display only: the handle, not the name, selects it).
-            name: Arc<str>,
+            pub(crate) name: Arc<str>,
+            /// The index of the entity it acts on (a contact: its side A) in the controller's order.
+            pub(crate) entity: usize,
         }
         #[pymethods]
         impl $py {
@@ -60,6 +64,17 @@ macro_rules! handle {
             #[getter]
             fn name(&self) -> &str {
                 &self.name
+            }
+            /// Its index in its builder's order (for a contact, its row of `Step.wrenches`).
+            #[getter]
+            fn index(&self) -> usize {
+                self.id.index()
+            }
+            /// The index of the entity it acts on (a contact: the entity carrying it) in
+            /// `Controller.entity_names`.
+            #[getter]
+            fn entity(&self) -> usize {
+                self.entity
             }
             fn __repr__(&self) -> String {
                 format!("{}('{}')", $name, self.name)
@@ -93,6 +108,18 @@ handle!(
     "A handle of a mirrored-hand task (`Controller.set_mirrored_hand_inputs`)."
 );
 handle!(
+    PyEntityId,
+    "EntityId",
+    mrqp::EntityId,
+    "A handle of an entity (`ControllerBuilder.add_robot`, `add_object`): what contacts and tasks act on."
+);
+handle!(
+    PyForceRegularisationTaskId,
+    "ForceRegularisationTaskId",
+    TaskId<mrqp::ForceRegularisationTask>,
+    "A handle of the contact-force regularisation `w ‖λ‖²` (`ControllerBuilder.add_force_regularisation`)."
+);
+handle!(
     PyContactId,
     "ContactId",
     ContactId,
@@ -100,7 +127,7 @@ handle!(
 );
 
 /// The scenario's handles, as Python objects.
-struct Handles {
+pub(crate) struct Handles {
     robot_com: PyComTaskId,
     robot_hands: [PyMirroredHandTaskId; 2],
     robot_grips: [PyContactId; 2],
@@ -155,21 +182,25 @@ struct EntityArrays {
 
 /// The multi-robot QP controller of a scenario (`Controller.from_scenario`): JVRC-1 (or the file's robot),
 /// the generated human and the pole in one QP per tick of `dt` seconds.
-#[pyclass(name = "Controller", module = "mrqp", unsendable)]
+#[pyclass(name = "Controller", module = "mrqp")]
 pub(crate) struct PyController {
     inner: Controller,
     dt: f64,
     names: Vec<String>,
     models: Vec<Py<PyModel>>,
+    /// A scenario's first states (empty for a controller built by `ControllerBuilder`).
     initial: Vec<(Vec<f64>, Vec<f64>)>,
-    handles: Handles,
+    /// A scenario's handles (`None` for a controller built by `ControllerBuilder`).
+    handles: Option<Handles>,
     contact_names: Vec<String>,
     task_names: Vec<String>,
     entities: Vec<EntityArrays>,
     wrenches: Py<PyArray2<f64>>,
     contact_active: Py<PyArray1<bool>>,
     timings: Py<PyArray1<f64>>,
-    human_model: Option<Arc<Model>>,
+    /// The states of the step running, copied from the numpy arrays so that the step runs without the GIL
+    /// on memory no Python thread can change (one `(q, v)` pair per entity, allocated once).
+    states: Vec<(Vec<f64>, Vec<f64>)>,
 }
 
 /// The name a handle keeps for display.
@@ -202,60 +233,20 @@ const TIMING_NAMES: [&str; 7] = [
     "total",
 ];
 
-/// The run's first configurations of the human (nq) and the pole (7), and the human's palms in the pole
-/// frame (m).
-struct FirstStates {
-    q_human: Vec<f64>,
-    q_pole: Vec<f64>,
-    grips: [Vec3; 2],
-}
-
 /// A `(q, v)` pair of new arrays.
 type StatePair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
-/// The first configurations of the run (`mrqp_scenario::run`'s set-up, repeated here because it is not a
-/// public function of the scenario crate): the take's first sample placed with its feet midpoint and
-/// heading on the layout's human frame, the pole between the palms, world axes.
-fn first_configurations(
-    m: &mrqp_scenario::run::Models,
-    sample: &Sample,
-) -> Result<FirstStates, mrqp_scenario::run::ScenarioError> {
-    let world_from_href = SynthLayout::default().world_from_human();
-    let (r, l) = (
-        sample.contact_poses[2].translation,
-        sample.contact_poses[3].translation,
-    );
-    let mid = (r + l) * 0.5;
-    let rot = Quat::new(sample.q[3], sample.q[4], sample.q[5], sample.q[6]).to_rotation();
-    let yaw = rot.m[1][0].atan2(rot.m[0][0]);
-    let align = world_from_href * Se3::new(Mat3::rot_z(yaw), Vec3::new(mid.x, mid.y, 0.0)).inverse();
-    let base = Se3::new(rot, Vec3::new(sample.q[0], sample.q[1], sample.q[2]));
-    let placed = align * base;
-    let quat = Quat::from_rotation(&placed.rotation);
-    let mut q = sample.q.clone();
-    q[0..3].copy_from_slice(&[placed.translation.x, placed.translation.y, placed.translation.z]);
-    q[3..7].copy_from_slice(&[quat.x, quat.y, quat.z, quat.w]);
-    let mut data = Data::new(&m.human);
-    mrqp_dynamics::forward_kinematics(&m.human, &mut data, &q)?;
-    mrqp_dynamics::update_frame_placements(&m.human, &mut data);
-    let mut palms = [Se3::IDENTITY; 2];
-    for (p, name) in palms.iter_mut().zip(HUMAN_PALMS) {
-        let id = m.human.frame_id(name).ok_or_else(|| {
-            mrqp_scenario::run::ScenarioError::Setup(format!("the human has no frame {name}"))
-        })?;
-        *p = mrqp_dynamics::frame_placement(&m.human, &data, id)?;
-    }
-    let pole0 = Se3::from_translation((palms[0].translation + palms[1].translation) * 0.5);
-    let grips = palms.map(|p| pole0.act_inv_point(p.translation));
-    let p = pole0.translation;
-    Ok(FirstStates {
-        q_human: q,
-        q_pole: vec![p.x, p.y, p.z, 0.0, 0.0, 0.0, 1.0],
-        grips,
-    })
-}
-
 impl PyController {
+    /// The scenario's handles, or the error of a controller built by `ControllerBuilder`.
+    fn scenario(&self) -> PyResult<&Handles> {
+        self.handles.as_ref().ok_or_else(|| {
+            PyValueError::new_err(
+                "this controller was built by mrqp.ControllerBuilder, not from a scenario: it has no scenario \
+                 handles or first states (use the handles its add_* calls returned, and your own states)",
+            )
+        })
+    }
+
     fn build(py: Python<'_>, spec: &ScenarioSpec) -> PyResult<PyController> {
         let opts = crate::scenario::options(spec)?;
         let dt = 1.0 / opts.rate_hz;
@@ -294,18 +285,18 @@ impl PyController {
             spline
                 .sample_into(spline.start_time(), &mut sample)
                 .map_err(mocap_err_msg)?;
-            let first = first_configurations(&m, &sample).map_err(other)?;
+            let first = initial_states(&m, &sample, opts.lean_scale).map_err(other)?;
             Ok((m, first))
         });
         let (m, first) = built.map_err(SetupError::into_py)?;
-        let FirstStates {
+        let InitialStates {
             q_human: q_human0,
             q_pole: q_pole0,
-            grips,
+            grips_in_pole,
+            ..
         } = first;
-        // The controller holds its QP backend (not `Send`): built with the GIL held.
-        let (b, h) =
-            controller_builder(&m, opts.method, dt, &q_human0, grips, &opts.tuning).map_err(rust_err)?;
+        let (b, h) = controller_builder(&m, opts.method, dt, &q_human0, grips_in_pole, &opts.tuning)
+            .map_err(rust_err)?;
         let c = b.build().map_err(rust_err)?;
         let name_of = |i: usize, what: &str| -> String {
             match what {
@@ -327,48 +318,72 @@ impl PyController {
             robot_com: PyComTaskId {
                 id: h.robot_com,
                 name: handle_name(&name_of(h.robot_com.index(), "task")),
+                entity: h.robot.index(),
             },
             robot_hands: h.robot_hands.map(|id| PyMirroredHandTaskId {
                 id,
                 name: handle_name(&name_of(id.index(), "task")),
+                entity: h.robot.index(),
             }),
             robot_grips: h.robot_grips.map(|id| PyContactId {
                 id,
                 name: handle_name(&name_of(id.index(), "contact")),
+                entity: h.robot.index(),
             }),
             human_posture: h.human.map(|t| PyPostureTaskId {
                 id: t.posture,
                 name: handle_name(&name_of(t.posture.index(), "task")),
+                entity: t.entity.index(),
             }),
             human_palms: h.human.map(|t| {
                 t.palms.map(|id| PyFramePoseTaskId {
                     id,
                     name: handle_name(&name_of(id.index(), "task")),
+                    entity: t.entity.index(),
                 })
             }),
         };
+        // The controller's entities: the robot, the human (not for the hand-target method), the pole.
+        let mut ids = vec![(h.robot, m.q_robot.clone())];
+        if let Some(t) = h.human {
+            ids.push((t.entity, q_human0));
+        }
+        ids.push((h.pole, q_pole0));
+        let mut initial = Vec::new();
+        for (id, q0) in &ids {
+            let nv = c.model(*id).map_err(rust_err)?.nv;
+            initial.push((q0.clone(), vec![0.0; nv]));
+        }
+        let ids: Vec<mrqp::EntityId> = ids.into_iter().map(|(id, _)| id).collect();
+        Self::from_controller(py, c, dt, &ids, initial, Some(handles))
+    }
+
+    /// The Python controller around a built controller: its models, names and output arrays (allocated
+    /// here, once).
+    /// `ids`: the controller's entities in their order; `dt`: its period (s).
+    pub(crate) fn from_controller(
+        py: Python<'_>,
+        c: Controller,
+        dt: f64,
+        ids: &[mrqp::EntityId],
+        initial: Vec<(Vec<f64>, Vec<f64>)>,
+        handles: Option<Handles>,
+    ) -> PyResult<PyController> {
         let out = c.output();
         let names: Vec<String> = out.entities.iter().map(|e| e.name.clone()).collect();
+        if ids.len() != names.len() {
+            return Err(PyValueError::new_err(format!(
+                "internal: {} entity handles for {} entities",
+                ids.len(),
+                names.len()
+            )));
+        }
         let mut models = Vec::new();
-        let mut initial = Vec::new();
         let mut entities = Vec::new();
-        let mut human_model = None;
-        for (i, e) in out.entities.iter().enumerate() {
-            let id = match i {
-                0 => h.robot,
-                _ if i + 1 == out.entities.len() => h.pole,
-                _ => h.human.map(|t| t.entity).unwrap_or(h.pole),
-            };
+        let mut states = Vec::new();
+        for (&id, e) in ids.iter().zip(&out.entities) {
             let model = c.model(id).map_err(rust_err)?.clone();
-            let q0 = if i == 0 {
-                m.q_robot.clone()
-            } else if id == h.pole {
-                q_pole0.clone()
-            } else {
-                human_model = Some(model.clone());
-                q_human0.clone()
-            };
-            initial.push((q0, vec![0.0; model.nv]));
+            states.push((vec![0.0; model.nq], vec![0.0; model.nv]));
             entities.push(EntityArrays {
                 acceleration: PyArray1::zeros(py, e.acceleration.len(), false).unbind(),
                 torques: PyArray1::zeros(py, e.torques.len(), false).unbind(),
@@ -388,13 +403,15 @@ impl PyController {
             wrenches: PyArray2::zeros(py, (nc, 6), false).unbind(),
             contact_active: PyArray1::from_vec(py, vec![false; nc]).unbind(),
             timings: PyArray1::zeros(py, TIMING_NAMES.len(), false).unbind(),
-            human_model,
+            states,
             inner: c,
         })
     }
 
-    /// The states as `EntityInput`s (read in place where contiguous).
-    fn inputs<'py>(&self, states: &Bound<'py, PyAny>) -> PyResult<Vec<(Vector<'py>, Vector<'py>)>> {
+    /// Copies the states (one `(q, v)` pair of float64 arrays per entity) into `self.states`: the step then
+    /// reads memory no Python thread can write while the GIL is released. A wrong length is kept, for the
+    /// Rust step to refuse with its message.
+    fn copy_states(&mut self, states: &Bound<'_, PyAny>) -> PyResult<()> {
         let n = self.names.len();
         let len = states.len().map_err(|_| {
             PyTypeError::new_err(format!(
@@ -408,22 +425,49 @@ impl PyController {
                 self.names.join(", ")
             )));
         }
-        let mut out = Vec::with_capacity(n);
-        for (i, model) in self.models.iter().enumerate() {
+        for (i, (model, (qb, vb))) in self.models.iter().zip(&mut self.states).enumerate() {
             let pair = states.get_item(i)?;
             let name = &self.names[i];
-            let (q, v): (Bound<'py, PyAny>, Bound<'py, PyAny>) = pair.extract().map_err(|_| {
+            let (q, v): (Bound<'_, PyAny>, Bound<'_, PyAny>) = pair.extract().map_err(|_| {
                 PyTypeError::new_err(format!(
                     "states[{i}] ({name}) must be a (q, v) pair of float64 arrays"
                 ))
             })?;
             let m = &model.get().inner;
-            out.push((
-                vector_named(&q, m.nq, || format!("states[{i}] ({name}) q"))?,
-                vector_named(&v, m.nv, || format!("states[{i}] ({name}) v"))?,
-            ));
+            let q = vector_named(&q, m.nq, || format!("states[{i}] ({name}) q"))?;
+            let v = vector_named(&v, m.nv, || format!("states[{i}] ({name}) v"))?;
+            // No allocation when the lengths are right (the buffers were made with nq and nv).
+            qb.clear();
+            qb.extend_from_slice(q.as_slice());
+            vb.clear();
+            vb.extend_from_slice(v.as_slice());
         }
-        Ok(out)
+        Ok(())
+    }
+
+    /// `n` steps on the copied states, without the GIL when `release_gil`: the Rust error's message, if any.
+    fn run_steps(&mut self, py: Python<'_>, n: usize, release_gil: bool) -> Result<(), String> {
+        let PyController { inner, states, .. } = self;
+        let mut run = move || {
+            let mut stack = [EntityInput::new(&[], &[]); mrqp::MAX_STAGE_ENTITIES];
+            let heap: Vec<EntityInput<'_>>;
+            let inputs: &[EntityInput<'_>] = if states.len() <= stack.len() {
+                for (s, (q, v)) in stack.iter_mut().zip(states.iter()) {
+                    *s = EntityInput::new(q, v);
+                }
+                &stack[..states.len()]
+            } else {
+                heap = states.iter().map(|(q, v)| EntityInput::new(q, v)).collect();
+                &heap
+            };
+            for _ in 0..n {
+                inner
+                    .step(std::hint::black_box(inputs))
+                    .map_err(|e| crate::errors::message(&e))?;
+            }
+            Ok(())
+        };
+        if release_gil { py.detach(run) } else { run() }
     }
 
     /// Copies the Rust step's output into the preallocated arrays and returns the `Step`.
@@ -594,73 +638,76 @@ impl PyController {
         TIMING_NAMES.to_vec()
     }
     /// The run's first states, one `(q, v)` pair per entity (new arrays): the robot standing, the human at
-    /// the take's first frame placed in the layout, the pole between its palms; zero velocities.
-    fn initial_states<'py>(&self, py: Python<'py>) -> Vec<StatePair<'py>> {
-        self.initial
+    /// the take's first frame placed in the layout, the pole between its palms; zero velocities. Raises
+    /// `ValueError` for a controller built by `ControllerBuilder` (it has no scenario: give your states).
+    fn initial_states<'py>(&self, py: Python<'py>) -> PyResult<Vec<StatePair<'py>>> {
+        self.scenario()?;
+        Ok(self
+            .initial
             .iter()
             .map(|(q, v)| (PyArray1::from_slice(py, q), PyArray1::from_slice(py, v)))
-            .collect()
+            .collect())
     }
-    /// The robot's CoM task.
+    /// The robot's CoM task (a scenario's controller; `ValueError` otherwise).
     #[getter]
-    fn robot_com(&self) -> PyComTaskId {
-        self.handles.robot_com.clone()
+    fn robot_com(&self) -> PyResult<PyComTaskId> {
+        Ok(self.scenario()?.robot_com.clone())
     }
     /// The robot's mirrored-hand tasks (right, left).
     #[getter]
-    fn robot_hands(&self) -> (PyMirroredHandTaskId, PyMirroredHandTaskId) {
-        let [r, l] = &self.handles.robot_hands;
-        (r.clone(), l.clone())
+    fn robot_hands(&self) -> PyResult<(PyMirroredHandTaskId, PyMirroredHandTaskId)> {
+        let [r, l] = &self.scenario()?.robot_hands;
+        Ok((r.clone(), l.clone()))
     }
     /// The robot's grips on the pole (right, left), inactive until the grasp.
     #[getter]
-    fn robot_grips(&self) -> (PyContactId, PyContactId) {
-        let [r, l] = &self.handles.robot_grips;
-        (r.clone(), l.clone())
+    fn robot_grips(&self) -> PyResult<(PyContactId, PyContactId)> {
+        let [r, l] = &self.scenario()?.robot_grips;
+        Ok((r.clone(), l.clone()))
     }
     /// The human's whole-body posture task (`None` for the hand-target method, which has no human).
     #[getter]
-    fn human_posture(&self) -> Option<PyPostureTaskId> {
-        self.handles.human_posture.clone()
+    fn human_posture(&self) -> PyResult<Option<PyPostureTaskId>> {
+        Ok(self.scenario()?.human_posture.clone())
     }
     /// The human's palm pose tasks (right, left), or `None`.
     #[getter]
-    fn human_palms(&self) -> Option<(PyFramePoseTaskId, PyFramePoseTaskId)> {
-        self.handles
+    fn human_palms(&self) -> PyResult<Option<(PyFramePoseTaskId, PyFramePoseTaskId)>> {
+        Ok(self
+            .scenario()?
             .human_palms
             .as_ref()
-            .map(|[r, l]| (r.clone(), l.clone()))
+            .map(|[r, l]| (r.clone(), l.clone())))
     }
 
     /// One control tick. `states`: one `(q, v)` pair per entity in `entity_names` order (float64 arrays of
-    /// the model's nq and nv; read in place when C-contiguous). Returns a `Step` whose arrays are the
-    /// controller's output arrays, overwritten by the next step. Raises `TypeError` (dtype, not an array),
-    /// `ValueError` (shape, count) or `mrqp.MrqpError` (NaN, a non-unit quaternion) with the Rust message;
-    /// a failed solve is not an error (`Step.fallback`).
+    /// the model's nq and nv). The states are copied into buffers of the controller (no allocation) and the
+    /// step runs without the GIL, so other Python threads run meanwhile. Returns a `Step` whose arrays are
+    /// the controller's output arrays, overwritten by the next step. Raises `TypeError` (dtype, not an
+    /// array), `ValueError` (shape, count) or `mrqp.MrqpError` (NaN, a non-unit quaternion) with the Rust
+    /// message; a failed solve is not an error (`Step.fallback`).
     fn step(&mut self, py: Python<'_>, states: &Bound<'_, PyAny>) -> PyResult<PyStep> {
-        let inputs = self.inputs(states)?;
-        let mut states = [EntityInput::new(&[], &[]); mrqp::MAX_STAGE_ENTITIES];
-        let n = inputs.len().min(states.len());
-        for (s, (q, v)) in states.iter_mut().zip(&inputs) {
-            *s = EntityInput::new(q.as_slice(), v.as_slice());
-        }
-        self.inner.step(&states[..n]).map_err(rust_err)?;
+        self.copy_states(states)?;
+        self.run_steps(py, 1, true)
+            .map_err(crate::errors::MrqpError::new_err)?;
         self.publish(py, self.inner.output())
     }
 
-    /// Times `n` steps on `states` inside Rust (no Python in the loop; the GIL is held, the controller is
-    /// not `Send`): seconds per step. The benchmark's baseline for the Python call overhead of `step`.
-    #[pyo3(name = "_time_step")]
-    fn time_step(&mut self, states: &Bound<'_, PyAny>, n: usize) -> PyResult<f64> {
-        let inputs = self.inputs(states)?;
-        let states: Vec<EntityInput<'_>> = inputs
-            .iter()
-            .map(|(q, v)| EntityInput::new(q.as_slice(), v.as_slice()))
-            .collect();
+    /// Times `n` steps on `states` inside Rust (no Python in the loop), without the GIL unless
+    /// `release_gil=False`: seconds per step. The benchmark's baseline for the Python call overhead of
+    /// `step`, and the tests' control of the GIL release.
+    #[pyo3(name = "_time_step", signature = (states, n, release_gil = true))]
+    fn time_step(
+        &mut self,
+        py: Python<'_>,
+        states: &Bound<'_, PyAny>,
+        n: usize,
+        release_gil: bool,
+    ) -> PyResult<f64> {
+        self.copy_states(states)?;
         let start = std::time::Instant::now();
-        for _ in 0..n.max(1) {
-            self.inner.step(std::hint::black_box(&states)).map_err(rust_err)?;
-        }
+        self.run_steps(py, n.max(1), release_gil)
+            .map_err(crate::errors::MrqpError::new_err)?;
         Ok(start.elapsed().as_secs_f64() / n.max(1) as f64)
     }
 
@@ -717,9 +764,18 @@ impl PyController {
         v: Option<&Bound<'_, PyAny>>,
         a: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let model = self.human_model.clone().ok_or_else(|| {
-            PyValueError::new_err("this controller has no human entity (the hand-target method)")
-        })?;
+        // The handle is checked first (a foreign handle is refused with the Rust message).
+        self.inner.task_mut(task.id).map_err(rust_err)?;
+        let model = self
+            .models
+            .get(task.entity)
+            .map(|m| m.get().inner.clone())
+            .ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "posture task '{}' names no entity of this controller",
+                    task.name
+                ))
+            })?;
         let q = vector(q, "q", model.nq)?;
         let zeros = vec![0.0; model.nv];
         let v = crate::arrays::opt_vector(v, "v", model.nv)?;

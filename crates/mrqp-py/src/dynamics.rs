@@ -5,7 +5,7 @@
 use std::sync::{Arc, Mutex};
 
 use faer::Mat;
-use mrqp_dynamics::spatial::{Se3, Vec3};
+use mrqp_dynamics::spatial::{Mat3, Se3, Vec3};
 use mrqp_dynamics::{self as dyn_, FrameKind, RootJoint};
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::{PyKeyError, PyValueError};
@@ -412,8 +412,73 @@ impl PyData {
 #[derive(Clone)]
 pub(crate) struct PySe3(pub(crate) Se3);
 
+/// A (3, 3) float64 rotation matrix (orthonormal, determinant +1, to 1e-9).
+fn rotation_in(x: &Bound<'_, PyAny>) -> PyResult<Mat3> {
+    let a = x.extract::<numpy::PyReadonlyArray2<'_, f64>>().map_err(|_| {
+        pyo3::exceptions::PyTypeError::new_err(
+            "rotation must be a numpy float64 array of shape (3, 3) (np.asarray(R, dtype=np.float64))",
+        )
+    })?;
+    let a = a.as_array();
+    if a.shape() != [3, 3] {
+        return Err(PyValueError::new_err(format!(
+            "rotation must have shape (3, 3), got {:?}",
+            a.shape()
+        )));
+    }
+    let mut m = [[0.0; 3]; 3];
+    for (i, row) in m.iter_mut().enumerate() {
+        for (j, x) in row.iter_mut().enumerate() {
+            *x = a[[i, j]];
+        }
+    }
+    let r = Mat3 { m };
+    let rrt = r * r.transpose();
+    let off = (0..3)
+        .flat_map(|i| (0..3).map(move |j| (i, j)))
+        .map(|(i, j)| (rrt.m[i][j] - if i == j { 1.0 } else { 0.0 }).abs())
+        .fold(0.0, f64::max);
+    if !(off <= 1e-9 && r.determinant() > 0.0) {
+        return Err(PyValueError::new_err(format!(
+            "rotation is not a rotation matrix: |R Rᵀ − I| = {off:.3e} (must be ≤ 1e-9), det = {:.6} (must be \
+             +1)",
+            r.determinant()
+        )));
+    }
+    Ok(r)
+}
+
 #[pymethods]
 impl PySe3 {
+    /// `SE3(rotation, translation)` (Pinocchio's `pin.SE3(R, p)`): `rotation` (3, 3) orthonormal with
+    /// determinant +1, `translation` (3,; m); each defaults to the identity's.
+    #[new]
+    #[pyo3(signature = (rotation = None, translation = None))]
+    fn py_new(rotation: Option<&Bound<'_, PyAny>>, translation: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let r = rotation.map(rotation_in).transpose()?.unwrap_or(Mat3::IDENTITY);
+        let t = match opt_vector(translation, "translation", 3)? {
+            Some(v) => match v.as_slice() {
+                [x, y, z] => Vec3::new(*x, *y, *z),
+                s => {
+                    return Err(PyValueError::new_err(format!(
+                        "translation must have shape (3,), got length {}",
+                        s.len()
+                    )));
+                }
+            },
+            None => Vec3::ZERO,
+        };
+        if !(t.x.is_finite() && t.y.is_finite() && t.z.is_finite()) {
+            return Err(PyValueError::new_err("translation must be finite"));
+        }
+        Ok(PySe3(Se3::new(r, t)))
+    }
+    /// The identity transform (Pinocchio's `SE3.Identity()`).
+    #[staticmethod]
+    #[pyo3(name = "Identity")]
+    fn identity() -> Self {
+        PySe3(Se3::IDENTITY)
+    }
     /// Translation (3,; m).
     #[getter]
     fn translation<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {

@@ -8,6 +8,7 @@
 //! qw]`, its velocity in the base frame, spatial vectors `[linear; angular]`) are Pinocchio's too.
 
 mod arrays;
+mod builder;
 mod controller;
 mod dynamics;
 mod errors;

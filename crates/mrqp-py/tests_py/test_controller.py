@@ -164,3 +164,51 @@ def test_scenario_errors():
         mrqp.Controller.from_scenario("/tmp/no-such.toml")
     with pytest.raises(mrqp.MrqpError, match="human.mass_kg"):
         controller(human={"mass_kg": 7000.0})
+
+
+def _largest_pause(call):
+    """Runs `call()` while a second Python thread counts; the longest the counter stood still during the
+    call, as a fraction of the call's duration (1.0: the thread never ran)."""
+    import threading
+    from time import perf_counter
+
+    ticks, stop = [], threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks.append(perf_counter())
+
+    t = threading.Thread(target=count)
+    t.start()
+    while not ticks:  # the counter runs before the call starts
+        pass
+    t0 = perf_counter()
+    call()
+    t1 = perf_counter()
+    stop.set()
+    t.join()
+    inside = [t0] + [x for x in ticks if t0 < x < t1] + [t1]
+    return max(b - a for a, b in zip(inside, inside[1:])) / (t1 - t0)
+
+
+def test_a_second_thread_runs_while_steps_run():
+    """The steps run without the GIL: another Python thread keeps running during them. Negative control:
+    the same steps with the GIL held (`release_gil=False`) stop that thread for the whole call."""
+    c = controller()
+    s = states_of(c)
+    per_step = c._time_step(s, 3)
+    n = max(5, int(0.2 / per_step))  # about 0.2 s of steps
+    assert _largest_pause(lambda: c._time_step(s, n)) < 0.3
+    assert _largest_pause(lambda: c._time_step(s, n, release_gil=False)) > 0.7
+    # step() itself, call by call (a step is 1-5 ms): the thread runs inside a call. With the GIL held it
+    # could run only before the call starts or after it returns (a switch interval of 0.1 ms), so its
+    # longest pause would be the whole Rust step, most of the call. On a loaded machine the thread does
+    # not always wake up within one step: one call in 15 is asked for.
+    import sys
+
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(1e-4)
+    try:
+        assert min(_largest_pause(lambda: c.step(s)) for _ in range(15)) < 0.5
+    finally:
+        sys.setswitchinterval(old)

@@ -31,6 +31,11 @@ LOCAL_WORLD_ALIGNED: ReferenceFrame
 class SE3:
     """A rigid transform (Pinocchio's `SE3`)."""
 
+    def __init__(self, rotation: Optional[F64] = None, translation: Optional[F64] = None) -> None:
+        """rotation (3, 3) orthonormal, det +1; translation (3,) m; each defaults to the identity's."""
+    @staticmethod
+    def Identity() -> "SE3": ...
+
     @property
     def translation(self) -> F64:
         """(3,) m."""
@@ -294,25 +299,75 @@ def retarget(
     fit_subject: bool = True,
 ) -> Retargeted: ...
 
+class EntityId:
+    @property
+    def name(self) -> str: ...
+    @property
+    def index(self) -> int:
+        """Its index in its builder's order (a contact: its row of `Step.wrenches`)."""
+    @property
+    def entity(self) -> int:
+        """The index of the entity it acts on in `Controller.entity_names`."""
+
 class ComTaskId:
     @property
     def name(self) -> str: ...
+    @property
+    def index(self) -> int:
+        """Its index in its builder's order (a contact: its row of `Step.wrenches`)."""
+    @property
+    def entity(self) -> int:
+        """The index of the entity it acts on in `Controller.entity_names`."""
 
 class PostureTaskId:
     @property
     def name(self) -> str: ...
+    @property
+    def index(self) -> int:
+        """Its index in its builder's order (a contact: its row of `Step.wrenches`)."""
+    @property
+    def entity(self) -> int:
+        """The index of the entity it acts on in `Controller.entity_names`."""
 
 class FramePoseTaskId:
     @property
     def name(self) -> str: ...
+    @property
+    def index(self) -> int:
+        """Its index in its builder's order (a contact: its row of `Step.wrenches`)."""
+    @property
+    def entity(self) -> int:
+        """The index of the entity it acts on in `Controller.entity_names`."""
 
 class MirroredHandTaskId:
     @property
     def name(self) -> str: ...
+    @property
+    def index(self) -> int:
+        """Its index in its builder's order (a contact: its row of `Step.wrenches`)."""
+    @property
+    def entity(self) -> int:
+        """The index of the entity it acts on in `Controller.entity_names`."""
+
+class ForceRegularisationTaskId:
+    @property
+    def name(self) -> str: ...
+    @property
+    def index(self) -> int:
+        """Its index in its builder's order (a contact: its row of `Step.wrenches`)."""
+    @property
+    def entity(self) -> int:
+        """The index of the entity it acts on in `Controller.entity_names`."""
 
 class ContactId:
     @property
     def name(self) -> str: ...
+    @property
+    def index(self) -> int:
+        """Its index in its builder's order (a contact: its row of `Step.wrenches`)."""
+    @property
+    def entity(self) -> int:
+        """The index of the entity it acts on in `Controller.entity_names`."""
 
 class Step:
     """One step's result; its arrays are the controller's, overwritten by the next step."""
@@ -343,8 +398,76 @@ class Step:
     def timings_us(self) -> F64:
         """(7,) µs, `Controller.timing_names`."""
 
+class ControllerBuilder:
+    """A controller from Python calls (`mrqp::ControllerBuilder`); `dt` in s. Handles of one builder only."""
+
+    def __init__(self, dt: float) -> None: ...
+    @property
+    def dt(self) -> float: ...
+    def add_robot(self, name: str, model: Model) -> EntityId:
+        """Actuated but for a free flyer's six coordinates; torque limits ±model.effortLimit."""
+    def add_object(self, name: str, model: Model) -> EntityId:
+        """Unactuated."""
+    def add_entity(
+        self, name: str, model: Model, actuated: Sequence[bool], lower: Sequence[float], upper: Sequence[float]
+    ) -> EntityId:
+        """actuated (nv,); lower, upper: the actuated coordinates' torque limits (N·m, N)."""
+    def add_contact(
+        self,
+        name: str,
+        entity: EntityId,
+        frame: str,
+        half_extents: Optional[Tuple[float, float]] = None,
+        placement: Optional[SE3] = None,
+        mu: float = 0.7,
+        generators: int = 4,
+        max_force: Optional[float] = None,
+        other: Optional[EntityId] = None,
+        other_frame: Optional[str] = None,
+        active: bool = True,
+    ) -> ContactId:
+        """A rectangle (half extents, m) or a point at `placement` (frame <- contact, z the normal), with
+        the environment or with `other`'s `other_frame`; a friction cone, or bilateral with `max_force` (N)."""
+    def add_com_task(
+        self,
+        name: str,
+        entity: EntityId,
+        target: F64,
+        stiffness: float,
+        weight: float,
+        damping: Optional[float] = None,
+    ) -> ComTaskId:
+        """target (3,) m, world; stiffness 1/s², damping 1/s (default 2√stiffness)."""
+    def add_posture_task(
+        self,
+        name: str,
+        entity: EntityId,
+        target: F64,
+        stiffness: float,
+        weight: float,
+        skip_free_flyer: bool = True,
+        damping: Optional[float] = None,
+    ) -> PostureTaskId:
+        """target (nq,)."""
+    def add_frame_pose_task(
+        self,
+        name: str,
+        entity: EntityId,
+        frame: str,
+        target: SE3,
+        stiffness: float,
+        weight: float,
+        damping: Optional[float] = None,
+    ) -> FramePoseTaskId:
+        """target: world <- frame."""
+    def add_force_regularisation(self, name: str, weight: float) -> ForceRegularisationTaskId:
+        """weight ‖λ‖² (1/N²)."""
+    def add_joint_limit_dampers(self, entity: EntityId) -> None: ...
+    def build(self) -> "Controller":
+        """Every frame name and handle checked (mrqp.MrqpError with the Rust message)."""
+
 class Controller:
-    """The multi-robot QP controller of a scenario (robot, human, pole)."""
+    """The multi-robot QP controller: of a scenario (robot, human, pole) or of a `ControllerBuilder`."""
 
     @staticmethod
     def from_scenario(path_or_name: StrPath, **overrides: object) -> "Controller": ...
@@ -372,7 +495,8 @@ class Controller:
     def human_posture(self) -> Optional[PostureTaskId]: ...
     @property
     def human_palms(self) -> Optional[Tuple[FramePoseTaskId, FramePoseTaskId]]: ...
-    def step(self, states: Sequence[State]) -> Step: ...
+    def step(self, states: Sequence[State]) -> Step:
+        """Runs without the GIL (the states are copied first)."""
     def set_com_target(
         self, task: ComTaskId, c: F64, dc: Optional[F64] = None, ddc: Optional[F64] = None
     ) -> None:
