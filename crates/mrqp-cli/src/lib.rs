@@ -10,7 +10,7 @@ use mrqp_mujoco::MujocoSim;
 use mrqp_scenario::report::Summary;
 use mrqp_scenario::run::{
     ControlMode, HumanDrive, Method, Physics, RobotActuation, RobotPolicy, RunOptions, RunResult,
-    physics_run, run,
+    physics_run, run, write_replay_page,
 };
 use mrqp_sim::Simulator;
 use serde::Serialize;
@@ -174,7 +174,8 @@ fn cell(r: &RunResult) -> SweepCell {
 }
 
 /// Runs the lean sweep: for each scale, the MRQP, the hand-target comparison and the hold-posture control
-/// under `opts.physics`; writes `sweep.json` and `sweep.md` into `out_dir` and returns the rows.
+/// under `opts.physics`; writes `sweep.json`, `sweep.md` and per scale `replay_<scale>.html` (the three runs in
+/// one 3D replay) into `out_dir` and returns the rows.
 pub fn sweep(opts: &RunOptions, scales: &[f64], out_dir: &Path) -> Result<Vec<SweepRow>> {
     std::fs::create_dir_all(out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
     let physics = opts
@@ -184,6 +185,7 @@ pub fn sweep(opts: &RunOptions, scales: &[f64], out_dir: &Path) -> Result<Vec<Sw
     let mut rows = Vec::new();
     for &scale in scales {
         let mut cells = std::collections::BTreeMap::new();
+        let (mut runs, mut logs, mut main_opts) = (Vec::new(), Vec::new(), None);
         for (key, method, policy) in [
             ("mrqp", opts.method, RobotPolicy::Controlled),
             ("hand_target", Method::HandTarget, RobotPolicy::Controlled),
@@ -214,6 +216,16 @@ pub fn sweep(opts: &RunOptions, scales: &[f64], out_dir: &Path) -> Result<Vec<Sw
                 c.stopped.as_ref().map(|s| format!(": {s}")).unwrap_or_default()
             );
             cells.insert(key.to_string(), c);
+            main_opts.get_or_insert(o);
+            runs.push(r);
+            logs.push(log);
+        }
+        // The scale's three runs in one 3D replay (the MRQP's, the others toggled into its scene).
+        let page = out_dir.join(format!("replay_{scale}.html"));
+        if let Some(o) = &main_opts
+            && let Err(e) = write_replay_page(o, &page, &runs, &logs, None)
+        {
+            println!("  lean x{scale}: {} not written: {e}", page.display());
         }
         rows.push(SweepRow {
             lean_scale: scale,

@@ -7,32 +7,23 @@
 use std::sync::Arc;
 
 use mrqp_scenario::run::{
-    ComTarget, ControlMode, HumanDrive, Method, RobotPolicy, RunOptions, RunResult, ScenarioError, Tuning,
-    run,
+    ControlMode, HumanDrive, Method, RobotPolicy, RunOptions, RunResult, ScenarioError, run,
 };
 use mrqp_sim::{EntityCommand, EntityState, Measurements, SimError, Simulator};
 
 fn options(scenario: &str, control: ControlMode, seconds: Option<f64>) -> RunOptions {
+    let root = mrqp_test_support::workspace_root();
+    let mocap = root
+        .join("fixtures")
+        .join("mocap")
+        .join(format!("{scenario}.mvnx"));
+    let urdf = mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}"));
     RunOptions {
-        scenario: scenario.to_string(),
-        method: Method::Single,
-        rate_hz: 200.0,
-        robot_urdf: mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
-        mocap: mrqp_test_support::workspace_root()
-            .join("fixtures")
-            .join("mocap")
-            .join(format!("{scenario}.mvnx")),
-        mocap_input: Default::default(),
         height_m: Some(1.75),
-        mass_kg: 70.0,
-        sex: mrqp_human::Sex::Male,
         max_motion_s: seconds,
         progress: false,
-        tuning: Tuning::default(),
         physics: Some(mrqp_cli::mujoco_physics(control, HumanDrive::Torque, 0.001)),
-        lean_scale: 1.0,
-        com_target: ComTarget::MomentRule,
-        dump_qp: None,
+        ..RunOptions::new(scenario, urdf, mocap)
     }
 }
 
@@ -174,4 +165,28 @@ fn a_diverging_engine_stops_the_run_and_the_log_is_kept() {
     assert_eq!(r.ticks.len(), 40);
     let rows = std::fs::read_to_string(&log).unwrap().lines().count();
     assert_eq!(rows, 41, "header and every tick up to the divergence");
+}
+
+#[test]
+fn a_sweep_writes_one_replay_per_scale_with_its_three_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let opts = options("balance-assist", ControlMode::Torque, Some(1.0));
+    let rows = mrqp_cli::sweep(&opts, &[0.5], dir.path()).unwrap();
+    assert_eq!(rows.len(), 1);
+    let page = std::fs::read_to_string(dir.path().join("replay_0.5.html")).unwrap();
+    for label in [
+        "single MRQP",
+        "human as a hand target only",
+        "robot holding its first posture (control)",
+    ] {
+        assert!(page.contains(label), "the sweep's replay has no run `{label}`");
+    }
+    for f in [
+        "sweep.json",
+        "sweep.md",
+        "log_mrqp_0.5.csv",
+        "log_hold_posture_0.5.csv",
+    ] {
+        assert!(dir.path().join(f).is_file(), "{f} missing");
+    }
 }

@@ -30,7 +30,7 @@ pub mod robot;
 mod system;
 
 pub use live::{LiveOptions, TickInfo, TickObserver, run_live_scenario};
-pub use outputs::{COP_EDGE_M, Outcome, physics_run, run_scenario};
+pub use outputs::{COP_EDGE_M, Outcome, physics_run, run_scenario, write_replay_page};
 pub use physics::{
     ControlMode, EngineFactory, HUMAN_ARMATURE, HUMAN_FALL_DROP_M, HUMAN_FALL_TILT_DEG, HUMAN_GRIPS,
     HUMAN_PD, HumanDrive, Physics, PhysicsTick, ROBOT_FALL_DROP_M, ROBOT_FALL_TILT_DEG, ROBOT_GRIPS,

@@ -1,7 +1,7 @@
 //! A scenario end to end: the method asked for, the other reconstruction method and the hand-target
 //! comparison, then `log.csv`, the plots and `summary.json` in the output folder.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -494,14 +494,48 @@ fn collision_shapes(
 }
 
 /// Writes `<out_dir>/replay.html` from the runs' logs (named as [`run_scenario`] names them: the first run's is
-/// `log.csv`); the models are built again from `opts` (the take is read again for the human).
+/// `log.csv`), with the summary in its side panel.
 pub(super) fn write_replay(
     opts: &RunOptions,
     out_dir: &Path,
     runs: &[RunResult],
     summary: &Summary,
 ) -> Result<(), String> {
+    let logs: Vec<PathBuf> = runs
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            out_dir.join(match (i, r.physics.as_ref().map(|p| p.policy)) {
+                (0, _) => "log.csv".to_string(),
+                (_, Some(RobotPolicy::HoldPosture)) => "log_hold_posture.csv".to_string(),
+                _ => format!("log_{}.csv", r.method.name()),
+            })
+        })
+        .collect();
+    write_replay_page(
+        opts,
+        &out_dir.join("replay.html"),
+        runs,
+        &logs,
+        serde_json::to_value(summary).ok(),
+    )
+}
+
+/// Writes the 3D replay `page` (a self-contained HTML file, `crates/mrqp-replay`) of `runs`, run with `opts`,
+/// whose logs are `logs` (one per run, same order; the first run is the main one, the others can be toggled
+/// into its scene), with `summary` (JSON) in the side panel when given. The models are built again from
+/// `opts` (the take is read again for the human). For runs made outside [`run_scenario`], e.g. a sweep's.
+pub fn write_replay_page(
+    opts: &RunOptions,
+    page: &Path,
+    runs: &[RunResult],
+    logs: &[PathBuf],
+    summary: Option<serde_json::Value>,
+) -> Result<(), String> {
     use super::{HUMAN, HUMAN_PALMS, POLE};
+    if logs.len() != runs.len() {
+        return Err(format!("{} runs but {} logs", runs.len(), logs.len()));
+    }
     use mrqp_replay::{ArrowAt, ContactArrow, Entity, Ghost, Look, ReplayInput, RunInput};
     let (_, human) = super::read_take(opts).map_err(|e| e.to_string())?;
     let m = super::load_models(&opts.robot_urdf, human).map_err(|e| e.to_string())?;
@@ -532,14 +566,10 @@ pub(super) fn write_replay(
     );
     let runs = runs
         .iter()
-        .enumerate()
-        .map(|(i, r)| RunInput {
+        .zip(logs)
+        .map(|(r, log)| RunInput {
             label: label(r).to_string(),
-            log: out_dir.join(match (i, r.physics.as_ref().map(|p| p.policy)) {
-                (0, _) => "log.csv".to_string(),
-                (_, Some(RobotPolicy::HoldPosture)) => "log_hold_posture.csv".to_string(),
-                _ => format!("log_{}.csv", r.method.name()),
-            }),
+            log: log.clone(),
             supports: vec![
                 (robot.to_string(), r.robot_polygon.clone()),
                 (HUMAN.to_string(), r.human_polygon.clone()),
@@ -585,11 +615,11 @@ pub(super) fn write_replay(
         ],
         collision: collision_shapes(m.profile, robot)?,
         runs,
-        summary: serde_json::to_value(summary).ok(),
+        summary,
         web_dir: None,
         display_rate_hz: mrqp_replay::DISPLAY_RATE_HZ,
     };
-    mrqp_replay::write(&out_dir.join("replay.html"), &input)
+    mrqp_replay::write(page, &input)
         .map(|_| ())
         .map_err(|e| e.to_string())
 }
