@@ -41,6 +41,10 @@ pub const ROTATION_TOL_RAD: f64 = 2e-3;
 /// Force tolerance (N).
 pub const FORCE_TOL_N: f64 = 0.05;
 
+/// The smaller viewports (CSS px) the frame rate is measured in after the full one (0.5× and 0.25× the
+/// check's 1400 × 860 on each side).
+const FPS_VIEWPORTS: [(u32, u32); 2] = [(700, 430), (350, 215)];
+
 /// Options of the check.
 #[derive(Clone, Debug)]
 pub struct Options {
@@ -1255,10 +1259,23 @@ pub fn check(opts: &Options) -> Result<Report> {
         report.screenshots.push(path);
     }
     let mut fps = Value::Null;
+    let mut fps_by_viewport = Vec::new();
     if opts.fps_seconds > 0.0 {
         fps = b.eval_json(&format!("mrqpReplay.measureFps({})", opts.fps_seconds))?;
         report.fps = fps["fps"].as_f64().unwrap_or(f64::NAN);
         report.frame_update_ms = fps["update_ms"].as_f64().unwrap_or(f64::NAN);
+        // The same playback in smaller viewports: if the rate grows as the pixels fall, software rasterising
+        // (fill) is the limit, which a GPU lifts; if it stays, the limit is per frame (script, draw
+        // submission, vertex work), the same at every size.
+        for (w, h) in FPS_VIEWPORTS {
+            b.call(
+                "Emulation.setDeviceMetricsOverride",
+                json!({"width": w, "height": h, "deviceScaleFactor": 1, "mobile": false}),
+            )?;
+            let mut m = b.eval_json(&format!("mrqpReplay.measureFps({})", opts.fps_seconds))?;
+            m["viewport"] = json!([w, h]);
+            fps_by_viewport.push(m);
+        }
     }
     let (errors, warnings) = b.console();
     for e in errors {
@@ -1275,6 +1292,7 @@ pub fn check(opts: &Options) -> Result<Report> {
         "console_warnings": report.warnings,
         "load_s": report.load_s,
         "playback_headless_software_gl": fps,
+        "playback_headless_software_gl_by_viewport": fps_by_viewport,
         "poses_checked": report.poses_checked,
         "collision_checked": report.collision_checked,
         "meshes_checked": report.meshes_checked,
