@@ -25,7 +25,10 @@
 //! * `H` is split into its diagonal blocks (contiguous ranges with no coupling between them, found from the
 //!   nonzeros of each solve), and each block is factorised separately: for a multi-robot QP the entities'
 //!   acceleration blocks and the diagonal force-regularisation block factorise in a fraction of the dense
-//!   cost, and `M = A L⁻ᵀ` is formed block by block.
+//!   cost, and a column `m_i = L⁻¹ a_i` is a forward substitution over the blocks its row touches. Columns
+//!   are formed on demand, when their constraint enters the working set; the violation test of the others
+//!   reads the original rows (`a_iᵀ x`), so the rows that never become active cost one dot product per
+//!   iteration.
 //! * With [`ActiveSetSettings::warm_start`], a solve starts from the working set of the previous solve
 //!   (constraints re-added with zero multipliers, which is dual feasible), so that a tick whose active set
 //!   did not change needs one factorisation and no add/remove iterations. The working set of a solve found
@@ -78,9 +81,7 @@ use std::time::{Duration, Instant};
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{LltRegularization, cholesky_in_place, cholesky_in_place_scratch};
-use faer::linalg::matmul::matmul;
-use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
-use faer::{Accum, Mat, MatMut, Par};
+use faer::{Mat, MatMut, Par};
 
 use crate::backend::{Multipliers, QpBackend, SolveReport, SolveStatus, check_problem};
 use crate::error::QpError;
@@ -230,19 +231,15 @@ struct Workspace {
     block_of: Vec<usize>,
     /// Proximal diagonal `E` (0 on positive definite blocks).
     reg: Vec<f64>,
-    /// Columns `m_i = L⁻¹ a_i` for every constraint (n × n_tot); bound columns are formed on demand.
+    /// Columns `m_i = L⁻¹ a_i` for every constraint (n × n_tot), formed on demand.
     mt: Mat<f64>,
     /// The general rows `a_i` themselves as columns (n × n_gen): the original data, read contiguously by
     /// the refinement and the residuals.
     at: Mat<f64>,
     /// Nonzero column range of each general row `a_i`.
     raw_range: Vec<(usize, usize)>,
-    /// The block structure and the columns of this solve are formed (the residuals may use them).
+    /// The block structure and the transposed rows of this solve are formed (the residuals may use them).
     formed: bool,
-    /// Scratch for one block's triangular solve: the block segments of the columns touching it (n × n_gen).
-    tri: Mat<f64>,
-    /// The general columns touching the current block.
-    touching: Vec<usize>,
     col_ready: Vec<bool>,
     /// Nonzero row range of each column of `mt`.
     col_range: Vec<(usize, usize)>,
@@ -273,8 +270,6 @@ struct Workspace {
     saved: Vec<ActiveConstraint>,
     /// Initial working-set candidates (equalities, then warm-start members).
     candidates: Vec<ActiveConstraint>,
-    /// Columns of the initial working set, gathered for the bulk factorisation (n × n).
-    gathered: Mat<f64>,
 }
 
 impl Workspace {
@@ -295,8 +290,6 @@ impl Workspace {
             at: Mat::zeros(n, n_gen),
             raw_range: vec![(0, 0); n_gen],
             formed: false,
-            tri: Mat::zeros(n, n_gen),
-            touching: Vec::with_capacity(n_gen),
             col_ready: vec![false; n_tot],
             col_range: vec![(0, 0); n_tot],
             col_norm2: vec![0.0; n_tot],
@@ -320,12 +313,33 @@ impl Workspace {
             stack: MemBuffer::new(cholesky_in_place_scratch::<f64>(n, Par::Seq, Default::default())),
             saved: Vec::with_capacity(n),
             candidates: Vec::with_capacity(n_tot),
-            gathered: Mat::zeros(n, n),
         }
     }
 
     fn q(&self) -> usize {
         self.w_idx.len()
+    }
+
+    /// Factorises the `n × n` identity in the storage of `S` once: faer's matrix-product kernels, which its
+    /// factorisation calls from some size on, make a buffer of their own on a thread's first use, so that
+    /// this is done here, in `setup`, and not in a later solve (on the thread that calls `setup`).
+    fn prime_kernels(&mut self) {
+        let n = self.n;
+        self.ls.fill(0.0);
+        for k in 0..n {
+            self.ls[k + k * n] = 1.0;
+        }
+        let s_mat = MatMut::from_column_major_slice_with_stride_mut(&mut self.ls[..], n, n, n.max(1));
+        let stack = MemStack::new(&mut self.stack);
+        // The identity always factorises; the result is not used.
+        let _ = cholesky_in_place(
+            s_mat,
+            LltRegularization::default(),
+            Par::Seq,
+            stack,
+            Default::default(),
+        );
+        self.ls.fill(0.0);
     }
 
     /// Copies the constraint sides of `problem` (equalities have `lo = hi = b`).
@@ -408,11 +422,12 @@ impl Workspace {
         true
     }
 
-    /// Forms `m_i = L⁻¹ a_i` for the general rows (equalities and inequality rows): the rows transposed
-    /// into `at` (stripes of rows, so that reads and writes stay in cache) and their nonzero ranges; then, per
-    /// diagonal block of `L`, one blocked triangular solve over the block segments of the columns whose row
-    /// touches the block (`L⁻¹` is block diagonal: a segment where `a_i` is zero stays zero).
-    fn form_general_columns(&mut self, problem: &QpProblem) {
+    /// Prepares the general rows (equalities and inequality rows): transposed into `at` (stripes of rows, so
+    /// that reads and writes stay in cache) with their nonzero column ranges. Their columns `m_i = L⁻¹ a_i`
+    /// are formed on demand ([`ensure_column`](Self::ensure_column)): only the rows that enter the working
+    /// set need them (the equalities, and the inequality rows found violated), the others are evaluated on
+    /// the original data.
+    fn prepare_rows(&mut self, problem: &QpProblem) {
         let (n, n_eq, n_gen) = (self.n, self.n_eq, self.n_gen);
         transpose_into(problem.eq_mat(), &mut self.at, 0);
         transpose_into(problem.ineq_mat(), &mut self.at, n_eq);
@@ -421,72 +436,50 @@ impl Workspace {
             let first = first_nonzero(a).unwrap_or(n);
             let last = last_nonzero(a).map_or(first, |p| p + 1).max(first);
             self.raw_range[i] = (first, last);
-            // Only the range the solve can fill: entries of `mt` outside a column's range are never read.
-            if first < last {
-                let stop = self.block_start[self.block_of[last - 1] + 1];
-                self.mt.col_as_slice_mut(i)[first..stop].copy_from_slice(&a[first..stop]);
-            }
         }
-        for b in 0..self.block_start.len() - 1 {
-            let (s, e) = (self.block_start[b], self.block_start[b + 1]);
-            if e - s == 1 {
-                // 1 × 1 blocks (a diagonal force regularisation has one per coefficient): below.
-                continue;
-            }
-            self.touching.clear();
-            for i in 0..n_gen {
-                let (f, l) = self.raw_range[i];
-                if f < l && f < e && l > s {
-                    self.touching.push(i);
-                }
-            }
-            let k = self.touching.len();
-            if k == 0 {
-                continue;
-            }
-            let len = e - s;
-            for (t, &i) in self.touching.iter().enumerate() {
-                let from = self.raw_range[i].0.max(s);
-                let (src, dst) = (self.mt.col_as_slice(i), self.tri.col_as_slice_mut(t));
-                dst[..from - s].fill(0.0);
-                dst[from - s..len].copy_from_slice(&src[from..e]);
-            }
-            let l = self.lh.as_ref().submatrix(s, s, len, len);
-            solve_lower_triangular_in_place(l, self.tri.as_mut().submatrix_mut(0, 0, len, k), Par::Seq);
-            for (t, &i) in self.touching.iter().enumerate() {
-                let from = self.raw_range[i].0.max(s);
-                let (src, dst) = (self.tri.col_as_slice(t), self.mt.col_as_slice_mut(i));
-                dst[from..e].copy_from_slice(&src[from - s..len]);
-            }
+        self.col_ready.fill(false);
+    }
+
+    /// Forms `m_i = L⁻¹ a_i` of general row `i` (`L⁻¹` is block diagonal: a forward substitution over the
+    /// blocks its range touches, from its first nonzero on) and `a_iᵀ x_u`.
+    fn form_general_column(&mut self, i: usize) {
+        let (first, last) = self.raw_range[i];
+        if first >= last {
+            self.col_range[i] = (first, first);
+            self.col_norm2[i] = 0.0;
+            self.axu[i] = 0.0;
+            return;
         }
-        for i in 0..n_gen {
-            let (first, last) = self.raw_range[i];
-            if first < last {
-                // The 1 × 1 blocks in the column's range: one division each.
-                let stop = self.block_start[self.block_of[last - 1] + 1];
-                let col = self.mt.col_as_slice_mut(i);
-                let mut k = first;
-                while k < stop {
-                    let b = self.block_of[k];
-                    let e = self.block_start[b + 1];
-                    if e - self.block_start[b] == 1 && col[k] != 0.0 {
-                        col[k] /= self.lh[(k, k)];
-                    }
-                    k = e;
-                }
-            }
-            let col = self.mt.col_as_slice(i);
-            let end = if first < last {
-                let stop = self.block_start[self.block_of[last - 1] + 1];
-                last_nonzero(&col[first..stop]).map_or(first, |p| first + p + 1)
+        let stop = self.block_start[self.block_of[last - 1] + 1];
+        let (lh, at) = (&self.lh, &self.at);
+        let col = self.mt.col_as_slice_mut(i);
+        col[first..stop].copy_from_slice(&at.col_as_slice(i)[first..stop]);
+        let mut k = first;
+        while k < stop {
+            let e = self.block_start[self.block_of[k] + 1];
+            if e - k == 1 && self.block_start[self.block_of[k]] == k {
+                // A 1 × 1 block (a diagonal force regularisation has one per coefficient).
+                col[k] /= lh[(k, k)];
             } else {
-                first
-            };
-            self.col_range[i] = (first, end);
-            self.col_norm2[i] = dot(&col[first..end], &col[first..end]);
-            self.col_ready[i] = true;
+                for c in k..e {
+                    let yc = col[c];
+                    if yc == 0.0 {
+                        continue;
+                    }
+                    let lc = lh.col_as_slice(c);
+                    let yc = yc / lc[c];
+                    col[c] = yc;
+                    for (r, &l) in col[c + 1..e].iter_mut().zip(&lc[c + 1..e]) {
+                        *r -= l * yc;
+                    }
+                }
+            }
+            k = e;
         }
-        self.col_ready[n_gen..].fill(false);
+        let end = last_nonzero(&col[first..stop]).map_or(first, |p| first + p + 1);
+        self.col_range[i] = (first, end);
+        self.col_norm2[i] = dot(&col[first..end], &col[first..end]);
+        self.axu[i] = self.row_value(i, &self.xu);
     }
 
     /// `a_iᵀ x` of general row `i` on the original data.
@@ -558,9 +551,16 @@ impl Workspace {
         scratch.iter().fold(0.0, |m: f64, v| m.max(v.abs()))
     }
 
-    /// Forms the column of bound `j` (`L⁻¹ e_j`, nonzero in `j..block end`) if not yet done in this solve.
+    /// Forms the column `m_i` of constraint `i` if not yet done in this solve: a general row's
+    /// ([`form_general_column`](Self::form_general_column)), or bound `j`'s (`L⁻¹ e_j`, nonzero in
+    /// `j..block end`).
     fn ensure_column(&mut self, i: usize) {
         if self.col_ready[i] {
+            return;
+        }
+        if i < self.n_gen {
+            self.form_general_column(i);
+            self.col_ready[i] = true;
             return;
         }
         let j = i - self.n_gen;
@@ -593,7 +593,8 @@ impl Workspace {
         dot(&self.mt.col_as_slice(a)[s..e], &self.mt.col_as_slice(b)[s..e])
     }
 
-    /// `x_u = −(H + E)⁻¹ g_eff` and `a_iᵀ x_u` for the general rows.
+    /// `x_u = −(H + E)⁻¹ g_eff` and `a_iᵀ x_u` for the general rows whose columns are formed (the others get
+    /// theirs when formed).
     fn unconstrained(&mut self) {
         for (xu, g) in self.xu.iter_mut().zip(&self.g_eff) {
             *xu = -g;
@@ -601,7 +602,9 @@ impl Workspace {
         block_forward(&self.lh, &self.block_start, &mut self.xu);
         block_backward(&self.lh, &self.block_start, &mut self.xu);
         for i in 0..self.n_gen {
-            self.axu[i] = self.row_value(i, &self.xu);
+            if self.col_ready[i] {
+                self.axu[i] = self.row_value(i, &self.xu);
+            }
         }
     }
 
@@ -662,7 +665,8 @@ impl Workspace {
         self.q() < self.n && rho2 > 0.0 && rho2 > settings.dependency_tolerance * self.col_norm2[i]
     }
 
-    /// Builds the initial working set from `self.candidates`: with one matrix product `S = M_Wᵀ M_W` and one
+    /// Builds the initial working set from `self.candidates`: with `S = M_Wᵀ M_W` (dot products over the
+    /// columns' overlapping ranges) and one
     /// blocked Cholesky factorisation when the candidates are independent (the usual case), otherwise by
     /// appending them one at a time and skipping dependent ones. Multipliers start at zero.
     fn start_working_set(&mut self, settings: &ActiveSetSettings) {
@@ -678,19 +682,22 @@ impl Workspace {
             for k in 0..nc {
                 let i = self.candidates[k].index;
                 self.ensure_column(i);
-                // Zero outside the column's range (`mt` holds stale values there).
-                let (s, e) = self.col_range[i];
-                let (src, dst) = (self.mt.col_as_slice(i), self.gathered.col_as_slice_mut(k));
-                dst[..s].fill(0.0);
-                dst[s..e].copy_from_slice(&src[s..e]);
-                dst[e..].fill(0.0);
             }
-            let y = self.gathered.as_ref().submatrix(0, 0, n, nc);
-            let mut s_mat = MatMut::from_column_major_slice_with_stride_mut(&mut self.ls[..], nc, nc, n);
-            matmul(s_mat.as_mut(), Accum::Replace, y.transpose(), y, 1.0, Par::Seq);
+            // The lower triangle of `S`, each entry over the overlap of the two columns' ranges (the entities'
+            // rows do not overlap: most entries are skipped); the factorisation reads only that triangle.
+            for c in 0..nc {
+                let ic = self.candidates[c].index;
+                for r in c..nc {
+                    let ir = self.candidates[r].index;
+                    self.ls[r + c * n] = self.col_dot(ir, ic);
+                }
+            }
+            // faer's factorisation (its kernels use fused multiply-adds: measurably more accurate on the
+            // 152-equality whole-body QP than a plain column loop). It reads the lower triangle only.
+            let s_mat = MatMut::from_column_major_slice_with_stride_mut(&mut self.ls[..], nc, nc, n);
             let stack = MemStack::new(&mut self.stack);
             let factored = cholesky_in_place(
-                s_mat.as_mut(),
+                s_mat,
                 LltRegularization::default(),
                 Par::Seq,
                 stack,
@@ -700,7 +707,7 @@ impl Workspace {
             let independent = factored
                 && (0..nc).all(|k| {
                     let i = self.candidates[k].index;
-                    let d = s_mat[(k, k)];
+                    let d = self.ls[k + k * n];
                     d.is_finite() && d * d > settings.dependency_tolerance * self.col_norm2[i]
                 });
             if independent {
@@ -775,11 +782,14 @@ impl Workspace {
         }
     }
 
-    /// Value `a_iᵀ x` of constraint `i` at the current primal point (after [`primal`]): for a general row,
-    /// `a_iᵀ x_u + m_iᵀ v`.
+    /// Value `a_iᵀ x` of constraint `i` at the current primal point (after [`primal`]): for a general row
+    /// with its column formed, `a_iᵀ x_u + m_iᵀ v`; for one without, on the original row.
     fn value(&self, i: usize) -> f64 {
         if i >= self.n_gen {
             return self.x[i - self.n_gen];
+        }
+        if !self.col_ready[i] {
+            return self.row_value(i, &self.x);
         }
         let (s, e) = self.col_range[i];
         self.axu[i] + dot(&self.mt.col_as_slice(i)[s..e], &self.v[s..e])
@@ -1266,7 +1276,7 @@ impl ActiveSetBackend {
             self.has_saved = false;
             return (SolveStatus::NumericalError, 0);
         }
-        ws.form_general_columns(problem);
+        ws.prepare_rows(problem);
         ws.formed = true;
         let proximal = ws.reg.iter().any(|&r| r != 0.0);
         ws.x_center.fill(0.0);
@@ -1397,7 +1407,9 @@ impl QpBackend for ActiveSetBackend {
     fn setup(&mut self, dims: QpDims) -> Result<(), QpError> {
         crate::backend::reject_soc(dims)?;
         self.dims = Some(dims);
-        self.ws = Some(Workspace::new(dims));
+        let mut ws = Workspace::new(dims);
+        ws.prime_kernels();
+        self.ws = Some(ws);
         self.multipliers = Multipliers::new(dims);
         self.scratch = vec![0.0; dims.n];
         self.has_saved = false;
