@@ -172,3 +172,71 @@ def test_errors_carry_the_rust_message(tmp_path, root):
         mrqp.read_take(fixture(root, "balance-assist"), up_axis="x")
     with pytest.raises(ValueError, match="rate_hz"):
         mrqp.retarget(mrqp.read_take(fixture(root, "balance-assist")), rate_hz=-1.0)
+
+
+# BVH conventions of the Rust tests (crates/mrqp-scenario/tests/conventions.rs): CMU's inches-like unit
+# (0.45 in per unit) and Mixamo's centimetres.
+BVH_CONVENTIONS = {"cmu": 0.0254 / 0.45, "mixamo": 0.01}
+
+
+@pytest.mark.parametrize("convention", list(BVH_CONVENTIONS))
+def test_a_bvh_take_reads_as_the_rust_reader_reads_it(root, tmp_path, takes, convention):
+    """The shipped take written as a BVH of another skeleton by the Rust tests' writer
+    (`mrqp._write_convention_bvh`, `mrqp_mocap::convention`), read back through `mrqp.read_take`: MVN's 23
+    segments at 60 Hz; the segments the skeleton has (pelvis, legs) where the MVNX has them to the text's
+    precision, the spine interpolated (centimetres off); retargeted, the trajectory of `cargo xtask mocap
+    retarget` on the same file to the bit."""
+    src = takes["balance-assist"]
+    bvh = tmp_path / f"take-{convention}.bvh"
+    mrqp._write_convention_bvh(src, bvh, convention, BVH_CONVENTIONS[convention])
+    take = mrqp.read_take(bvh)
+    assert take.format == "BVH (generic skeleton)"
+    assert take.n_frames == src.n_frames == 481 and take.frame_rate == 60.0
+    assert take.segment_names == src.segment_names
+    # BVH has a frame time (1/60 s); MVNX writes each frame's time in whole milliseconds.
+    assert np.allclose(take.time, np.arange(481) / 60.0, rtol=0.0, atol=1e-12)
+    assert np.abs(take.time - src.time).max() <= 0.5e-3
+    legs = [0] + list(range(15, 23))  # Pelvis, then the legs (MVN's segment order)
+    assert np.abs(take.positions[:, legs] - src.positions[:, legs]).max() < 1e-6
+    same = np.abs(np.abs(np.sum(take.orientations[:, legs] * src.orientations[:, legs], axis=2)) - 1.0)
+    assert same.max() < 1e-9  # the same rotations (q or -q)
+    spine = np.abs(take.positions[:, 1:4] - src.positions[:, 1:4]).max()
+    assert 1e-3 < spine < 0.05  # L5, L3, T12 interpolated along the spine: not the MVNX's
+
+    # Negative control: the MVNX's trajectory is not the BVH's (the spine differs).
+    r = mrqp.retarget(take, rate_hz=200.0, height_m=1.75, mass_kg=70.0, fit_subject=False)
+    mvnx = mrqp.retarget(src, rate_hz=200.0, height_m=1.75, mass_kg=70.0, fit_subject=False)
+    assert mvnx.q.shape == r.q.shape and not np.array_equal(mvnx.q, r.q)
+
+
+def test_an_mvn_bvh_export_reads_and_retargets_as_the_command_line(root, tmp_path, takes):
+    """The shipped take as MVN's own BVH export (`mrqp_mocap::bvh::write_bvh_to`, centimetres, shortest exact
+    numbers): read through `mrqp.read_take`, the MVNX's segments to 1e-6 m (the MVNX's positions have 7
+    decimals; BVH's child positions are recomputed from offsets and rotations); retargeted, the trajectory of
+    `cargo xtask mocap retarget` on the same file to the bit (its CSV is round-trip)."""
+    src = takes["pole-placement"]
+    bvh = tmp_path / "take.bvh"
+    mrqp._write_convention_bvh(src, bvh, "mvn", 0.01)
+    take = mrqp.read_take(bvh)
+    assert take.format.startswith("BVH") and take.n_frames == src.n_frames == 541
+    assert take.segment_names == src.segment_names
+    assert np.abs(take.positions - src.positions).max() < 1e-6
+    out = tmp_path / "q.csv"
+    xtask(root, "mocap", "retarget", str(bvh), "--height", "1.75", "--mass", "70", "--rate", "200",
+          "--out", str(out))
+    header, rows = read_csv(out)
+    r = mrqp.retarget(take, rate_hz=200.0, height_m=1.75, mass_kg=70.0, fit_subject=False)
+    assert rows.shape[0] == len(r) == 1801  # 9 s at 200 Hz, both ends
+    cols = [header.index(n) for n in r.q_names]
+    assert np.array_equal(rows[:, 0], r.t)
+    assert np.array_equal(rows[:, cols], r.q)
+    # Negative controls: another unit is another file (the pelvis 100 times higher); the trajectory one
+    # sample late is not this one.
+    mrqp._write_convention_bvh(src, tmp_path / "m.bvh", "mvn", 1.0)
+    assert not np.allclose(mrqp.read_take(tmp_path / "m.bvh", length_unit_m=0.01).positions, src.positions)
+    assert not np.array_equal(rows[1:, cols], r.q[:-1])
+
+
+def test_a_bvh_writer_convention_is_checked(tmp_path, takes):
+    with pytest.raises(ValueError, match="give 'mvn', 'cmu', 'mixamo' or 'zup-game'"):
+        mrqp._write_convention_bvh(takes["balance-assist"], tmp_path / "x.bvh", "cmu2", 0.01)
