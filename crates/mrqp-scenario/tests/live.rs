@@ -21,16 +21,12 @@ fn fixture() -> PathBuf {
     mrqp_test_support::workspace_root().join("fixtures/mocap/balance-assist.mvnx")
 }
 
+mod paper;
+
 fn options(seconds: f64) -> RunOptions {
     RunOptions {
         rate_hz: 1000.0,
-        height_m: Some(1.75),
-        max_motion_s: Some(seconds),
-        ..RunOptions::new(
-            "balance-assist",
-            mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
-            fixture(),
-        )
+        ..paper::options("jvrc1", "balance-assist", seconds)
     }
 }
 

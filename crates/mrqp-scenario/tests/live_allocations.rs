@@ -23,16 +23,12 @@ use mrqp_scenario::run::{LiveOptions, REACH_S, RunOptions, TickInfo, TickObserve
 #[global_allocator]
 static GLOBAL: mrqp_test_support::alloc::Counting = mrqp_test_support::alloc::Counting;
 
+mod paper;
+
 fn options(seconds: f64) -> RunOptions {
     RunOptions {
         rate_hz: 1000.0,
-        height_m: Some(1.75),
-        max_motion_s: Some(seconds),
-        ..RunOptions::new(
-            "balance-assist",
-            mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
-            mrqp_test_support::workspace_root().join("fixtures/mocap/balance-assist.mvnx"),
-        )
+        ..paper::options("jvrc1", "balance-assist", seconds)
     }
 }
 

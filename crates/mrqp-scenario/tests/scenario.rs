@@ -6,6 +6,8 @@ use std::path::PathBuf;
 
 use mrqp_scenario::run::{Method, RunOptions, ScenarioError, run, run_scenario};
 
+mod paper;
+
 fn fixture(name: &str) -> PathBuf {
     mrqp_test_support::workspace_root()
         .join("fixtures")
@@ -17,13 +19,7 @@ fn options(scenario: &str, method: Method, rate: f64, seconds: f64) -> RunOption
     RunOptions {
         method,
         rate_hz: rate,
-        height_m: Some(1.75),
-        max_motion_s: Some(seconds),
-        ..RunOptions::new(
-            scenario,
-            mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}")),
-            fixture(scenario),
-        )
+        ..paper::options("jvrc1", scenario, seconds)
     }
 }
 
@@ -34,29 +30,7 @@ fn balance_assist_the_robot_pulls_leans_back_and_stays_balanced() {
     let s = &out.summary;
     println!("{}", s.to_json().unwrap());
     assert!(out.runs.iter().all(|r| r.stopped.is_none()));
-    assert_eq!(s.qp_failures, 0);
-    assert!(
-        s.human_com_margin_m.min < 0.0,
-        "the human never leaves its support"
-    );
-    assert!(
-        s.robot_pull_force_n.max > 20.0,
-        "pull {} N",
-        s.robot_pull_force_n.max
-    );
-    assert!(
-        s.robot_com_backward_shift_m > 0.01,
-        "lean back {}",
-        s.robot_com_backward_shift_m
-    );
-    assert!(s.robot_com_margin_m.min > 0.0);
-    // The collision pairs are evaluated every tick and the robot stays clear of the human's body.
-    let clearance = s.robot_human_min_distance_m;
-    assert!(
-        clearance.is_finite() && clearance > mrqp_scenario::run::COLLISION_DAMPER.security,
-        "robot-human clearance {clearance}"
-    );
-    assert!(s.human_tracking_error_m.hands_max < 0.10);
+    paper::assert_balance_assist_holds(s);
     let cascaded = s.cascaded.as_ref().unwrap();
     assert!(cascaded.hands_max < s.human_tracking_error_m.hands_max);
     // The robot unaware of the human's dynamics pulls far less.

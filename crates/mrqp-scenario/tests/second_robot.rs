@@ -6,16 +6,10 @@
 use mrqp_scenario::run::robot::{JVRC1, RobotProfile, TALOS};
 use mrqp_scenario::run::{RunOptions, ScenarioError, load_models, run_scenario};
 
+mod paper;
+
 fn options(robot: &str, seconds: f64) -> RunOptions {
-    RunOptions {
-        height_m: Some(1.75),
-        max_motion_s: Some(seconds),
-        ..RunOptions::new(
-            "balance-assist",
-            mrqp_test_support::model_urdf_path(robot).unwrap_or_else(|e| panic!("{e}")),
-            mrqp_test_support::workspace_root().join("fixtures/mocap/balance-assist.mvnx"),
-        )
-    }
+    paper::options(robot, "balance-assist", seconds)
 }
 
 fn human() -> mrqp_human::HumanModel {
@@ -29,27 +23,8 @@ fn talos_pulls_leans_back_and_stays_balanced_as_jvrc1_does() {
     let s = &out.summary;
     println!("{}", s.to_json().unwrap());
     assert!(out.runs.iter().all(|r| r.stopped.is_none()));
-    assert_eq!(s.qp_failures, 0);
-    // JVRC-1's conditions (tests/scenario.rs): the human leaves its support, the robot pulls, leans back,
-    // keeps its CoM inside its own support and clear of the human, the human is tracked.
-    assert!(
-        s.human_com_margin_m.min < 0.0,
-        "the human never leaves its support"
-    );
-    assert!(
-        s.robot_pull_force_n.max > 20.0,
-        "pull {} N",
-        s.robot_pull_force_n.max
-    );
-    assert!(
-        s.robot_com_backward_shift_m > 0.01,
-        "lean back {}",
-        s.robot_com_backward_shift_m
-    );
-    assert!(s.robot_com_margin_m.min > 0.0);
-    let clearance = s.robot_human_min_distance_m;
-    assert!(clearance.is_finite() && clearance > mrqp_scenario::run::COLLISION_DAMPER.security);
-    assert!(s.human_tracking_error_m.hands_max < 0.10);
+    // JVRC-1's conditions (tests/scenario.rs).
+    paper::assert_balance_assist_holds(s);
     // The robot unaware of the human's dynamics pulls less. (JVRC-1's test asks for less than half; TALOS's
     // hand-target run pulls 58 % of the whole-body run's peak: the comparison's gap is smaller on the heavier
     // robot, see the summary's `comparison`.)
