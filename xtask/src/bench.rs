@@ -143,7 +143,7 @@ pub fn parse_metadata(meta: &Value) -> Result<(Vec<BenchTarget>, PathBuf)> {
     Ok((targets, PathBuf::from(target_dir)))
 }
 
-fn discover(root: &Path) -> Result<(Vec<BenchTarget>, PathBuf)> {
+pub(crate) fn discover(root: &Path) -> Result<(Vec<BenchTarget>, PathBuf)> {
     let cargo = cargo();
     let out = Command::new(&cargo)
         .args(["metadata", "--no-deps", "--format-version", "1"])
@@ -354,7 +354,7 @@ fn cmeel_prefix(root: &Path) -> Option<PathBuf> {
 }
 
 /// Builds the C++ program into `<target>/pinocchio-cpp/` when its source or flags changed; returns its path.
-fn build_pinocchio_cpp(root: &Path, target_dir: &Path) -> std::result::Result<PathBuf, String> {
+pub(crate) fn build_pinocchio_cpp(root: &Path, target_dir: &Path) -> std::result::Result<PathBuf, String> {
     let Some(prefix) = cmeel_prefix(root) else {
         return Err(
             "no Pinocchio C++ headers in target/python-venv (`cargo xtask python` installs the `pin` \
@@ -496,7 +496,7 @@ pub fn pinocchio_cpp(root: &Path, target_dir: &Path, state_dir: &Path, quick: bo
 }
 
 /// The CPU model from `/proc/cpuinfo`, if readable.
-fn cpu_model() -> Option<String> {
+pub(crate) fn cpu_model() -> Option<String> {
     let text = fs::read_to_string("/proc/cpuinfo").ok()?;
     text.lines()
         .find(|l| l.starts_with("model name"))

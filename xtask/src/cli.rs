@@ -121,9 +121,25 @@ pub enum Command {
         /// Keep the benchmarks whose name contains SUBSTR.
         #[arg(long, value_name = "SUBSTR")]
         filter: Option<String>,
+        /// Instead of the criterion benchmarks: the dynamics of mrqp and Pinocchio C++ timed alternately, N
+        /// rounds on the same states, the median of the per-round ratios and their spread, and callgrind's
+        /// instructions per call (docs/bench/dynamics-paired.md); --filter keeps the ids containing SUBSTR.
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1000))]
+        paired: Option<u32>,
         /// `qp --from DIR`: the dumped QPs of a run instead of the criterion benchmarks.
         #[command(subcommand)]
         what: Option<BenchWhat>,
+    },
+    /// The Rust half of `bench --paired`'s instruction counts: every dynamics algorithm CALLS times on a
+    /// bench state file, inside the function callgrind counts.
+    #[command(hide = true)]
+    BenchCount {
+        /// A state file written by the dynamics bench.
+        #[arg(value_name = "STATE")]
+        state: PathBuf,
+        /// Calls per algorithm.
+        #[arg(long, value_name = "CALLS", value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+        calls: u32,
     },
     /// Batch-evaluate RNEA, CRBA, ABA, CoM and frame Jacobians of a URDF on the states of a JSON file.
     ///

@@ -6,6 +6,7 @@
 
 mod anchors;
 mod bench;
+mod bench_paired;
 mod bench_qp;
 mod cli;
 mod dynamics;
@@ -217,6 +218,15 @@ fn run(cmd: cli::Command, verbose: bool) -> Result<ExitCode> {
                 skip: skip as usize,
             },
         )?,
+        C::Bench {
+            paired: Some(rounds),
+            filter,
+            ..
+        } => {
+            let cache = models::run(&root, None, listing)?;
+            bench_paired::run(&root, &cache, rounds, filter.as_deref())?;
+        }
+        C::BenchCount { state, calls } => bench_paired::count(&state, calls)?,
         C::Bench {
             json, quick, filter, ..
         } => bench::run(&root, json.as_deref(), quick, filter.as_deref(), listing)?,

@@ -1,6 +1,8 @@
 // Times Pinocchio's dynamics algorithms in C++, on the state the Rust benchmark times, for `cargo xtask bench`.
 //
 //     pinocchio_timing STATE_FILE [--quick]
+//     pinocchio_timing STATE_FILE --serve
+//     pinocchio_timing STATE_FILE --count CALLS
 //
 // STATE_FILE is written by `crates/mrqp-urdf/benches/algorithms.rs` when MRQP_BENCH_STATE_DIR is set (one file per
 // model, `<model>.state`). It names the model (a URDF loaded with a free-flyer root, as
@@ -18,6 +20,18 @@
 //      "results_min_us": {"rnea/jvrc1": 7.7, ...}}
 //
 // (`results_min_us`: the fastest batch of each, less sensitive to the load of a shared machine.)
+//
+// `--serve` is the C++ half of `cargo xtask bench --paired N`: after the RNEA check the program prints one line
+// `{"pinocchio": ..., "model": ..., "rnea_check": {...}}` and then answers each line `ID REPEAT NUMBER` of its
+// standard input (ID an algorithm of the list below, without the model) with one line `MEDIAN_US MIN_US`, the
+// same timing as above, so that the Rust and C++ timings of one algorithm can alternate within one run; an
+// unknown ID is answered `error unknown algorithm ID`. It exits 0 at the end of its input.
+//
+// `--count CALLS` is the C++ half of the instruction counts (`valgrind --tool=callgrind
+// --collect-atstart=no --toggle-collect='*counted_calls*' --dump-after='*counted_calls(*'`): after one warm-up
+// call of each algorithm, every algorithm in the order below runs CALLS times inside the non-inlined
+// `counted_calls`, so callgrind writes one dump per algorithm holding CALLS calls and nothing else. Prints
+// the order of the algorithms, one id a line.
 //
 // The keys of `results_us` are the criterion benchmark ids of `crates/mrqp-urdf/benches/algorithms.rs`, each the
 // Pinocchio call computing what the Rust function of that id computes:
@@ -56,6 +70,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <functional>
@@ -225,24 +240,42 @@ std::pair<double, double> time_us(const std::function<void()> &f, int repeat, in
   return {median(batches), *std::min_element(batches.begin(), batches.end())};
 }
 
+// The region callgrind counts in `--count` mode: `calls` calls of `f`, not inlined into its caller.
+__attribute__((noinline)) void counted_calls(const std::function<void()> &f, int calls) {
+  for (int k = 0; k < calls; ++k) f();
+}
+
+void usage() {
+  std::cerr << "usage: pinocchio_timing STATE_FILE [--quick | --serve | --count CALLS]\n";
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
   std::string file;
-  bool quick = false;
+  bool quick = false, serve = false;
+  int count = 0;
   for (int k = 1; k < argc; ++k) {
     std::string arg = argv[k];
     if (arg == "--quick") {
       quick = true;
-    } else if (file.empty() && arg[0] != '-') {
+    } else if (arg == "--serve") {
+      serve = true;
+    } else if (arg == "--count" && k + 1 < argc) {
+      count = std::atoi(argv[++k]);
+      if (count < 1 || count > 1000000) {
+        std::cerr << "pinocchio_timing: --count needs a number of calls in [1, 1000000], got `" << argv[k] << "`\n";
+        return 2;
+      }
+    } else if (file.empty() && !arg.empty() && arg[0] != '-') {
       file = arg;
     } else {
-      std::cerr << "usage: pinocchio_timing STATE_FILE [--quick]\n";
+      usage();
       return 2;
     }
   }
-  if (file.empty()) {
-    std::cerr << "usage: pinocchio_timing STATE_FILE [--quick]\n";
+  if (file.empty() || (quick + serve + (count > 0)) > 1) {
+    usage();
     return 2;
   }
   State s;
@@ -279,6 +312,46 @@ int main(int argc, char **argv) {
       {"frame_jacobian", [&] { pin::getFrameJacobian(model, data, frame, pin::LOCAL_WORLD_ALIGNED, jac); }},
       {"integrate", [&] { pin::integrate(model, q, v, qout); }},
   };
+  if (!(err <= kRneaTolerance)) {
+    std::cerr << "pinocchio_timing: " << file << ": Pinocchio's RNEA differs from mrqp's by " << err
+              << " (relative; tolerance " << kRneaTolerance
+              << "): the two sides would not time the same model and state\n";
+    if (serve || count > 0) return 1;
+  }
+  pin::computeJointJacobians(model, data, q);  // getFrameJacobian reads the joint Jacobians
+  if (count > 0) {
+    for (auto &c : calls) c.second();  // warm up, outside the counted region
+    for (auto &c : calls) {
+      counted_calls(c.second, count);
+      std::printf("%s/%s\n", c.first.c_str(), s.name.c_str());
+    }
+    return 0;
+  }
+  if (serve) {
+    std::printf("{\"pinocchio\": \"%s\", \"model\": \"%s\", \"nq\": %d, \"nv\": %d, "
+                "\"rnea_check\": {\"max_rel_error\": %.3e, \"tolerance\": %.0e}}\n",
+                PINOCCHIO_VERSION, s.name.c_str(), model.nq, model.nv, err, kRneaTolerance);
+    std::fflush(stdout);
+    std::string request;
+    while (std::getline(std::cin, request)) {
+      std::istringstream in(request);
+      std::string id;
+      int rep = 0, num = 0;
+      if (!(in >> id >> rep >> num) || rep < 1 || num < 1) {
+        std::printf("error expected `ID REPEAT NUMBER` with positive counts, got `%s`\n", request.c_str());
+      } else {
+        auto it = std::find_if(calls.begin(), calls.end(), [&](const auto &c) { return c.first == id; });
+        if (it == calls.end()) {
+          std::printf("error unknown algorithm %s\n", id.c_str());
+        } else {
+          auto [us, min_us] = time_us(it->second, rep, num);
+          std::printf("%.6f %.6f\n", us, min_us);
+        }
+      }
+      std::fflush(stdout);
+    }
+    return 0;
+  }
   const int repeat = quick ? 11 : 31;
   const int number = quick ? 200 : 1000;
   std::printf("{\"pinocchio\": \"%s\", \"model\": \"%s\", \"nq\": %d, \"nv\": %d, \"repeat\": %d, \"number\": %d,\n",
@@ -287,12 +360,8 @@ int main(int argc, char **argv) {
               kRneaTolerance);
   if (!(err <= kRneaTolerance)) {
     std::printf("}}\n");
-    std::cerr << "pinocchio_timing: " << file << ": Pinocchio's RNEA differs from mrqp's by " << err
-              << " (relative; tolerance " << kRneaTolerance
-              << "): the two sides would not time the same model and state\n";
     return 1;
   }
-  pin::computeJointJacobians(model, data, q);  // getFrameJacobian reads the joint Jacobians
   std::vector<double> minima;
   for (size_t k = 0; k < calls.size(); ++k) {
     auto [us, min_us] = time_us(calls[k].second, repeat, number);
