@@ -23,7 +23,8 @@ pub(crate) fn composite_inertias_and_jacobians(model: &Model, data: &mut Data, q
     data.world_composite_inertia[0] = OriginInertia::ZERO;
 }
 
-/// Computes the mass matrix `M(q)` into [`Data::mass_matrix`] (full, symmetric). `q`: nq.
+/// Computes the mass matrix `M(q)` into [`Data::mass_matrix`] (full, symmetric: both triangles written, the
+/// mirrored entries bit for bit equal). `q`: nq.
 /// Also writes the joint placements, the joint Jacobians and the composite inertias (world frame).
 pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynamicsError> {
     check::configuration(model, q)?;
@@ -36,47 +37,78 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynamicsErr
     }
     for i in (1..model.njoints).rev() {
         let (iv, nvi) = (model.idx_v[i], model.nvs[i]);
+        let end = iv + model.subtree_nv[i];
         let y = data.world_composite_inertia[i];
-        // F_k = Y_i J_k, stored by component (`scratch6[j·nv + k]` is component j of F_k) so that the
-        // products below run along contiguous rows of F.
+        // F_k = Y_i J_k for the joint's coordinates, one 6-vector per coordinate (`scratch6[6k..6k + 6]`);
+        // the F of the deeper coordinates were written when their joints were visited.
         for k in iv..iv + nvi {
             let col = Motion::from_slice(&data.jacobian_world[6 * k..6 * k + 6]);
-            let f = y.mul_motion(&col).to_array();
-            for (j, fj) in f.iter().enumerate() {
-                data.scratch6[j * nv + k] = *fj;
-            }
+            data.scratch6[6 * k..6 * k + 6].copy_from_slice(&y.mul_motion(&col).to_array());
         }
-        // M[c, r] = M[r, c] = J_rᵀ F_c for the coordinates c of the subtree: column r (rows r..end,
-        // contiguous) as six multiply-adds along rows of F, then mirrored into row r (the entries c·nv + r
-        // of the columns after r). Slices and iterators throughout: no bounds check in the inner loops.
-        let end = iv + model.subtree_nv[i];
-        let (f0, rest) = data.scratch6.split_at(nv);
-        let (f1, rest) = rest.split_at(nv);
-        let (f2, rest) = rest.split_at(nv);
-        let (f3, rest) = rest.split_at(nv);
-        let (f4, f5) = rest.split_at(nv);
-        for r in iv..iv + nvi {
-            let j: [f64; 6] = data.jacobian_world[6 * r..6 * r + 6]
-                .try_into()
-                .unwrap_or([0.0; 6]);
-            let (left, right) = data.mass_matrix.split_at_mut((r + 1) * nv);
-            let n = end - r;
-            let col = &mut left[r * nv + r..][..n];
-            // Every slice has length n: the indexing below is proven in bounds and vectorises.
-            let (a, b, c) = (&f0[r..][..n], &f1[r..][..n], &f2[r..][..n]);
-            let (d, e, f) = (&f3[r..][..n], &f4[r..][..n], &f5[r..][..n]);
-            for t in 0..n {
-                col[t] = j[0] * a[t] + j[1] * b[t] + j[2] * c[t] + j[3] * d[t] + j[4] * e[t] + j[5] * f[t];
-            }
-            for (later_col, &x) in right.chunks_exact_mut(nv).zip(&col[1..]) {
-                if let Some(m) = later_col.get_mut(r) {
-                    *m = x;
-                }
-            }
+        let (jac, f) = (
+            &data.jacobian_world[6 * iv..6 * (iv + nvi)],
+            &data.scratch6[6 * iv..6 * end],
+        );
+        let m = &mut data.mass_matrix[..nv * nv];
+        match nvi {
+            1 => joint_rows::<1>(m, nv, iv, jac, f),
+            3 => joint_rows::<3>(m, nv, iv, jac, f),
+            6 => joint_rows::<6>(m, nv, iv, jac, f),
+            _ => joint_rows_any(m, nv, iv, nvi, jac, f),
         }
         let p = model.parents[i];
         let yi = data.world_composite_inertia[i];
         data.world_composite_inertia[p] += yi;
     }
     Ok(())
+}
+
+/// The rows `iv..iv + N` of `M` over the joint's subtree and their mirror: `M[r, c] = M[c, r] = J_rᵀ F_c` for
+/// the joint's coordinates r and the subtree's coordinates c >= r. `jac`: the joint's N world columns
+/// (6 N), `f`: the F of the subtree's coordinates from `iv` on (6 per coordinate). `m`: nv x nv, column-major.
+///
+/// For each c the N products run as one 6 x N product with the columns of J transposed into component rows
+/// (`jt[j][r]`), fixed sizes that the compiler keeps in registers and vectorises over r.
+#[inline(always)]
+fn joint_rows<const N: usize>(m: &mut [f64], nv: usize, iv: usize, jac: &[f64], f: &[f64]) {
+    let mut jt = [[0.0; N]; 6];
+    for (r, col) in jac.chunks_exact(6).enumerate().take(N) {
+        for (j, x) in col.iter().enumerate() {
+            jt[j][r] = *x;
+        }
+    }
+    let (fc, _) = f.as_chunks::<6>();
+    for (t, fc) in fc.iter().enumerate() {
+        let c = iv + t;
+        let mut out = [0.0; N];
+        for (jj, fj) in jt.iter().zip(fc) {
+            for (o, x) in out.iter_mut().zip(jj) {
+                *o += x * fj;
+            }
+        }
+        if t < N {
+            // The diagonal block: rows r <= c of column c and their mirror (exactly symmetric).
+            for (r, x) in out.iter().enumerate().take(t + 1) {
+                m[c * nv + iv + r] = *x;
+                m[(iv + r) * nv + c] = *x;
+            }
+        } else {
+            m[c * nv + iv..][..N].copy_from_slice(&out);
+            for (r, x) in out.iter().enumerate() {
+                m[(iv + r) * nv + c] = *x;
+            }
+        }
+    }
+}
+
+/// [`joint_rows`] for a joint of any number of coordinates.
+fn joint_rows_any(m: &mut [f64], nv: usize, iv: usize, nvi: usize, jac: &[f64], f: &[f64]) {
+    for (t, fc) in f.chunks_exact(6).enumerate() {
+        let c = iv + t;
+        for (r, jr) in jac.chunks_exact(6).enumerate().take(nvi.min(t + 1)) {
+            let x: f64 = jr.iter().zip(fc).map(|(a, b)| a * b).sum();
+            m[c * nv + iv + r] = x;
+            m[(iv + r) * nv + c] = x;
+        }
+    }
 }

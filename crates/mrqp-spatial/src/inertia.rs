@@ -139,19 +139,25 @@ impl OriginInertia {
     pub fn from_placed(x: &Se3, y: &Inertia) -> OriginInertia {
         let c = x.act_point(y.lever);
         let m = y.mass;
-        let rot = (x.rotation * y.rotational).mul_transpose(&x.rotation);
-        // -m [c]×² = m (|c|² I - c cᵀ)
+        // R I_c Rᵀ - m c cᵀ + m |c|² 1 (= R I_c Rᵀ - m [c]×²), symmetric: the six entries of the upper
+        // triangle from A = R I_c, each mirrored (bit for bit symmetric, 18 products fewer than the full
+        // product and the full outer product).
+        let a = x.rotation * y.rotational;
+        let r = &x.rotation.m;
+        let mc = c * m;
         let cc = c.norm_squared();
-        let mut i_o = rot;
-        for r in 0..3 {
-            for k in 0..3 {
-                i_o.m[r][k] -= m * c[r] * c[k];
+        let mut i_o = Mat3::ZERO;
+        for i in 0..3 {
+            for j in i..3 {
+                let v = a.m[i][0] * r[j][0] + a.m[i][1] * r[j][1] + a.m[i][2] * r[j][2] - mc[i] * c[j];
+                i_o.m[i][j] = v;
+                i_o.m[j][i] = v;
             }
-            i_o.m[r][r] += m * cc;
+            i_o.m[i][i] += m * cc;
         }
         OriginInertia {
             mass: m,
-            first_moment: c * m,
+            first_moment: mc,
             rotational: i_o,
         }
     }
