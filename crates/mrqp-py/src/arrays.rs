@@ -1,21 +1,36 @@
-//! numpy arrays in and out. Inputs are float64 arrays of the documented shape: a C-contiguous one is read in
-//! place (a view, no copy); a strided view (e.g. `x[::2]`, a column of a C-ordered matrix) is copied once
-//! into a vector, because the Rust functions take slices. Any other dtype is refused (`TypeError`), never
+//! numpy arrays in and out. Inputs are float64 arrays of the documented shape: a contiguous one of at most
+//! [`COPY_MAX`] elements (every state vector of JVRC-1 and the human) is copied once, a longer one is read
+//! in place (a view); a strided view (e.g. `x[::2]`, a column of a C-ordered matrix) is copied once into a
+//! vector, because the Rust functions take slices. Any other dtype is refused (`TypeError`), never
 //! converted; a wrong number of dimensions is refused (`ValueError`); lengths and finiteness are checked by
 //! the Rust functions, whose messages name the argument.
+//!
+//! Why short vectors are copied: a view is lent by the numpy crate's borrow checker, which locks a mutex
+//! and inserts the array into a map (and removes it afterwards) for every argument; measured on JVRC-1's
+//! RNEA (three arrays of 50 and 51), reading them through views cost 0.19 µs more per call than copying
+//! them (`mrqp._probe_rnea` stages 2 and 3, `tools/bench_overhead.py`), and the copy stays cheaper up to
+//! about 150 elements per array.
 
 use numpy::ndarray::{Array2, ShapeBuilder};
 use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyReadonlyArray1, PyUntypedArray,
+    IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyReadonlyArray1, PyUntypedArray,
     PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
-/// A 1-D float64 input: borrowed from the array when contiguous, else copied.
+/// Contiguous float64 vectors of at most this many elements are copied rather than borrowed (see the
+/// module docs: below it the copy is cheaper than numpy's borrow check).
+pub(crate) const COPY_MAX: usize = 128;
+
+/// A 1-D float64 input: borrowed from the array when contiguous and long, else copied.
 pub(crate) enum Vector<'py> {
+    /// Read in place.
     View(PyReadonlyArray1<'py, f64>),
-    Owned(Vec<f64>),
+    /// A contiguous array of at most [`COPY_MAX`] elements, copied.
+    Copy(Vec<f64>),
+    /// A strided array, copied.
+    Strided(Vec<f64>),
 }
 
 impl Vector<'_> {
@@ -23,12 +38,16 @@ impl Vector<'_> {
     pub(crate) fn as_slice(&self) -> &[f64] {
         match self {
             Vector::View(a) => a.as_slice().unwrap_or(&[]),
-            Vector::Owned(v) => v,
+            Vector::Copy(v) | Vector::Strided(v) => v,
         }
     }
-    /// Whether the values are read in place.
-    pub(crate) fn is_view(&self) -> bool {
-        matches!(self, Vector::View(_))
+    /// How the values were read: `"view"`, `"copy"` or `"strided copy"`.
+    pub(crate) fn mode(&self) -> &'static str {
+        match self {
+            Vector::View(_) => "view",
+            Vector::Copy(_) => "copy",
+            Vector::Strided(_) => "strided copy",
+        }
     }
 }
 
@@ -72,8 +91,14 @@ pub(crate) fn vector_named<'py>(
     n: usize,
     what: impl Fn() -> String,
 ) -> PyResult<Vector<'py>> {
-    // The good path checks type, dimensions and dtype once (numpy's own extraction); only a refused input
+    // The good path checks type, dimensions and dtype once (numpy's own type check); only a refused input
     // is examined again to say what is wrong.
+    if let Ok(arr) = obj.cast::<PyArray1<f64>>()
+        && arr.len() <= COPY_MAX
+        && let Ok(v) = arr.to_vec()
+    {
+        return Ok(Vector::Copy(v));
+    }
     let Ok(a) = obj.extract::<PyReadonlyArray1<'py, f64>>() else {
         let (what, shape) = (what(), format!("({n},)"));
         let arr = untyped(obj, &what, &shape)?;
@@ -94,7 +119,7 @@ pub(crate) fn vector_named<'py>(
     if a.as_slice().is_ok() {
         Ok(Vector::View(a))
     } else {
-        Ok(Vector::Owned(a.as_array().iter().copied().collect()))
+        Ok(Vector::Strided(a.as_array().iter().copied().collect()))
     }
 }
 
@@ -142,11 +167,11 @@ pub(crate) fn out_faer<'py>(
     out_matrix_col_major(py, r, c, data)
 }
 
-/// Whether `x` (a 1-D float64 array) is read in place by the functions of this module (`True`) or copied
-/// once because it is strided (`False`).
+/// How the functions of this module read `x` (a 1-D float64 array): `"view"` (in place: contiguous and
+/// longer than `COPY_MAX` = 128 elements), `"copy"` (contiguous and short) or `"strided copy"`.
 #[pyfunction]
-#[pyo3(name = "_reads_in_place")]
-pub(crate) fn reads_in_place(x: &Bound<'_, PyAny>) -> PyResult<bool> {
+#[pyo3(name = "_read_mode")]
+pub(crate) fn read_mode(x: &Bound<'_, PyAny>) -> PyResult<&'static str> {
     let n = x.len().unwrap_or(0);
-    Ok(vector(x, "x", n)?.is_view())
+    Ok(vector(x, "x", n)?.mode())
 }

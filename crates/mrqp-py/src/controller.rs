@@ -1,12 +1,14 @@
 //! The controller from Python: `Controller.from_scenario(path, **overrides)` builds, with the scenario
-//! crate's own system builder (`mrqp_scenario::run::controller_builder`), the controller `mrqp scenario`
-//! runs for that file (robot, human and pole, their contacts and tasks, the file's weights and gains), and
-//! `step(states)` runs one tick of it on numpy states.
+//! crate's own system builder (`mrqp_scenario::run::controller_builder`) and first states
+//! (`mrqp_scenario::run::initial_states`), the controller `mrqp scenario` runs for that file (robot, human
+//! and pole, their contacts and tasks, the file's weights and gains); `mrqp.ControllerBuilder`
+//! (`crate::builder`) builds one from Python calls. `step(states)` runs one tick on numpy states.
 //!
-//! **Arrays.** Inputs are C-contiguous float64 arrays read in place (a strided view is copied once, ADR
-//! 0016). Outputs are written into arrays allocated once with the controller and overwritten by every
-//! step (`Step` holds references to them): a step allocates no array, and the Rust step itself allocates
-//! nothing. Keep a result past the next step with `.copy()`.
+//! **Arrays and the GIL.** The states (float64 arrays, ADR 0016) are copied into buffers allocated once
+//! with the controller, then the step runs without the GIL: other Python threads run meanwhile and cannot
+//! change what the step reads. Outputs are written into arrays allocated once with the controller and
+//! overwritten by every step (`Step` holds references to them): a step allocates no array, and the Rust
+//! step itself allocates nothing. Keep a result past the next step with `.copy()`.
 //!
 //! **Task targets** are set through the typed handles the builder returned (`ComTaskId`,
 //! `PostureTaskId`, `FramePoseTaskId`, `MirroredHandTaskId`, `ContactId`): a setter takes only its own

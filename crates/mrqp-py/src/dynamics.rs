@@ -45,7 +45,8 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(random_configuration, m)?)?;
     m.add_function(wrap_pyfunction!(seed, m)?)?;
     m.add_function(wrap_pyfunction!(time_rnea, m)?)?;
-    m.add_function(wrap_pyfunction!(crate::arrays::reads_in_place, m)?)?;
+    m.add_function(wrap_pyfunction!(probe_rnea, m)?)?;
+    m.add_function(wrap_pyfunction!(crate::arrays::read_mode, m)?)?;
     Ok(())
 }
 
@@ -995,4 +996,67 @@ fn time_rnea<'py>(
         Ok::<f64, dyn_::DynamicsError>(start.elapsed().as_secs_f64() / n.max(1) as f64)
     })
     .map_err(rust_err)
+}
+
+/// The parts of a `rnea` call, for the overhead benchmark (`tools/bench_overhead.py`): `stage` 0 parses the
+/// arguments only (the model, the data borrowed mutably, three objects); 1 also checks that `data` is
+/// `model`'s and reads `q`, `v`, `a` as `rnea` reads them; 2 reads them through numpy's borrow-checked
+/// view instead (`PyReadonlyArray1`, no copy); 3 through a copy (`to_vec`, no borrow); 4 is stage 1 and the
+/// output array (nv, a copy of `data.tau`) without the dynamics; 5 is `rnea` itself. Returns `None`, or
+/// the output array.
+#[pyfunction]
+#[pyo3(name = "_probe_rnea")]
+#[allow(clippy::too_many_arguments)]
+fn probe_rnea<'py>(
+    py: Python<'py>,
+    model: PyRef<'py, PyModel>,
+    mut data: PyRefMut<'py, PyData>,
+    q: &Bound<'py, PyAny>,
+    v: &Bound<'py, PyAny>,
+    a: &Bound<'py, PyAny>,
+    stage: u8,
+) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+    use numpy::{PyArrayMethods, PyReadonlyArray1};
+    let n = |x: usize| x;
+    match stage {
+        0 => Ok(None),
+        1 => {
+            let (q, v, a) = state_qvv(&model, &data, q, ("v", v), ("a", a))?;
+            std::hint::black_box((q.as_slice(), v.as_slice(), a.as_slice()));
+            Ok(None)
+        }
+        2 => {
+            same(&model, &data)?;
+            let r = |x: &Bound<'py, PyAny>| x.extract::<PyReadonlyArray1<'py, f64>>();
+            let (q, v, a) = (r(q)?, r(v)?, r(a)?);
+            std::hint::black_box((q.as_slice()?, v.as_slice()?, a.as_slice()?));
+            Ok(None)
+        }
+        3 => {
+            same(&model, &data)?;
+            let r = |x: &Bound<'py, PyAny>| -> PyResult<Vec<f64>> {
+                let arr = x.cast::<PyArray1<f64>>()?;
+                arr.to_vec().map_err(|e| PyValueError::new_err(e.to_string()))
+            };
+            std::hint::black_box((r(q)?, r(v)?, r(a)?));
+            Ok(None)
+        }
+        4 => {
+            let (q, v, a) = state_qvv(&model, &data, q, ("v", v), ("a", a))?;
+            std::hint::black_box((q.as_slice(), v.as_slice(), a.as_slice()));
+            Ok(Some(out_vector(py, &data.inner.tau[..n(model.inner.nv)])))
+        }
+        _ => {
+            let (q, v, a) = state_qvv(&model, &data, q, ("v", v), ("a", a))?;
+            dyn_::rnea(
+                &model.inner,
+                &mut data.inner,
+                q.as_slice(),
+                v.as_slice(),
+                a.as_slice(),
+            )
+            .map_err(rust_err)?;
+            Ok(Some(out_vector(py, &data.inner.tau)))
+        }
+    }
 }

@@ -95,7 +95,7 @@ def test_strided_states_give_the_same_step():
     c1, c2 = controller(), controller()
     s = states_of(c1)
     wide = [(np.repeat(q, 2)[::2], np.repeat(v, 2)[::2]) for q, v in s]
-    assert not mrqp._reads_in_place(wide[0][0]) and mrqp._reads_in_place(s[0][0])
+    assert mrqp._read_mode(wide[0][0]) == "strided copy" and mrqp._read_mode(s[0][0]) == "copy"
     a = c1.step(s)
     b = c2.step(wide)
     assert all(np.array_equal(x, y) for x, y in zip(a.accelerations, b.accelerations))

@@ -126,8 +126,8 @@ def test_negative_control_perturbed_input_differs(name, jvrc1_path):
 
 
 def test_strided_views_give_the_same_numbers(jvrc1_path):
-    """A strided view (copied once) and a Fortran-ordered matrix's column give the numbers of the
-    contiguous array (read in place)."""
+    """A strided view (copied once), a Fortran-ordered matrix's column and a long array (read in place) give
+    the numbers of the contiguous array (short: copied, cheaper than numpy's borrow check)."""
     m = mrqp.Model.load("jvrc1")
     d = m.createData()
     rng = np.random.default_rng(3)
@@ -135,8 +135,15 @@ def test_strided_views_give_the_same_numbers(jvrc1_path):
     tau = mrqp.rnea(m, d, q, v, a).copy()
     big = np.zeros((m.nv, 2))
     big[:, 0] = v
-    assert mrqp._reads_in_place(v) and not mrqp._reads_in_place(big[:, 0])
+    assert mrqp._read_mode(v) == "copy" and mrqp._read_mode(big[:, 0]) == "strided copy"
     assert np.array_equal(mrqp.rnea(m, d, q, big[:, 0], a), tau)
     f = np.asfortranarray(np.stack([v, a], axis=1))
-    assert mrqp._reads_in_place(f[:, 0])
+    assert mrqp._read_mode(f[:, 0]) == "copy"
     assert np.array_equal(mrqp.rnea(m, d, q, f[:, 0], f[:, 1]), tau)
+    # Longer than 128 elements: read in place, the same numbers as through a copy.
+    long = np.zeros(1000)
+    long[: m.nv] = v
+    assert mrqp._read_mode(long) == "view" and mrqp._read_mode(long[:128]) == "copy"
+    assert mrqp._read_mode(long[: m.nv]) == "copy"
+    with pytest.raises(ValueError, match="v has length 1000, expected 50"):
+        mrqp.rnea(m, d, q, long, a)

@@ -103,9 +103,31 @@ def main():
     assert np.allclose(mrqp.rnea(m, d, q, v, a), pin.rnea(pm, pd, q, v, a), rtol=1e-9, atol=1e-9)
     rows = []
 
-    py_mrqp = per_call_us(lambda: mrqp.rnea(m, d, q, v, a), number, repeat)
-    rs_mrqp = rust_us(lambda n: mrqp._time_rnea(m, d, q, v, a, n), number, repeat)
-    py_pin = per_call_us(lambda: pin.rnea(pm, pd, q, v, a), number, repeat)
+    # Paired: every round times mrqp.rnea, pin.rnea and the Rust loop back to back, so that the machine's
+    # load changes all three alike; mrqp's overhead is the median of the rounds' differences.
+    paired = []
+    for _ in range(repeat):
+        paired.append((
+            per_call_us(lambda: mrqp.rnea(m, d, q, v, a), number, 1)[0],
+            per_call_us(lambda: pin.rnea(pm, pd, q, v, a), number, 1)[0],
+            rust_us(lambda n: mrqp._time_rnea(m, d, q, v, a, n), number, 1)[0],
+        ))
+    paired = np.array(paired)
+    py_mrqp = (float(np.median(paired[:, 0])), float(paired[:, 0].min()))
+    py_pin = (float(np.median(paired[:, 1])), float(paired[:, 1].min()))
+    rs_mrqp = (float(np.median(paired[:, 2])), float(paired[:, 2].min()))
+    paired_overhead = float(np.median(paired[:, 0] - paired[:, 2]))
+    # Where mrqp's overhead goes (mrqp._probe_rnea, each stage a complete call from Python).
+    stages = [
+        "arguments parsed (model, data borrowed, 3 objects)",
+        "+ data checked, q v a read (copied: as rnea)",
+        "+ data checked, q v a read through numpy views",
+        "+ data checked, q v a read through to_vec copies",
+        "+ q v a read and the output array (no dynamics)",
+        "rnea (everything)",
+    ]
+    parts = [per_call_us(lambda st=st: mrqp._probe_rnea(m, d, q, v, a, st), number, repeat)[0]
+             for st in range(len(stages))]
     cpp = None
     if args.cpp_json:
         out = json.loads(Path(args.cpp_json).read_text())
@@ -154,7 +176,13 @@ def main():
         over = f"{py[0] - native[0]:12.3f}" if native else f"{'-':>12}"
         print(f"{call:<16} {lib:<10} {fmt(py):>18} {fmt(native):>18} {over}  {what}")
     print("(median per call over the batches, the fastest batch in parentheses)")
+    print(f"rnea jvrc1, mrqp overhead paired round by round: {paired_overhead:.3f} us (median of {repeat} rounds)")
+    print("where mrqp.rnea's time goes (jvrc1, us per call from Python):")
+    for what, t in zip(stages, parts):
+        print(f"  {t:7.3f}  {what}")
     result = {
+        "rnea_paired_overhead_us": paired_overhead,
+        "rnea_parts_us": dict(zip(stages, parts)),
         "rows": [
             {"call": call, "library": lib, "python_us": py, "native_us": native,
              "overhead_us": (py[0] - native[0]) if native else None, "native": what}

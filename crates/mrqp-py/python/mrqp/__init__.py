@@ -15,8 +15,9 @@ Conventions (equal to Pinocchio's, see docs/conventions.md): SI units; a free fl
 ``[x, y, z, qx, qy, qz, qw]`` (quaternion xyzw) and its velocity ``[v; w]`` is expressed in the base's local
 frame; spatial vectors are ``[linear; angular]``; gravity ``(0, 0, -9.81)``.
 
-Arrays: inputs are float64 numpy arrays. A C-contiguous array is read in place (no copy); a strided view is
-copied once; another dtype raises ``TypeError`` (never converted), a wrong shape ``ValueError``, NaN or a
+Arrays: inputs are float64 numpy arrays. A contiguous vector of more than 128 elements is read in place (no
+copy); a shorter one (every state of JVRC-1 and the human) is copied once, which costs less than numpy's
+borrow check of a view; a strided view is copied once; another dtype raises ``TypeError`` (never converted), a wrong shape ``ValueError``, NaN or a
 non-unit quaternion ``mrqp.MrqpError`` (a ``ValueError``) with the Rust message; an unreadable file
 ``OSError``; an unknown frame or joint name ``KeyError``.
 """
