@@ -88,7 +88,7 @@ pub struct StepOutput {
     pub fallback: bool,
     /// The QP objective `½ xᵀ H x + gᵀ x` (NaN on fallback).
     pub objective: f64,
-    /// Solver iterations.
+    /// Solver iterations (with exact cones on the active set, summed over the step's solves).
     pub iterations: u32,
     /// Largest constraint violation of the QP solution (0 on fallback).
     pub primal_residual: f64,
@@ -100,6 +100,15 @@ pub struct StepOutput {
     pub contacts: Vec<ContactOutput>,
     /// Per collision pair, in the builder's order.
     pub collisions: Vec<CollisionOutput>,
+    /// Friction-cone residual of the exact cones ([`ContactKind::UnilateralSoc`](mrqp_contact::ContactKind)):
+    /// `max(‖t‖ − μ λ_n, 0)` over the points of the active exact-cone contacts (N; `t`, `λ_n` the point
+    /// force's tangential and normal parts in the contact frame); 0 without them and on fallback. With the
+    /// active-set backend it is at most [`ExactConeSettings::tolerance`](crate::ExactConeSettings) unless the
+    /// refinement ran out of rounds (ADR 0022).
+    pub cone_residual: f64,
+    /// Solves after the first in this step that refined the exact cones' cuts (0 without them, or when
+    /// the cuts in place were enough).
+    pub cone_rounds: u32,
     /// Each task's term `½ w ‖J x − r‖²` of the objective, in the builder's order (NaN on fallback).
     pub task_costs: Vec<TaskCost>,
     /// Stage timings.

@@ -12,6 +12,7 @@ use mrqp_tasks::{
     BoundRows, ComBoundDamper, DynamicsRows, EntityScratch, JointLimitDamper, VariableBlock, VariableLayout,
 };
 
+use super::cones::ExactConeSettings;
 use super::contacts::{self, ContactRt, MAX_CONTACTS_PER_ENTITY};
 use super::resolve::{Resolver, index_of};
 use super::tasks::build_task;
@@ -108,6 +109,9 @@ fn build(b: &ControllerBuilder) -> Result<Controller, ControllerError> {
     let nv: Vec<usize> = b.entities.iter().map(|e| e.model.nv).collect();
     let gains = (b.contact_gains.stiffness, b.contact_gains.damping);
     let imposed: &[usize] = cascade.as_ref().map_or(&[], |c| &c.1);
+    // With the active set, an exact friction cone is its outer polyhedral approximation, refined at each step
+    // (ADR 0022); with Clarabel, the cone itself.
+    let cones_as_cuts = matches!(b.backend, BackendChoice::ActiveSet(_));
     let mut contacts = Vec::with_capacity(resolved.len());
     for (i, (p, spec)) in resolved.into_iter().zip(&b.contacts).enumerate() {
         contacts.push(ContactRt::new(
@@ -119,6 +123,7 @@ fn build(b: &ControllerBuilder) -> Result<Controller, ControllerError> {
             gains,
             b.kinematic_only,
             imposed,
+            cones_as_cuts,
         )?);
     }
 
@@ -225,13 +230,12 @@ fn build(b: &ControllerBuilder) -> Result<Controller, ControllerError> {
     };
 
     let cone_sizes: Vec<usize> = contacts.iter().flat_map(|c| c.cones.iter().map(|_| 3)).collect();
-    if !cone_sizes.is_empty() && matches!(b.backend, BackendChoice::ActiveSet(_)) {
-        return Err(ControllerError::InvalidSetting {
-            what: "exact friction cones (ContactKind::UnilateralSoc)",
-            reason: "they need a conic solver: choose BackendChoice::Clarabel, or use ContactKind::unilateral \
-                     (linearised cone) with the active-set backend",
-        });
-    }
+    n_in += contacts
+        .iter()
+        .filter_map(|c| c.cuts.as_ref())
+        .map(|cuts| cuts.rows.nrows())
+        .sum::<usize>();
+    let has_cuts = contacts.iter().any(|c| c.cuts.is_some());
     let assembler = QpAssembler::with_cones(&layout, n_eq, n_in, &cone_sizes);
     let mut backend: Box<dyn QpBackend> = match &b.backend {
         BackendChoice::ActiveSet(s) => Box::new(ActiveSetBackend::new(s.clone())?),
@@ -240,6 +244,7 @@ fn build(b: &ControllerBuilder) -> Result<Controller, ControllerError> {
     backend.setup(assembler.dims())?;
 
     let output = initial_output(b, &layout, &contacts, &tasks);
+    let n = layout.n();
     Ok(Controller {
         tag: b.tag,
         layout,
@@ -260,6 +265,10 @@ fn build(b: &ControllerBuilder) -> Result<Controller, ControllerError> {
             BackendChoice::ActiveSet(s) => s.time_limit,
             BackendChoice::Clarabel(_) => None,
         },
+        has_cuts,
+        cone_settings: ExactConeSettings::default(),
+        cone_clock: 0,
+        cone_x: vec![0.0; n],
     })
 }
 
@@ -307,6 +316,8 @@ fn initial_output(
             .iter()
             .map(|p| collision::initial_output(&p.name))
             .collect(),
+        cone_residual: 0.0,
+        cone_rounds: 0,
         task_costs: tasks
             .iter()
             .map(|t| TaskCost {

@@ -10,6 +10,7 @@ use mrqp_tasks::{
 };
 
 use super::EntityRt;
+use super::cones::ConeCuts;
 use super::resolve::Resolver;
 use crate::error::ControllerError;
 use crate::spec::ContactSpec;
@@ -51,8 +52,12 @@ pub(super) struct ContactRt {
     /// Rows only on accelerations imposed by the first stage of a cascade: left out of the QP.
     imposed_only: bool,
     /// Exact friction cone ([`ContactKind::UnilateralSoc`](mrqp_contact::ContactKind)): per point, the rows
-    /// `(μ λ_z, λ_x, λ_y)` of its cone (constant, written at build); empty for the other kinds.
+    /// `(μ λ_z, λ_x, λ_y)` of its cone (constant, written at build); empty for the other kinds and when the
+    /// cone is approximated by [`ConeCuts`] instead (active-set backend).
     pub(super) cones: Vec<BlockRows>,
+    /// Exact friction cone solved by the active-set backend: the cut rows of its outer polyhedral
+    /// approximation (ADR 0022).
+    pub(super) cuts: Option<ConeCuts>,
 }
 
 /// A contact resolved against the entities, before the layout exists.
@@ -107,6 +112,7 @@ impl ContactRt {
         gains: (f64, f64),
         kinematic_only: bool,
         imposed: &[usize],
+        cones_as_cuts: bool,
     ) -> Result<Self, ControllerError> {
         let m = p.contact.n_coefficients();
         let mut kind_bounds = BoundRows::new(layout, VariableBlock::Force(index))?;
@@ -127,7 +133,12 @@ impl ContactRt {
         });
         let imposed_only = imposed.contains(&p.entity) && other_entity.is_none_or(|o| imposed.contains(&o));
         let mut cones = Vec::new();
-        if let Some(mu) = p.contact.kind().second_order_cone() {
+        let mut cuts = None;
+        if let Some(mu) = p.contact.kind().second_order_cone()
+            && cones_as_cuts
+        {
+            cuts = Some(ConeCuts::new(layout, index, mu, p.contact.n_points())?);
+        } else if let Some(mu) = p.contact.kind().second_order_cone() {
             for k in 0..p.contact.n_points() {
                 let mut rows = BlockRows::new(layout, 3, &[VariableBlock::Force(index)])?;
                 let mut d = rows.piece_mut(0);
@@ -152,6 +163,7 @@ impl ContactRt {
             anchor: None,
             imposed_only,
             cones,
+            cuts,
         })
     }
 

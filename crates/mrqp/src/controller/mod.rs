@@ -16,11 +16,13 @@ use mrqp_tasks::{BoundRows, ComBoundDamper, DynamicsRows, EntityScratch, JointLi
 
 mod build;
 pub(crate) mod collision;
+mod cones;
 mod contacts;
 mod resolve;
 mod step;
 mod tasks;
 
+pub use cones::{CONE_CUTS_PER_POINT, ExactConeSettings, REFINABLE_CUTS, WrongCut};
 pub use contacts::MAX_CONTACTS_PER_ENTITY;
 pub use tasks::{TaskAccess, TaskKind};
 
@@ -136,6 +138,13 @@ pub struct Controller {
     tick_limit: Option<std::time::Duration>,
     /// The active-set backend's own `time_limit` setting from the builder (kept under a tick limit).
     backend_limit: Option<std::time::Duration>,
+    /// Exact friction cones solved by the active set through cut rows (ADR 0022): whether any contact has
+    /// them, their settings, and the count of solves that dates the cuts' last activity.
+    has_cuts: bool,
+    cone_settings: ExactConeSettings,
+    cone_clock: u64,
+    /// The answer before a refinement round (n), kept if that round's solve fails.
+    cone_x: Vec<f64>,
 }
 
 impl Controller {

@@ -8,6 +8,7 @@ use mrqp_dynamics::{crba, nonlinear_effects};
 use mrqp_qp::{ActiveSetBackend, QpBackend, SolveStatus};
 use mrqp_tasks::{VariableBlock, prepare_entity};
 
+use super::cones::cone_residual;
 use super::contacts::{MAX_CONTACTS_PER_ENTITY, empty_term, fill_terms};
 use super::tasks::{TaskKind, update_tasks};
 use super::{Controller, EntityInput, MAX_STAGE_ENTITIES};
@@ -159,49 +160,16 @@ impl Controller {
         update_tasks(&mut self.tasks, &self.entities, &self.contacts, states)?;
         let t2 = Instant::now();
 
-        // 4. Assembly.
-        let asm = &mut self.assembler;
-        asm.clear();
-        for t in &self.tasks {
-            if t.kind.in_qp() {
-                asm.add_task(t.kind.rows())?;
-            }
+        // 4. Assembly (exact cones on the active set: a cut along each last saturated force first).
+        if self.has_cuts && !self.output.fallback {
+            self.anticipate_cones()?;
         }
-        for e in &self.entities {
-            if !self.kinematic_only {
-                asm.add_equality(&e.dynamics.unactuated)?;
-                asm.add_inequality(&e.dynamics.actuated)?;
-                if let Some(tb) = &e.dynamics.torque_bounds {
-                    asm.add_bounds(tb)?;
-                }
-            }
-            if let Some(d) = &e.damper {
-                asm.add_bounds(&d.bounds)?;
-            }
-        }
-        for d in &self.com_dampers {
-            asm.add_inequality(&d.damper.rows)?;
-        }
-        for rows in self.collisions.rows() {
-            asm.add_inequality(rows)?;
-        }
-        for c in &self.contacts {
-            asm.add_inequality(&c.rows.rows)?;
-            asm.add_bounds(&c.bounds)?;
-            for cone in &c.cones {
-                asm.add_cone(cone, &[0.0; 3])?;
-            }
-        }
-        if let Some(c) = &self.cascade {
-            for b in &c.imposed {
-                asm.add_bounds(b)?;
-            }
-        }
-        asm.add_diagonal_regularisation(self.diagonal_regularisation)?;
-        let problem = asm.finish()?;
+        self.assemble()?;
         let t3 = Instant::now();
 
-        // 5. Solve (not when the first stage failed: its status is the step's).
+        // 5. Solve (not when the first stage failed: its status is the step's); with exact cones on the
+        // active set, cuts added where a force leaves its cone and solved again (ADR 0022).
+        self.output.cone_rounds = 0;
         match stage_failed {
             Some(status) => {
                 self.fail(status);
@@ -211,30 +179,33 @@ impl Controller {
                 }
             }
             None => {
-                arm_time_limit(self.backend.as_mut(), self.tick_limit, self.backend_limit, t0);
-                let out = &mut self.output;
-                let report = self.backend.solve(problem, &mut out.x);
-                if report.status.is_solved() && out.x.iter().all(|v| v.is_finite()) {
-                    out.status = report.status;
-                    out.iterations = report.iterations;
-                    out.fallback = false;
-                    out.objective = report.objective;
-                    out.primal_residual = report.primal_residual;
-                } else {
-                    self.fail(report.status);
-                    self.output.iterations = report.iterations;
-                    // A certified infeasible solve leaves a working set that is still dual feasible and
-                    // makes a repeat of the infeasibility cheap (measured on the squat QP: 154 working-set
-                    // changes cold, 1 warm); other failures may leave a bad one.
-                    // A solve stopped at its time limit keeps its working set as well (dual feasible): the
-                    // next tick continues from it.
-                    if !matches!(
-                        report.status,
-                        SolveStatus::PrimalInfeasible | SolveStatus::MaxTime
-                    ) {
-                        self.backend.reset_warm_start();
+                let mut iterations = 0;
+                let mut solved = self.solve_once(t0)?;
+                iterations += self.output.iterations;
+                while solved && self.has_cuts && self.refine_cones()? {
+                    // The last answer, feasible for the cuts in place, stays the step's if this round fails.
+                    self.cone_x.copy_from_slice(&self.output.x);
+                    let kept = (
+                        self.output.status,
+                        self.output.objective,
+                        self.output.primal_residual,
+                    );
+                    self.output.cone_rounds += 1;
+                    self.assemble()?;
+                    solved = self.solve_once(t0)?;
+                    iterations += self.output.iterations;
+                    if !solved {
+                        self.output.x.copy_from_slice(&self.cone_x);
+                        (
+                            self.output.status,
+                            self.output.objective,
+                            self.output.primal_residual,
+                        ) = kept;
+                        self.output.fallback = false;
+                        break;
                     }
                 }
+                self.output.iterations = iterations;
             }
         }
         let t4 = Instant::now();
@@ -268,10 +239,137 @@ impl Controller {
         Ok(&self.output)
     }
 
+    /// Fills the assembler with this step's rows (every row from its one writer); exact-cone contacts on
+    /// the active set give their cut rows, whose first index is kept for reading their multipliers.
+    fn assemble(&mut self) -> Result<(), ControllerError> {
+        let asm = &mut self.assembler;
+        asm.clear();
+        for t in &self.tasks {
+            if t.kind.in_qp() {
+                asm.add_task(t.kind.rows())?;
+            }
+        }
+        for e in &self.entities {
+            if !self.kinematic_only {
+                asm.add_equality(&e.dynamics.unactuated)?;
+                asm.add_inequality(&e.dynamics.actuated)?;
+                if let Some(tb) = &e.dynamics.torque_bounds {
+                    asm.add_bounds(tb)?;
+                }
+            }
+            if let Some(d) = &e.damper {
+                asm.add_bounds(&d.bounds)?;
+            }
+        }
+        for d in &self.com_dampers {
+            asm.add_inequality(&d.damper.rows)?;
+        }
+        for rows in self.collisions.rows() {
+            asm.add_inequality(rows)?;
+        }
+        for c in &mut self.contacts {
+            asm.add_inequality(&c.rows.rows)?;
+            asm.add_bounds(&c.bounds)?;
+            for cone in &c.cones {
+                asm.add_cone(cone, &[0.0; 3])?;
+            }
+            if let Some(cuts) = &mut c.cuts {
+                cuts.first_row = asm.inequality_rows_used();
+                asm.add_inequality(&cuts.rows)?;
+            }
+        }
+        if let Some(c) = &self.cascade {
+            for b in &c.imposed {
+                asm.add_bounds(b)?;
+            }
+        }
+        asm.add_diagonal_regularisation(self.diagonal_regularisation)?;
+        asm.finish()?;
+        Ok(())
+    }
+
+    /// Before the assembly: every exact-cone point whose last force was within 10 tolerances of its cone's
+    /// surface gets a cut along that force.
+    fn anticipate_cones(&mut self) -> Result<(), ControllerError> {
+        let settings = self.cone_settings;
+        for (i, c) in self.contacts.iter_mut().enumerate() {
+            if let (Some(cuts), true) = (&mut c.cuts, c.active) {
+                let lam = &self.output.x[self.layout.block(VariableBlock::Force(i))?];
+                cuts.anticipate(
+                    lam,
+                    10.0 * settings.tolerance,
+                    self.cone_clock,
+                    settings.wrong_cut,
+                );
+            }
+        }
+        Ok(())
+    }
+
+    /// After a solve: dates the active cuts, and when a point force leaves its exact cone by more than the
+    /// tolerance (and rounds are left) adds the cuts that separate it. Returns whether any was added.
+    fn refine_cones(&mut self) -> Result<bool, ControllerError> {
+        self.cone_clock += 1;
+        let settings = self.cone_settings;
+        let z = self.backend.multipliers().ineq();
+        let mut worst = 0.0f64;
+        for (i, c) in self.contacts.iter_mut().enumerate() {
+            if let Some(cuts) = &mut c.cuts {
+                cuts.note_active(z, self.cone_clock);
+                if c.active {
+                    let lam = &self.output.x[self.layout.block(VariableBlock::Force(i))?];
+                    worst = worst.max(cuts.residual(lam));
+                }
+            }
+        }
+        if worst <= settings.tolerance || self.output.cone_rounds >= settings.max_rounds {
+            return Ok(false);
+        }
+        let mut added = 0;
+        for (i, c) in self.contacts.iter_mut().enumerate() {
+            if let (Some(cuts), true) = (&mut c.cuts, c.active) {
+                let lam = &self.output.x[self.layout.block(VariableBlock::Force(i))?];
+                added += cuts.refine(lam, settings.tolerance, self.cone_clock, settings.wrong_cut);
+            }
+        }
+        Ok(added > 0)
+    }
+
+    /// One solve of the assembled problem into the output (status, iterations, objective, residual; the
+    /// fallback when it fails). Returns whether it solved.
+    fn solve_once(&mut self, t0: Instant) -> Result<bool, ControllerError> {
+        arm_time_limit(self.backend.as_mut(), self.tick_limit, self.backend_limit, t0);
+        let problem = self.assembler.finish()?;
+        let out = &mut self.output;
+        let report = self.backend.solve(problem, &mut out.x);
+        if report.status.is_solved() && out.x.iter().all(|v| v.is_finite()) {
+            out.status = report.status;
+            out.iterations = report.iterations;
+            out.fallback = false;
+            out.objective = report.objective;
+            out.primal_residual = report.primal_residual;
+            return Ok(true);
+        }
+        self.fail(report.status);
+        self.output.iterations = report.iterations;
+        // A certified infeasible solve leaves a working set that is still dual feasible and makes a repeat of
+        // the infeasibility cheap (measured on the squat QP: 154 working-set changes cold, 1 warm); other
+        // failures may leave a bad one. A solve stopped at its time limit keeps its working set as well (dual
+        // feasible): the next tick continues from it.
+        if !matches!(
+            report.status,
+            SolveStatus::PrimalInfeasible | SolveStatus::MaxTime
+        ) {
+            self.backend.reset_warm_start();
+        }
+        Ok(false)
+    }
+
     /// Accelerations, torques, wrenches and task costs from `output.x` (zeros on fallback).
     fn write_outputs(&mut self) -> Result<(), ControllerError> {
         let empty = empty_term();
         let out = &mut self.output;
+        let mut cone = 0.0f64;
         for (i, (e, o)) in self.entities.iter().zip(&mut out.entities).enumerate() {
             let acc = self.layout.block(VariableBlock::Acceleration(i))?;
             o.acceleration.copy_from_slice(&out.x[acc]);
@@ -294,7 +392,11 @@ impl Controller {
             o.wrench_contact = c
                 .contact
                 .wrench(Side::A, lam, &c.contact_from_frame, Vec3::ZERO)?;
+            if let (Some(mu), true) = (c.contact.kind().second_order_cone(), c.active) {
+                cone = cone.max(cone_residual(mu, lam));
+            }
         }
+        out.cone_residual = cone;
         self.collisions.write_outputs(&mut out.collisions);
         for (t, o) in self.tasks.iter().zip(&mut out.task_costs) {
             o.value = match &t.kind {
