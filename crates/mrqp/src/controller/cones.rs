@@ -48,7 +48,7 @@ pub enum WrongCut {
 pub struct ExactConeSettings {
     /// Largest accepted `‖t‖ − μ λ_z` of a point force (N). Default 1e-4 N: about a millionth of a foot
     /// point's normal force standing (50-200 N), i.e. an error on μ of 1e-6, far below what any μ is
-    /// known to; a hundred times the cut rows' own solver tolerance (1e-6 N, see `CUT_SCALE`). A smaller
+    /// known to; a thousand times the cut rows' own solver tolerance (1e-7 N, see `CUT_SCALE`). A smaller
     /// tolerance needs cuts closer together (the answer lies between two cuts `Δ` apart, `‖t‖ − μ λ_z ≈
     /// μ λ_z Δ² / 8`): 1e-4 N at 170 N is `Δ ≈ 2e-3` rad.
     pub tolerance: f64,
@@ -259,7 +259,8 @@ pub(super) fn cone_residual(mu: f64, lam: &[f64]) -> f64 {
 /// (1e-9 for a zero side), which on rows in N would be finer than the solution's own noise on unloaded
 /// points (~1e-8 N, measured), so that the facets meeting at an unloaded point's apex were added and
 /// removed without end (10 000 working-set changes, measured); scaled, the rows' tolerance is
-/// 1e-9 / CUT_SCALE N = 1e-6 N.
+/// 1e-9 / CUT_SCALE N = 1e-7 N (a scale of 1e-3 made the working set's equality rows less accurate:
+/// the equation-of-motion residual 2.8e-7 instead of 1.8e-7, measured).
 const CUT_SCALE: f64 = 1e-2;
 
 /// Row `r` (of point `p`): `(a_x λ_x + a_y λ_y − μ λ_z) · CUT_SCALE ≤ 0`.
