@@ -87,6 +87,8 @@ pub struct ContactsSpec {
     pub damping: Option<f64>,
     /// Time constant (s) of the grasp forces' new load sharing; 0 for none.
     pub grasp_force_time_constant_s: Option<f64>,
+    /// The feet's friction cones: `"linearised"` (default, the paper's pyramids) or `"exact"`.
+    pub friction: Option<crate::run::Friction>,
 }
 
 /// The `[robot]` table.
@@ -472,6 +474,9 @@ impl ScenarioSpec {
             &mut t.grasp_force_time_constant_s,
             self.contacts.grasp_force_time_constant_s,
         );
+        if let Some(f) = self.contacts.friction {
+            t.friction = f;
+        }
         t
     }
 

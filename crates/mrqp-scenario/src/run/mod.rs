@@ -58,9 +58,9 @@ use crate::report::{self, CsvLog, Progress};
 use crate::synth::SynthLayout;
 
 pub use system::{
-    COLLISION_DAMPER, FORCE_REGULARISATION, GRASP_CONTACTS, GRASP_FORCE_TIME_CONSTANT_S, HUMAN, HUMAN_PALMS,
-    HUMAN_SOLES, JVRC1_SOLE_CENTRE, JVRC1_SOLE_HALF, MU, Method, Models, POLE, POLE_MASS, ROBOT, ROBOT_FEET,
-    ROBOT_PALMS, Tuning, controller_builder, jvrc1_sole, load_models,
+    COLLISION_DAMPER, FORCE_REGULARISATION, Friction, GRASP_CONTACTS, GRASP_FORCE_TIME_CONSTANT_S, HUMAN,
+    HUMAN_PALMS, HUMAN_SOLES, JVRC1_SOLE_CENTRE, JVRC1_SOLE_HALF, MU, Method, Models, POLE, POLE_MASS, ROBOT,
+    ROBOT_FEET, ROBOT_PALMS, Tuning, controller_builder, jvrc1_sole, load_models,
 };
 pub use system::{HumanTasks, SystemHandles};
 
@@ -446,6 +446,11 @@ pub struct StepRecord {
     pub iterations: u32,
     /// The step fell back (failed solve).
     pub fallback: bool,
+    /// The exact friction cones' residual `max(‖f_t‖ − μ f_n, 0)` over the feet's points (N; 0 with the
+    /// linearised cones), [`mrqp::StepOutput::cone_residual`].
+    pub cone_residual: f64,
+    /// Refinement rounds of the exact cones in this step ([`mrqp::StepOutput::cone_rounds`]).
+    pub cone_rounds: u32,
 }
 
 /// [`run`] with `observer` called on the run's thread after every controller step, with that step's
@@ -706,6 +711,8 @@ fn run_inner(
                 status: o.status,
                 iterations: o.iterations,
                 fallback: o.fallback,
+                cone_residual: o.cone_residual,
+                cone_rounds: o.cone_rounds,
             });
         }
         source.commands_out();

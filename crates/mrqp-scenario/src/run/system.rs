@@ -356,6 +356,31 @@ pub struct Tuning {
     /// Contact rows' stiffness `K_p` (1/s²) and damping `K_d` (1/s) in the kinematic runs (under physics
     /// `K_p = 0` and `K_d` is `PHYSICS_CONTACT_DAMPING`).
     pub contact_gains: ContactGains,
+    /// The feet's (robot's and human's) friction cones: linearised (the paper's) or exact.
+    pub friction: Friction,
+}
+
+/// How the feet's Coulomb friction `‖f_t‖ ≤ μ f_n` (μ = [`MU`]) enters the QP: scenario files' `[contacts]
+/// friction = "linearised" | "exact"`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Friction {
+    /// The inscribed four-sided pyramid per sole corner (`ContactKind::unilateral(MU, 4)`), as in the paper.
+    #[default]
+    Linearised,
+    /// The exact cone per sole corner (`ContactKind::unilateral_soc(MU)`), solved by the active set through
+    /// refined cuts (the controller's `ExactConeSettings`, ADR 0022).
+    Exact,
+}
+
+impl Friction {
+    /// The feet's contact kind.
+    pub fn foot_kind(self) -> Result<ContactKind, ScenarioError> {
+        Ok(match self {
+            Friction::Linearised => ContactKind::unilateral(MU, 4)?,
+            Friction::Exact => ContactKind::unilateral_soc(MU)?,
+        })
+    }
 }
 
 impl Default for Tuning {
@@ -371,6 +396,7 @@ impl Default for Tuning {
             robot_hand_stiffness: 50.0,
             force_regularisation: FORCE_REGULARISATION,
             grasp_force_time_constant_s: GRASP_FORCE_TIME_CONSTANT_S,
+            friction: Friction::Linearised,
             contact_gains: CONTACT_GAINS,
         }
     }
@@ -442,7 +468,7 @@ fn robot_part(
     b.add_joint_limit_dampers(robot);
     let mut feet = Vec::with_capacity(2);
     for (f, name) in m.profile.feet.iter().zip(["robot_left_foot", "robot_right_foot"]) {
-        let kind = ContactKind::unilateral(MU, 4)?;
+        let kind = t.friction.foot_kind()?;
         feet.push(b.add_contact(ContactSpec::with_environment(
             name,
             robot,
@@ -498,7 +524,7 @@ pub fn human_part(
     );
     let posture = b.add_task(posture);
     for (f, name) in HUMAN_SOLES.iter().zip(["human_right_foot", "human_left_foot"]) {
-        let kind = ContactKind::unilateral(MU, 4)?;
+        let kind = t.friction.foot_kind()?;
         b.add_contact(ContactSpec::with_environment(
             name,
             human,
