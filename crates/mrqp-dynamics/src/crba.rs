@@ -2,14 +2,16 @@
 //!
 //! With `J_k` the world-frame motion axis of coordinate `k` and `Y_i^c` the composite inertia of the subtree of
 //! joint `i` in the world frame, `M[c, r] = J_rᵀ Y^c_{j(c)} J_c` for `r` on the path of `c` to the root. The
-//! backward pass accumulates `Y^c_λ += Y^c_i` and fills, for each joint, its column over its subtree's rows
-//! and the mirrored row; entries between unrelated branches are structural zeros, never written.
+//! backward pass accumulates `Y^c_λ += Y^c_i` and fills, for each joint, its rows over its subtree's columns
+//! (`F_c = Y^c_{j(c)} J_c` kept from the deeper joints) and the mirrored columns; entries between unrelated
+//! branches are structural zeros, never written.
 
-use mrqp_spatial::{Motion, OriginInertia, Se3};
+use mrqp_spatial::{Motion, OriginInertia, Se3, Vec3};
 
 use crate::check;
 use crate::data::Data;
 use crate::error::DynamicsError;
+use crate::joint::JointType;
 use crate::kinematics::joint_placement;
 use crate::model::Model;
 
@@ -51,8 +53,11 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynamicsErr
         );
         let m = &mut data.mass_matrix[..nv * nv];
         match nvi {
-            1 => joint_rows::<1>(m, nv, iv, jac, f),
+            1 => joint_row(m, nv, iv, jac, f),
             3 => joint_rows::<3>(m, nv, iv, jac, f),
+            6 if model.joints[i] == JointType::FreeFlyer => {
+                free_flyer_rows(m, nv, iv, &data.world_from_joint[i], f)
+            }
             6 => joint_rows::<6>(m, nv, iv, jac, f),
             _ => joint_rows_any(m, nv, iv, nvi, jac, f),
         }
@@ -72,32 +77,85 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynamicsErr
 #[inline(always)]
 fn joint_rows<const N: usize>(m: &mut [f64], nv: usize, iv: usize, jac: &[f64], f: &[f64]) {
     let mut jt = [[0.0; N]; 6];
-    for (r, col) in jac.chunks_exact(6).enumerate().take(N) {
-        for (j, x) in col.iter().enumerate() {
-            jt[j][r] = *x;
+    let (cols, _) = jac.as_chunks::<6>();
+    for r in 0..N.min(cols.len()) {
+        for j in 0..6 {
+            jt[j][r] = cols[r][j];
         }
     }
-    let (fc, _) = f.as_chunks::<6>();
-    for (t, fc) in fc.iter().enumerate() {
-        let c = iv + t;
+    rows_with::<N>(m, nv, iv, f, |fc| {
         let mut out = [0.0; N];
-        for (jj, fj) in jt.iter().zip(fc) {
-            for (o, x) in out.iter_mut().zip(jj) {
-                *o += x * fj;
+        for j in 0..6 {
+            for r in 0..N {
+                out[r] += jt[j][r] * fc[j];
             }
         }
-        if t < N {
-            // The diagonal block: rows r <= c of column c and their mirror (exactly symmetric).
-            for (r, x) in out.iter().enumerate().take(t + 1) {
-                m[c * nv + iv + r] = *x;
-                m[(iv + r) * nv + c] = *x;
-            }
-        } else {
-            m[c * nv + iv..][..N].copy_from_slice(&out);
-            for (r, x) in out.iter().enumerate() {
-                m[(iv + r) * nv + c] = *x;
-            }
+        out
+    });
+}
+
+/// The free flyer's six rows: its world columns are `[R_k; 0]` and `[p × R_k; R_k]` (R, p its world
+/// placement), so `J_kᵀ F = R_kᵀ f` and `R_kᵀ (n + f × p)` for `F = (f, n)`: 24 products per column instead
+/// of 36.
+#[inline(always)]
+fn free_flyer_rows(m: &mut [f64], nv: usize, iv: usize, o: &Se3, f: &[f64]) {
+    let (r, p) = (&o.rotation, o.translation);
+    rows_with::<6>(m, nv, iv, f, |fc| {
+        let lin = Vec3::new(fc[0], fc[1], fc[2]);
+        let g = Vec3::new(fc[3], fc[4], fc[5]) + lin.cross(p);
+        let (a, b) = (r.transpose_mul_vec(lin), r.transpose_mul_vec(g));
+        [a.x, a.y, a.z, b.x, b.y, b.z]
+    });
+}
+
+/// The rows `iv..iv + N` of `M` over the subtree from the products `prod(F_c) = (J_rᵀ F_c)_r`, and their
+/// mirror.
+#[inline(always)]
+fn rows_with<const N: usize>(
+    m: &mut [f64],
+    nv: usize,
+    iv: usize,
+    f: &[f64],
+    prod: impl Fn(&[f64; 6]) -> [f64; N],
+) {
+    let (fc, _) = f.as_chunks::<6>();
+    let (diag, rest) = fc.split_at(N.min(fc.len()));
+    // The diagonal block: rows r <= c of column c and their mirror (exactly symmetric).
+    for (t, fc) in diag.iter().enumerate() {
+        let out = prod(fc);
+        let c = iv + t;
+        for (r, x) in out.iter().enumerate().take(t + 1) {
+            m[c * nv + iv + r] = *x;
+            m[(iv + r) * nv + c] = *x;
         }
+    }
+    // The columns after the joint's own: N contiguous entries of column c, and row r's entry c.
+    for (t, fc) in rest.iter().enumerate() {
+        let out = prod(fc);
+        let c = iv + N + t;
+        m[c * nv + iv..][..N].copy_from_slice(&out);
+        for r in 0..N {
+            m[(iv + r) * nv + c] = out[r];
+        }
+    }
+}
+
+/// [`joint_rows`] for a one-coordinate joint: column `iv` over the subtree's rows (contiguous), then its
+/// mirror into row `iv` (every nv-th entry of the later columns).
+#[inline(always)]
+fn joint_row(m: &mut [f64], nv: usize, iv: usize, jac: &[f64], f: &[f64]) {
+    let Some(j) = jac.first_chunk::<6>() else {
+        return;
+    };
+    let (fc, _) = f.as_chunks::<6>();
+    let (left, right) = m.split_at_mut((iv + 1) * nv);
+    let col = &mut left[iv * nv + iv..];
+    for (x, fc) in col.iter_mut().zip(fc) {
+        *x = j[0] * fc[0] + j[1] * fc[1] + j[2] * fc[2] + j[3] * fc[3] + j[4] * fc[4] + j[5] * fc[5];
+    }
+    let below = &col[1..fc.len().min(col.len())];
+    for (dst, &x) in right.iter_mut().skip(iv).step_by(nv).zip(below) {
+        *dst = x;
     }
 }
 
