@@ -1,5 +1,8 @@
 //! `Controller::step` over the real tick sequences of the two paper scenarios at 1 kHz
-//! (`step/scenario_balance_assist`, `step/scenario_pole_placement`): the scenario runner itself runs
+//! (`step/scenario_balance_assist`, `step/scenario_pole_placement`, and balance-assist with the feet's exact
+//! friction cones, `step/scenario_balance_assist_exact_cones`: `--set contacts.friction="exact"`, ADR 0022,
+//! whose whole run also prints the largest cone residual and the refinement rounds): the scenario runner
+//! itself runs
 //! (`mrqp_scenario::run::run_observed`: the shipped take, the file's tuning, the single MRQP, the kinematic
 //! integrator), every tick in order, warm-started as in the run; only the step is timed.
 //!
@@ -30,9 +33,10 @@ enum Msg {
     Failed(String),
 }
 
-fn options(scenario: &str) -> RunOptions {
+/// The scenario file's options at 1 kHz, with the `--set` assignments `sets`.
+fn options(scenario: &str, sets: &[String]) -> RunOptions {
     let root = mrqp_test_support::workspace_root();
-    let spec = ScenarioSpec::load(&root.join("scenarios").join(format!("{scenario}.toml")), &[])
+    let spec = ScenarioSpec::load(&root.join("scenarios").join(format!("{scenario}.toml")), sets)
         .unwrap_or_else(|e| panic!("{e}"));
     RunOptions {
         rate_hz: RATE_HZ,
@@ -96,8 +100,8 @@ fn stats(v: &mut [f64]) -> (f64, f64, f64) {
 }
 
 /// One whole run's per-tick figures, printed; then criterion over the ticks of consecutive runs.
-fn bench_scenario(c: &mut Criterion, scenario: &str, id: &str) {
-    let rx = spawn_runner(options(scenario));
+fn bench_scenario(c: &mut Criterion, scenario: &str, sets: &[String], id: &str) {
+    let rx = spawn_runner(options(scenario, sets));
     let mut steps = Vec::new();
     loop {
         match rx.recv().expect("the scenario runner's thread ended") {
@@ -134,6 +138,12 @@ fn bench_scenario(c: &mut Criterion, scenario: &str, id: &str) {
     let mut it: Vec<f64> = steps.iter().map(|r| f64::from(r.iterations)).collect();
     let (m, p, x) = stats(&mut it);
     println!("step/{id} working-set changes per tick: median {m}, p99 {p}, max {x}");
+    let cone = steps.iter().map(|r| r.cone_residual).fold(0.0, f64::max);
+    let rounds: u64 = steps.iter().map(|r| u64::from(r.cone_rounds)).sum();
+    let refined = steps.iter().filter(|r| r.cone_rounds > 0).count();
+    println!(
+        "step/{id} friction cones: max cone residual {cone:e} N, {rounds} refinement rounds over {refined} ticks"
+    );
 
     let mut g = c.benchmark_group("step");
     if std::env::var_os("MRQP_BENCH_QUICK").is_some() {
@@ -180,12 +190,18 @@ fn selected(id: &str) -> bool {
 }
 
 fn scenario_steps(c: &mut Criterion) {
-    for (scenario, id) in [
-        ("balance-assist", "scenario_balance_assist"),
-        ("pole-placement", "scenario_pole_placement"),
+    let exact = ["contacts.friction=\"exact\"".to_string()];
+    for (scenario, sets, id) in [
+        ("balance-assist", &[][..], "scenario_balance_assist"),
+        ("pole-placement", &[][..], "scenario_pole_placement"),
+        (
+            "balance-assist",
+            &exact[..],
+            "scenario_balance_assist_exact_cones",
+        ),
     ] {
         if selected(id) {
-            bench_scenario(c, scenario, id);
+            bench_scenario(c, scenario, sets, id);
         }
     }
 }
