@@ -1002,8 +1002,8 @@ fn time_rnea<'py>(
 /// arguments only (the model, the data borrowed mutably, three objects); 1 also checks that `data` is
 /// `model`'s and reads `q`, `v`, `a` as `rnea` reads them; 2 reads them through numpy's borrow-checked
 /// view instead (`PyReadonlyArray1`, no copy); 3 through a copy (`to_vec`, no borrow); 4 is stage 1 and the
-/// output array (nv, a copy of `data.tau`) without the dynamics; 5 is `rnea` itself. Returns `None`, or
-/// the output array.
+/// output array (nv, a copy of `data.tau`) without the dynamics; 5 is `rnea` itself; 6 is stage 1 and a
+/// release and retake of the GIL (`Python::detach` of nothing). Returns `None`, or the output array.
 #[pyfunction]
 #[pyo3(name = "_probe_rnea")]
 #[allow(clippy::too_many_arguments)]
@@ -1045,6 +1045,12 @@ fn probe_rnea<'py>(
             let (q, v, a) = state_qvv(&model, &data, q, ("v", v), ("a", a))?;
             std::hint::black_box((q.as_slice(), v.as_slice(), a.as_slice()));
             Ok(Some(out_vector(py, &data.inner.tau[..n(model.inner.nv)])))
+        }
+        6 => {
+            let (q, v, a) = state_qvv(&model, &data, q, ("v", v), ("a", a))?;
+            let (q, v, a) = (q.as_slice(), v.as_slice(), a.as_slice());
+            py.detach(|| std::hint::black_box((q, v, a)));
+            Ok(None)
         }
         _ => {
             let (q, v, a) = state_qvv(&model, &data, q, ("v", v), ("a", a))?;

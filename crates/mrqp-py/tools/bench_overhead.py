@@ -125,6 +125,7 @@ def main():
         "+ data checked, q v a read through to_vec copies",
         "+ q v a read and the output array (no dynamics)",
         "rnea (everything)",
+        "+ q v a read, the GIL released and taken back",
     ]
     parts = [per_call_us(lambda st=st: mrqp._probe_rnea(m, d, q, v, a, st), number, repeat)[0]
              for st in range(len(stages))]
