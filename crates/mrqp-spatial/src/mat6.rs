@@ -85,25 +85,27 @@ impl Mat6 {
     /// `[[A, B - A P], [Bᵀ + P A, C + P B - Bᵀ P - P A P]]`.
     pub fn congruence_force_motion(&self, x: &Se3) -> Mat6 {
         // For a symmetric operator (articulated inertias) the lower-left block is the transpose of the
-        // upper-right one; this is exploited below, so `self` must be symmetric.
+        // upper-right one and A, C are symmetric; this is exploited below, so `self` must be symmetric.
+        // Products by P = [p]× take two terms per entry (its zero diagonal), and C'' is symmetric: its
+        // upper triangle from C'' = C + P B2 + (P B)ᵀ with B2 = B - A P (Bᵀ P = -(P B)ᵀ since Pᵀ = -P).
         let r = &x.rotation;
-        let a = (*r * self.block(0, 0)).mul_transpose(r);
+        let a = symmetric_congruence(r, &self.block(0, 0));
         let b = (*r * self.block(0, 1)).mul_transpose(r);
-        let c = (*r * self.block(1, 1)).mul_transpose(r);
-        let p = Mat3::skew(x.translation);
-        let ap = a * p;
-        let b2 = b - ap;
-        // C'' = C + P B - Bᵀ P - P A P = C + P B2 - Bᵀ P  (since P B2 = P B - P A P).
-        let pb2 = p * b2;
-        let btp = b.transpose() * p;
-        let c2 = c + pb2 - btp;
+        let c = symmetric_congruence(r, &self.block(1, 1));
+        let p = x.translation;
+        let b2 = b - mul_skew(&a, p);
+        let (pb2, pb) = (skew_mul(p, &b2), skew_mul(p, &b));
         let mut out = Mat6::ZERO;
         for i in 0..3 {
             for j in 0..3 {
                 out.m[i][j] = a.m[i][j];
                 out.m[i][j + 3] = b2.m[i][j];
                 out.m[j + 3][i] = b2.m[i][j];
-                out.m[i + 3][j + 3] = c2.m[i][j];
+            }
+            for j in i..3 {
+                let v = c.m[i][j] + pb2.m[i][j] + pb.m[j][i];
+                out.m[i + 3][j + 3] = v;
+                out.m[j + 3][i + 3] = v;
             }
         }
         out
@@ -180,4 +182,47 @@ impl SubAssign for Mat6 {
             }
         }
     }
+}
+
+/// `R S Rᵀ` for a symmetric `S`: the upper triangle from `A = R S` (six 3-term products), mirrored.
+#[inline(always)]
+fn symmetric_congruence(r: &Mat3, s: &Mat3) -> Mat3 {
+    let a = *r * *s;
+    let mut out = Mat3::ZERO;
+    for i in 0..3 {
+        for j in i..3 {
+            let v = a.m[i][0] * r.m[j][0] + a.m[i][1] * r.m[j][1] + a.m[i][2] * r.m[j][2];
+            out.m[i][j] = v;
+            out.m[j][i] = v;
+        }
+    }
+    out
+}
+
+/// `X [v]×`: column j of `[v]×` has two non-zero entries, so two products per entry.
+#[inline(always)]
+fn mul_skew(x: &Mat3, v: crate::Vec3) -> Mat3 {
+    let mut out = Mat3::ZERO;
+    for i in 0..3 {
+        let row = &x.m[i];
+        out.m[i] = [
+            row[1] * v.z - row[2] * v.y,
+            row[2] * v.x - row[0] * v.z,
+            row[0] * v.y - row[1] * v.x,
+        ];
+    }
+    out
+}
+
+/// `[v]× X`: row i of `[v]×` has two non-zero entries, so two products per entry.
+#[inline(always)]
+fn skew_mul(v: crate::Vec3, x: &Mat3) -> Mat3 {
+    let mut out = Mat3::ZERO;
+    for j in 0..3 {
+        let (x0, x1, x2) = (x.m[0][j], x.m[1][j], x.m[2][j]);
+        out.m[0][j] = v.y * x2 - v.z * x1;
+        out.m[1][j] = v.z * x0 - v.x * x2;
+        out.m[2][j] = v.x * x1 - v.y * x0;
+    }
+    out
 }
