@@ -118,6 +118,27 @@ pub struct QpAssembler {
     n_soc_used: usize,
     /// Per column of `x`: the rows `[first, end)` holding the nonzeros of the task being added.
     spans: Vec<(usize, usize)>,
+    /// Per column of `H`, `A_eq`, `C`, `D`: the rows written since the last clear (`(usize::MAX, 0)` when
+    /// none), so that [`clear`](Self::clear) zeroes only those (the rest of the dense problem stays zero).
+    written: Written,
+}
+
+/// The row range written in each column of the problem's matrices since the last clear.
+#[derive(Clone, Debug)]
+struct Written {
+    hessian: Vec<(usize, usize)>,
+    eq: Vec<(usize, usize)>,
+    ineq: Vec<(usize, usize)>,
+    soc: Vec<(usize, usize)>,
+}
+
+/// No row written.
+const NONE: (usize, usize) = (usize::MAX, 0);
+
+/// Widens the written range `r` to cover `rows`.
+fn widen(r: &mut (usize, usize), rows: Range<usize>) {
+    r.0 = r.0.min(rows.start);
+    r.1 = r.1.max(rows.end);
 }
 
 impl QpAssembler {
@@ -145,6 +166,12 @@ impl QpAssembler {
             n_cones_used: 0,
             n_soc_used: 0,
             spans: vec![(0, 0); layout.n()],
+            written: Written {
+                hessian: vec![NONE; layout.n()],
+                eq: vec![NONE; layout.n()],
+                ineq: vec![NONE; layout.n()],
+                soc: vec![NONE; layout.n()],
+            },
         }
     }
 
@@ -169,9 +196,14 @@ impl QpAssembler {
     }
 
     /// Resets the problem (zero `H`, `g`, matrices, cone offsets; infinite bounds) and the row and cone
-    /// counters.
+    /// counters. Only the entries written since the last clear are zeroed (the rows of each column that the
+    /// tasks, rows and regularisations wrote): the dense problem is mostly zeros, which stay.
     pub fn clear(&mut self) {
-        self.problem.clear();
+        let w = &mut self.written;
+        self.problem.clear_rows(&w.hessian, &w.eq, &w.ineq, &w.soc);
+        for v in [&mut w.hessian, &mut w.eq, &mut w.ineq, &mut w.soc] {
+            v.fill(NONE);
+        }
         self.n_eq_used = 0;
         self.n_in_used = 0;
         self.n_cones_used = 0;
@@ -219,6 +251,16 @@ impl QpAssembler {
                 let first = col.iter().position(|&v| v != 0.0).unwrap_or(k);
                 let end = col.iter().rposition(|&v| v != 0.0).map_or(first, |e| e + 1);
                 self.spans[c] = (first, end);
+            }
+        }
+        for (bi, pi) in blocks.iter().enumerate() {
+            for pj in &blocks[..=bi] {
+                for c in pj.columns.clone() {
+                    widen(&mut self.written.hessian[c], pi.columns.clone());
+                }
+                for c in pi.columns.clone() {
+                    widen(&mut self.written.hessian[c], pj.columns.clone());
+                }
             }
         }
         let spans = &self.spans;
@@ -297,7 +339,12 @@ impl QpAssembler {
             return Err(AssemblyError::NotAnEquality { row });
         }
         let r0 = self.n_eq_used;
-        copy_rows(&rows.jacobian, self.problem.eq_matrix_mut(), r0);
+        copy_rows(
+            &rows.jacobian,
+            self.problem.eq_matrix_mut(),
+            r0,
+            &mut self.written.eq,
+        );
         self.problem.eq_rhs_mut()[r0..r0 + k].copy_from_slice(&rows.lower);
         self.n_eq_used += k;
         Ok(())
@@ -316,7 +363,12 @@ impl QpAssembler {
             });
         }
         let r0 = self.n_in_used;
-        copy_rows(&rows.jacobian, self.problem.ineq_matrix_mut(), r0);
+        copy_rows(
+            &rows.jacobian,
+            self.problem.ineq_matrix_mut(),
+            r0,
+            &mut self.written.ineq,
+        );
         self.problem.ineq_lower_mut()[r0..r0 + k].copy_from_slice(&rows.lower);
         self.problem.ineq_upper_mut()[r0..r0 + k].copy_from_slice(&rows.upper);
         self.n_in_used += k;
@@ -356,7 +408,7 @@ impl QpAssembler {
             });
         }
         let r0 = self.n_soc_used;
-        copy_rows(jacobian, self.problem.soc_matrix_mut(), r0);
+        copy_rows(jacobian, self.problem.soc_matrix_mut(), r0, &mut self.written.soc);
         self.problem.soc_offset_mut()[r0..r0 + k].copy_from_slice(offset);
         self.n_soc_used += k;
         self.n_cones_used += 1;
@@ -408,6 +460,7 @@ impl QpAssembler {
         for cols in &self.force_columns {
             for c in cols.clone() {
                 h[(c, c)] += weight;
+                widen(&mut self.written.hessian[c], c..c + 1);
             }
         }
         Ok(())
@@ -422,6 +475,7 @@ impl QpAssembler {
         let mut h = self.problem.hessian_mut_mirrored();
         for i in 0..n {
             h[(i, i)] += epsilon;
+            widen(&mut self.written.hessian[i], i..i + 1);
         }
         Ok(())
     }
@@ -465,15 +519,20 @@ fn weighted_dot(a: &[f64], w: &[f64], b: &[f64]) -> f64 {
 }
 
 /// Writes the pieces of `j` into rows `r0 .. r0 + k` of `out` (the other columns of those rows stay as they
-/// are: zero after a clear).
-fn copy_rows(j: &BlockRows, mut out: faer::MatMut<'_, f64>, r0: usize) {
+/// are: zero after a clear), widening each written column's range in `written`.
+fn copy_rows(j: &BlockRows, mut out: faer::MatMut<'_, f64>, r0: usize, written: &mut [(usize, usize)]) {
     let k = j.nrows();
     for p in j.blocks() {
         for (a, c) in p.columns.clone().enumerate() {
             let src = p.matrix.col_as_slice(a);
-            for i in 0..k {
-                out[(r0 + i, c)] = src[i];
+            if let Some(dst) = out.as_mut().col_mut(c).try_as_col_major_mut() {
+                dst.as_slice_mut()[r0..r0 + k].copy_from_slice(&src[..k]);
+            } else {
+                for i in 0..k {
+                    out[(r0 + i, c)] = src[i];
+                }
             }
+            widen(&mut written[c], r0..r0 + k);
         }
     }
 }

@@ -277,6 +277,38 @@ impl QpProblem {
         self.mirrored = true;
     }
 
+    /// As [`clear`](Self::clear), but zeroing only the given rows of each column of `H`, `A_eq`, `C` and
+    /// `D` (one `start..end` row range per column; the caller guarantees that every other entry is zero
+    /// already, as an assembler that tracks what it wrote does).
+    pub(crate) fn clear_rows(
+        &mut self,
+        hessian: &[(usize, usize)],
+        eq: &[(usize, usize)],
+        ineq: &[(usize, usize)],
+        soc: &[(usize, usize)],
+    ) {
+        for (m, ranges) in [
+            (&mut self.hessian, hessian),
+            (&mut self.eq_matrix, eq),
+            (&mut self.ineq_matrix, ineq),
+            (&mut self.soc_matrix, soc),
+        ] {
+            for (j, &(s, e)) in ranges.iter().enumerate().take(m.ncols()) {
+                if s < e {
+                    m.col_as_slice_mut(j)[s..e].fill(0.0);
+                }
+            }
+        }
+        self.gradient.fill(0.0);
+        self.eq_rhs.fill(0.0);
+        self.ineq_lower.fill(f64::NEG_INFINITY);
+        self.ineq_upper.fill(f64::INFINITY);
+        self.lower_bounds.fill(f64::NEG_INFINITY);
+        self.upper_bounds.fill(f64::INFINITY);
+        self.soc_offset.fill(0.0);
+        self.mirrored = true;
+    }
+
     /// Tasks-style static Hessian regularisation: adds `added` to every diagonal entry `H[i, i] < threshold`.
     ///
     /// This changes the problem (it biases the solution); it is what the Tasks library does with

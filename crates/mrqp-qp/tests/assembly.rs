@@ -282,3 +282,65 @@ fn invalid_rows_are_typed_errors() {
     );
     assert!(asm.add_diagonal_regularisation(f64::NAN).is_err());
 }
+
+/// `clear` zeroes only what was written since the previous clear: a tick with many tasks and rows followed
+/// by one with fewer (other blocks, other row counts) gives exactly the problem of a fresh assembler.
+#[test]
+fn clear_after_a_larger_tick_leaves_the_problem_of_a_fresh_assembler() {
+    use VariableBlock::*;
+    let l = layout();
+    let mut rng = Lcg(11);
+    let big = [
+        random_task(&l, 3, &[Acceleration(0), Force(0), Force(1)], &mut rng),
+        random_task(&l, 2, &[Acceleration(1), Acceleration(0)], &mut rng),
+    ];
+    let e_big = random_constraint(
+        &l,
+        2,
+        &[Acceleration(0), Acceleration(1), Force(1)],
+        true,
+        &mut rng,
+    );
+    let i_big = random_constraint(&l, 4, &[Force(0), Force(1), Acceleration(1)], false, &mut rng);
+    let small = random_task(&l, 2, &[Acceleration(1)], &mut rng);
+    let e_small = random_constraint(&l, 2, &[Force(0)], true, &mut rng);
+    let i_small = random_constraint(&l, 1, &[Acceleration(0)], false, &mut rng);
+
+    let fill_small = |asm: &mut QpAssembler| {
+        asm.clear();
+        asm.add_task(&small).unwrap();
+        asm.add_equality(&e_small).unwrap();
+        asm.add_inequality(&i_small).unwrap();
+        asm.add_diagonal_regularisation(1e-3).unwrap();
+    };
+    let mut reused = QpAssembler::new(&l, 2, 4);
+    reused.clear();
+    for t in &big {
+        reused.add_task(t).unwrap();
+    }
+    reused.add_equality(&e_big).unwrap();
+    reused.add_inequality(&i_big).unwrap();
+    reused.add_force_regularisation(0.5).unwrap();
+    reused.add_diagonal_regularisation(1e-3).unwrap();
+    let mut fresh = QpAssembler::new(&l, 2, 4);
+    fill_small(&mut fresh);
+    let f = fresh.finish().unwrap();
+    // Control: before the clear the reused problem differs from the fresh one in every matrix, so a clear
+    // that left the larger tick's entries behind would be seen below.
+    {
+        let p = reused.finish().unwrap();
+        assert!(max_diff(p.hessian(), f.hessian()) > 0.1);
+        assert!(max_diff(p.eq_matrix(), f.eq_matrix()) > 0.1);
+        assert!(max_diff(p.ineq_matrix(), f.ineq_matrix()) > 0.1);
+    }
+    fill_small(&mut reused);
+    let p = reused.finish().unwrap();
+    assert_eq!(max_diff(p.hessian(), f.hessian()), 0.0);
+    assert_eq!(max_diff(p.eq_matrix(), f.eq_matrix()), 0.0);
+    assert_eq!(max_diff(p.ineq_matrix(), f.ineq_matrix()), 0.0);
+    assert_eq!(p.gradient(), f.gradient());
+    assert_eq!(p.eq_rhs(), f.eq_rhs());
+    assert_eq!(p.ineq_lower(), f.ineq_lower());
+    assert_eq!(p.ineq_upper(), f.ineq_upper());
+    p.validate().unwrap();
+}
