@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 use mrqp_mocap::stream::{Faults, PlayOptions, play};
 use mrqp_scenario::report::Summary;
-use mrqp_scenario::run::{LiveOptions, REACH_S, RunOptions, run_live_scenario, run_scenario};
+use mrqp_scenario::run::{LiveOptions, REACH_S, RunOptions, TickLimit, run_live_scenario, run_scenario};
 
 const MOTION_S: f64 = 3.0;
 
@@ -26,6 +26,9 @@ mod paper;
 fn options(seconds: f64) -> RunOptions {
     RunOptions {
         rate_hz: 1000.0,
+        // Compared with the file run's failures: no paced tick limit, whose fallbacks on ticks preempted past
+        // two periods would depend on the machine's load (tests/tick_limit.rs tests the limit).
+        tick_limit: TickLimit::Off,
         ..paper::options("jvrc1", "balance-assist", seconds)
     }
 }

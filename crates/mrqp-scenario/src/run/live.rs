@@ -18,6 +18,10 @@
 //! **safe stop**: the reference stays at the held pose with zero velocity, the controller keeps the robot
 //! balanced for [`SAFE_STOP_S`], then the run ends. Every tick's status is in the log's `reference` column,
 //! and the summary says when and why the run stopped.
+//!
+//! **Tick limit.** A live run's steps are bounded by default ([`super::TickLimit::Paced`]): a step's solves
+//! stop [`super::PACED_TICK_LIMIT_PERIODS`] control periods after its start (2 ms at 1 kHz) and the step falls
+//! back, the solver keeping its working set for the next tick (ADR 0020); `RunOptions::tick_limit` changes it.
 
 use std::net::SocketAddr;
 use std::sync::Arc;

@@ -41,7 +41,7 @@ pub use qp_dump::{QP_DUMP_FILE, QpDumpOptions};
 use std::path::{Path, PathBuf};
 
 use std::sync::Arc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use mrqp::{Controller, EntityInput, SolveStatus};
 use mrqp_contact::SupportPolygon;
@@ -170,6 +170,42 @@ pub struct RunOptions {
     /// `DIR/qp.dump` (`docs/qp-dump.md`), after each step and outside its timing; `None`: no dump.
     /// [`run_scenario`] dumps its main run only.
     pub dump_qp: Option<QpDumpOptions>,
+    /// The bound on each step's solve time ([`mrqp::Controller::set_tick_time_limit`]; a step that reaches
+    /// it falls back). Default [`TickLimit::Paced`]: none for a file run, two control periods for a live run.
+    pub tick_limit: TickLimit,
+}
+
+/// Control periods a step's solves may take where a wall clock paces the loop ([`TickLimit::Paced`] in a
+/// live run): 2 ms at 1 kHz, issue 11's bound on the worst tick. Past it the step falls back and the solver
+/// keeps its working set (ADR 0020), so the next tick continues instead of the loop losing the period too.
+pub const PACED_TICK_LIMIT_PERIODS: f64 = 2.0;
+
+/// The bound on each controller step's solve time (see [`RunOptions::tick_limit`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TickLimit {
+    /// Where a wall clock paces the loop (a live run): [`PACED_TICK_LIMIT_PERIODS`] control periods. A file
+    /// run has none: its ticks are not paced, and a wall-clock limit would make its results depend on the
+    /// machine's load (a tick preempted for a time slice would fall back).
+    #[default]
+    Paced,
+    /// No limit, live or not.
+    Off,
+    /// This limit on every step, live or not.
+    Fixed(Duration),
+}
+
+impl TickLimit {
+    /// The limit given to the controller for a run at `rate_hz` (Hz) that a wall clock paces (`paced`) or
+    /// not; `None`: no limit.
+    pub fn resolve(self, paced: bool, rate_hz: f64) -> Option<Duration> {
+        match self {
+            TickLimit::Paced if paced && rate_hz.is_finite() && rate_hz > 0.0 => {
+                Some(Duration::from_secs_f64(PACED_TICK_LIMIT_PERIODS / rate_hz))
+            }
+            TickLimit::Paced | TickLimit::Off => None,
+            TickLimit::Fixed(d) => Some(d),
+        }
+    }
 }
 
 impl RunOptions {
@@ -209,6 +245,7 @@ impl RunOptions {
             lean_scale: 1.0,
             com_target: ComTarget::MomentRule,
             dump_qp: None,
+            tick_limit: TickLimit::Paced,
         }
     }
 }
@@ -536,6 +573,7 @@ fn run_inner(
         });
     }
     let mut c = builder.build()?;
+    c.set_tick_time_limit(opts.tick_limit.resolve(live.is_some(), opts.rate_hz));
     let mut qp_dump = match &opts.dump_qp {
         Some(d) => Some(qp_dump::QpDumpSink::create(
             d,
