@@ -41,6 +41,7 @@ fn a_step_with_exact_cones_allocates_nothing() {
         sim.step(&[&acc], dt).unwrap();
     }
     let (mut ok, mut steps, mut rounds, mut worst) = (true, 0, 0, 0.0f64);
+    let mut failed = None;
     mrqp_test_support::alloc::start();
     for _ in 0..30 {
         let st = &sim.states()[0];
@@ -48,6 +49,9 @@ fn a_step_with_exact_cones_allocates_nothing() {
             ok = false;
             break;
         };
+        if out.fallback && failed.is_none() {
+            failed = Some((steps, out.status));
+        }
         ok &= !out.fallback;
         steps += 1;
         rounds += out.cone_rounds;
@@ -56,7 +60,10 @@ fn a_step_with_exact_cones_allocates_nothing() {
         ok &= sim.step(&[acc], dt).is_ok();
     }
     let allocations = mrqp_test_support::alloc::stop();
-    assert!(ok, "a step failed after {steps} steps");
+    assert!(
+        ok,
+        "a step failed after {steps} steps (first fallback: {failed:?})"
+    );
     println!("{steps} steps: {rounds} refinement rounds, worst cone residual {worst:e} N");
     assert!(rounds > 0, "the refinement did not run");
     assert_eq!(allocations, 0, "allocations in {steps} steps");

@@ -345,6 +345,13 @@ fn exact_cone_settings_are_checked() {
         assert!(matches!(err, ControllerError::InvalidSetting { .. }), "{err}");
         assert!(err.to_string().contains("tolerance"), "{err}");
     }
+    let err = c
+        .set_exact_cone_settings(ExactConeSettings {
+            max_round_changes: 0,
+            ..ExactConeSettings::default()
+        })
+        .unwrap_err();
+    assert!(err.to_string().contains("max_round_changes"), "{err}");
     assert_eq!(c.exact_cone_settings(), ExactConeSettings::default());
     assert!(ContactKind::unilateral_soc(f64::NAN).is_err());
     assert!(ContactKind::unilateral_soc(0.0).is_err());

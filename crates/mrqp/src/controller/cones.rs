@@ -4,8 +4,12 @@
 //! points whose force leaves the true cone by more than [`ExactConeSettings::tolerance`], adds at each of
 //! them the cut tangent to the cone along its tangential force (`a = t / ‖t‖`), which separates that force,
 //! and solves again (warm-started by the working set), up to [`ExactConeSettings::max_rounds`] times. The
-//! cuts stay from one step to the next, so that a cone that stays saturated in the same direction needs no
-//! extra round.
+//! cuts stay from one step to the next, and before each step a cut goes along every last saturated force
+//! and its extrapolated direction, so that a cone that stays saturated in a slowly turning direction needs
+//! no extra round. A round's solve is bounded ([`ExactConeSettings::max_round_changes`]) and a failed round
+//! leaves the step the last round's answer; a warm first solve with refinement cuts is bounded the same
+//! way, and if it fails the step starts again from the circumscribed squares (refinement cuts can make the
+//! working set degenerate).
 
 use mrqp_tasks::{ConstraintRows, VariableBlock, VariableLayout};
 
@@ -54,6 +58,11 @@ pub struct ExactConeSettings {
     pub tolerance: f64,
     /// Largest number of solves after the first in one step (0: the cuts in place only, no refinement).
     pub max_rounds: u32,
+    /// Largest number of working-set changes of one refinement round's solve (the active set's
+    /// `max_iterations` for that solve): a round that reaches it leaves the step the last round's answer.
+    /// Default 300: measured rounds take 3-60 (the cold first tick's first solve, not a round, about 100);
+    /// a degenerate one was seen to run into the backend's 10 000 (38 ms).
+    pub max_round_changes: u32,
     #[doc(hidden)]
     pub wrong_cut: WrongCut,
 }
@@ -63,6 +72,7 @@ impl Default for ExactConeSettings {
         ExactConeSettings {
             tolerance: 1e-4,
             max_rounds: 32,
+            max_round_changes: 300,
             wrong_cut: WrongCut::None,
         }
     }
@@ -70,6 +80,12 @@ impl Default for ExactConeSettings {
 
 impl ExactConeSettings {
     pub(super) fn validate(&self) -> Result<(), ControllerError> {
+        if self.max_round_changes == 0 {
+            return Err(ControllerError::InvalidSetting {
+                what: "ExactConeSettings::max_round_changes",
+                reason: "must be at least 1",
+            });
+        }
         if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
             return Err(ControllerError::InvalidSetting {
                 what: "ExactConeSettings::tolerance",
@@ -164,7 +180,8 @@ impl ConeCuts {
     pub(super) fn anticipate(&mut self, lam: &[f64], band: f64, clock: u64, wrong: WrongCut) {
         for p in 0..self.n_points {
             let (tx, ty, tz) = (lam[3 * p], lam[3 * p + 1], lam[3 * p + 2]);
-            let saturated = tx.hypot(ty) - self.mu * tz >= -band && (tx != 0.0 || ty != 0.0);
+            let norm = tx.hypot(ty);
+            let saturated = norm - self.mu * tz >= -band && norm > 0.0;
             let theta = ty.atan2(tx);
             let previous = self.last_angle[p];
             self.last_angle[p] = if saturated { theta } else { f64::NAN };

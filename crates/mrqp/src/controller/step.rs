@@ -180,8 +180,28 @@ impl Controller {
             }
             None => {
                 let mut iterations = 0;
+                // With refinement cuts in place a warm solve needs few working-set changes: bounded like a
+                // round, so that a degenerate working set costs little before the squares are tried.
+                let refined = self.has_cuts && self.exact_cone_cuts() > 0;
+                let limit = if refined {
+                    self.round_iteration_limit(Some(self.cone_settings.max_round_changes))
+                } else {
+                    None
+                };
                 let mut solved = self.solve_once(t0)?;
+                if refined {
+                    self.round_iteration_limit(limit);
+                }
                 iterations += self.output.iterations;
+                if !solved && refined && self.output.status != SolveStatus::MaxTime {
+                    // Refinement cuts can make the working set degenerate (many rows through one point):
+                    // once more from the circumscribed squares, the refinement starting again.
+                    self.reset_exact_cone_cuts();
+                    self.output.cone_rounds += 1;
+                    self.assemble()?;
+                    solved = self.solve_once(t0)?;
+                    iterations += self.output.iterations;
+                }
                 while solved && self.has_cuts && self.refine_cones()? {
                     // The last answer, feasible for the cuts in place, stays the step's if this round fails.
                     self.cone_x.copy_from_slice(&self.output.x);
@@ -192,7 +212,9 @@ impl Controller {
                     );
                     self.output.cone_rounds += 1;
                     self.assemble()?;
+                    let limit = self.round_iteration_limit(Some(self.cone_settings.max_round_changes));
                     solved = self.solve_once(t0)?;
+                    self.round_iteration_limit(limit);
                     iterations += self.output.iterations;
                     if !solved {
                         self.output.x.copy_from_slice(&self.cone_x);
@@ -333,6 +355,21 @@ impl Controller {
             }
         }
         Ok(added > 0)
+    }
+
+    /// Sets the active-set backend's `max_iterations` to `limit` (when given) and returns the one it had:
+    /// a refinement round is bounded, so that a degenerate working set (nearly parallel cuts, many rows
+    /// through an unloaded point's apex) costs a bounded time and the step keeps the last round's answer.
+    fn round_iteration_limit(&mut self, limit: Option<u32>) -> Option<u32> {
+        let backend: &mut dyn std::any::Any = self.backend.as_mut();
+        let b = backend.downcast_mut::<ActiveSetBackend>()?;
+        let before = b.settings().max_iterations;
+        if let Some(limit) = limit {
+            let mut s = b.settings().clone();
+            s.max_iterations = limit;
+            b.set_settings(s).ok()?;
+        }
+        Some(before)
     }
 
     /// One solve of the assembled problem into the output (status, iterations, objective, residual; the
