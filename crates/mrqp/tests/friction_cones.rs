@@ -164,7 +164,7 @@ fn force_difference(a: &StepOutput, b: &StepOutput) -> f64 {
 /// well the QP determines them: the split between the eight sole points only through the force
 /// regularisation (weight 1e-5). Measured (μ = 0.7, tolerance 1e-4 N): one step, 0.053 N lateral,
 /// 0.020 N diagonal (0.014 and 0.007 N with a 1e-5 N tolerance); the closed-loop diagonal push at 1 kHz,
-/// at most 0.13 N over 40 ticks; the negative controls differ by 13-90 N.
+/// at most 0.18 N over 40 ticks; the negative controls differ by 13-90 N.
 const FORCE_TOL: f64 = 0.25;
 
 /// The exact cones' default tolerance (N), that `StepOutput::cone_residual` must meet.
