@@ -47,7 +47,6 @@ fn spd_inverse(d: &mut [f64; 36], k: usize, tol: f64) -> Result<(), f64> {
         }
         let inv = 1.0 / det;
         let (c11, c12, c22) = (a * i - c * c, b * c - a * f, m2);
-        *d = [0.0; 36];
         d[..9].copy_from_slice(&[
             c00 * inv,
             c01 * inv,
@@ -143,9 +142,10 @@ fn aba_impl(
         let jt = model.joints[i];
         let ia = data.articulated_inertia[i];
         let scale = (0..6).fold(1.0_f64, |m, k| m.max(ia.m[k][k].abs()));
-        // U = I^A S (columns), D = Sᵀ U, u = τ - Sᵀ p^A.
-        let mut u_cols = [[0.0; 6]; 6];
-        let mut d = [0.0; 36];
+        // U = I^A S (columns), D = Sᵀ U, u = τ - Sᵀ p^A, written in place into the joint's store (only its
+        // first nv_i columns and nv_i² entries are read: no zeroing, no copy of the 6 x 6 blocks).
+        let u_cols = &mut data.aba_u[i];
+        let d = &mut data.aba_dinv[i];
         let mut st_pa = [0.0; 6];
         jt.project_force(&data.bias_force[i], &mut st_pa);
         match jt.subspace_start() {
@@ -173,14 +173,13 @@ fn aba_impl(
         for k in 0..nvi {
             data.aba_tau[iv + k] = tau[iv + k] - st_pa[k];
         }
-        if let Err(pivot) = spd_inverse(&mut d, nvi, f64::EPSILON * scale) {
+        if let Err(pivot) = spd_inverse(d, nvi, f64::EPSILON * scale) {
             return Err(DynamicsError::SingularMassMatrix {
                 joint: model.names[i].clone(),
                 pivot,
             });
         }
-        data.aba_u[i] = u_cols;
-        data.aba_dinv[i] = d;
+        let (u_cols, d) = (&data.aba_u[i], &data.aba_dinv[i]);
         let p = model.parents[i];
         if p > 0 {
             let mut ia_red = ia;
