@@ -21,7 +21,7 @@ use clap::{CommandFactory, Parser, Subcommand, ValueEnum};
 use mrqp_scenario::report::error_chain;
 use mrqp_scenario::run::robot::{JVRC1, RobotProfile};
 use mrqp_scenario::run::{
-    ComTarget, ControlMode, HumanDrive, Method, MocapInput, RunOptions, Tuning, run_scenario,
+    ComTarget, ControlMode, HumanDrive, Method, MocapInput, RunOptions, TickLimit, Tuning, run_scenario,
 };
 use mrqp_scenario::spec::ScenarioSpec;
 
@@ -211,6 +211,24 @@ struct RunArgs {
     #[arg(long, value_name = "K", default_value_t = 1, requires = "dump_qp",
           value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     dump_every: u64,
+    /// Bound each step's solve time: MS milliseconds after the step's start (in (0, 1000]), a step at its
+    /// limit falling back; `off` for none. Default: two control periods with --live (the wall clock paces
+    /// the loop), none for a file run (ADR 0020).
+    #[arg(long, value_name = "MS|off", value_parser = parse_tick_limit)]
+    tick_limit: Option<TickLimit>,
+}
+
+/// `--tick-limit`: `off`, or milliseconds in (0, 1000].
+fn parse_tick_limit(s: &str) -> std::result::Result<TickLimit, String> {
+    if s == "off" {
+        return Ok(TickLimit::Off);
+    }
+    match s.parse::<f64>() {
+        Ok(ms) if ms > 0.0 && ms <= 1000.0 => {
+            Ok(TickLimit::Fixed(std::time::Duration::from_secs_f64(ms / 1000.0)))
+        }
+        _ => Err(format!("`{s}`: expected milliseconds in (0, 1000] or `off`")),
+    }
 }
 
 #[derive(Subcommand)]
@@ -363,6 +381,7 @@ fn options(a: &RunArgs) -> Result<(RunOptions, PathBuf)> {
                 .dump_qp
                 .as_ref()
                 .map(|d| mrqp_scenario::run::QpDumpOptions::new(d, a.dump_every as usize)),
+            tick_limit: a.tick_limit.unwrap_or_default(),
         },
         out,
     ))
