@@ -29,9 +29,9 @@ pub enum LoadError {
     /// The model is not in the cache (the message says which command fills it).
     #[error(transparent)]
     Cache(#[from] ModelCacheError),
-    /// The URDF cannot be read or is malformed (file, line and column).
+    /// The URDF cannot be read or is malformed (file, line and column; boxed, it is large).
     #[error(transparent)]
-    Urdf(#[from] UrdfError),
+    Urdf(Box<UrdfError>),
     /// The human parameters are out of range.
     #[error(transparent)]
     Human(#[from] HumanError),
@@ -49,6 +49,12 @@ pub enum LoadError {
         /// The name asked for.
         frame: String,
     },
+}
+
+impl From<UrdfError> for LoadError {
+    fn from(e: UrdfError) -> Self {
+        LoadError::Urdf(Box::new(e))
+    }
 }
 
 /// The cached model `name` (`jvrc1`, `talos`, `g1`, ...; [`mrqp_models::urdf_path`]) on a free-flyer root
