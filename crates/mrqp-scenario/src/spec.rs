@@ -341,14 +341,25 @@ impl ScenarioSpec {
                 }
             }
         }
-        let mut spec = ScenarioSpec::deserialize(toml::Value::Table(table)).map_err(|e| {
-            let key = e.message().to_string();
-            SpecError {
-                origin: origin.to_string(),
-                line: None,
-                message: format!("{key} (see scenarios/*.toml for the keys and their values)"),
-            }
-        })?;
+        let mut spec: ScenarioSpec =
+            serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+                // The dotted key of the bad value ("contacts.friction"), "." when the file's top level.
+                let key = e.path().to_string();
+                let message = e.inner().message().to_string();
+                let set = sets
+                    .iter()
+                    .rev()
+                    .find(|s| s.split('=').next().map(str::trim) == Some(key.as_str()));
+                SpecError {
+                    origin: set.map_or_else(|| origin.to_string(), |s| format!("--set {s}")),
+                    line: if set.is_some() { None } else { line_of(text, &key) },
+                    message: if key == "." {
+                        format!("{message} (see scenarios/*.toml for the keys and their values)")
+                    } else {
+                        format!("`{key}`: {message} (see scenarios/*.toml for the keys and their values)")
+                    },
+                }
+            })?;
         spec.base_dir = base_dir;
         spec.mocap_options = mocap_options;
         spec.check().map_err(|(key, message)| {
@@ -605,6 +616,33 @@ mod tests {
         assert!(e.message.contains("balance-assist, pole-placement"), "{e}");
         let e = parse("scenario = \"balance-assist\"\nrate_hz = = 3\n", &[]).unwrap_err();
         assert_eq!(e.line, Some(2), "a syntax error has its line: {e}");
+        // A value of the wrong type or outside an enum's choices: its key and line too.
+        let text = "scenario = \"balance-assist\"\n[contacts]\nstiffness = 100.0\nfriction = \"exakt\"\n";
+        let e = parse(text, &[]).unwrap_err();
+        assert_eq!(e.line, Some(4), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("test.toml:4: `contacts.friction`: unknown variant `exakt`"),
+            "{e}"
+        );
+        let text = "scenario = \"balance-assist\"\n[tasks]\nhuman = { weight = \"heavy\" }\n";
+        let e = parse(text, &[]).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("test.toml:3: `tasks.human.weight`: invalid type"),
+            "{e}"
+        );
+        // Set on the command line: the `--set` is named, not a line of the file.
+        let e = parse(
+            "scenario = \"balance-assist\"\n",
+            &["contacts.friction=\"exakt\""],
+        )
+        .unwrap_err();
+        assert_eq!(
+            (e.origin.as_str(), e.line),
+            ("--set contacts.friction=\"exakt\"", None),
+            "{e}"
+        );
     }
 
     #[test]
