@@ -81,7 +81,6 @@ use std::time::{Duration, Instant};
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{LltRegularization, cholesky_in_place, cholesky_in_place_scratch};
-use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::{Mat, MatMut, Par};
 
 use crate::backend::{Multipliers, QpBackend, SolveReport, SolveStatus, check_problem};
@@ -239,13 +238,6 @@ struct Workspace {
     at: Mat<f64>,
     /// Nonzero column range of each general row `a_i`.
     raw_range: Vec<(usize, usize)>,
-    /// Scratch for one block's triangular solve: the block segments of the batch's columns touching it
-    /// (n × n_gen).
-    tri: Mat<f64>,
-    /// General rows whose columns are formed together ([`form_general_batch`](Self::form_general_batch)).
-    batch: Vec<usize>,
-    /// The batch's rows touching the current block.
-    touching: Vec<usize>,
     /// The block structure and the transposed rows of this solve are formed (the residuals may use them).
     formed: bool,
     col_ready: Vec<bool>,
@@ -298,9 +290,6 @@ impl Workspace {
             at: Mat::zeros(n, n_gen),
             raw_range: vec![(0, 0); n_gen],
             formed: false,
-            tri: Mat::zeros(n, n_gen),
-            batch: Vec::with_capacity(n_gen),
-            touching: Vec::with_capacity(n_gen),
             col_ready: vec![false; n_tot],
             col_range: vec![(0, 0); n_tot],
             col_norm2: vec![0.0; n_tot],
@@ -449,79 +438,6 @@ impl Workspace {
             self.raw_range[i] = (first, last);
         }
         self.col_ready.fill(false);
-    }
-
-    /// Forms the columns of the general rows in `self.batch` together: per diagonal block of `L`, one
-    /// blocked triangular solve (faer's) over the block segments of the batch's rows that touch it, then the
-    /// 1 × 1 blocks by division. The initial working set's equalities are formed so every tick: one blocked
-    /// solve per entity instead of a substitution per row.
-    fn form_general_batch(&mut self) {
-        for &i in &self.batch {
-            let (first, last) = self.raw_range[i];
-            if first < last {
-                let stop = self.block_start[self.block_of[last - 1] + 1];
-                self.mt.col_as_slice_mut(i)[first..stop]
-                    .copy_from_slice(&self.at.col_as_slice(i)[first..stop]);
-            }
-        }
-        for b in 0..self.block_start.len() - 1 {
-            let (s, e) = (self.block_start[b], self.block_start[b + 1]);
-            if e - s == 1 {
-                continue;
-            }
-            self.touching.clear();
-            for &i in &self.batch {
-                let (f, l) = self.raw_range[i];
-                if f < l && f < e && l > s {
-                    self.touching.push(i);
-                }
-            }
-            let k = self.touching.len();
-            if k == 0 {
-                continue;
-            }
-            let len = e - s;
-            for (t, &i) in self.touching.iter().enumerate() {
-                let from = self.raw_range[i].0.max(s);
-                let (src, dst) = (self.mt.col_as_slice(i), self.tri.col_as_slice_mut(t));
-                dst[..from - s].fill(0.0);
-                dst[from - s..len].copy_from_slice(&src[from..e]);
-            }
-            let l = self.lh.as_ref().submatrix(s, s, len, len);
-            solve_lower_triangular_in_place(l, self.tri.as_mut().submatrix_mut(0, 0, len, k), Par::Seq);
-            for (t, &i) in self.touching.iter().enumerate() {
-                let from = self.raw_range[i].0.max(s);
-                let (src, dst) = (self.tri.col_as_slice(t), self.mt.col_as_slice_mut(i));
-                dst[from..e].copy_from_slice(&src[from - s..len]);
-            }
-        }
-        for t in 0..self.batch.len() {
-            let i = self.batch[t];
-            let (first, last) = self.raw_range[i];
-            if first >= last {
-                self.col_range[i] = (first, first);
-                self.col_norm2[i] = 0.0;
-                self.axu[i] = 0.0;
-                self.col_ready[i] = true;
-                continue;
-            }
-            let stop = self.block_start[self.block_of[last - 1] + 1];
-            let col = self.mt.col_as_slice_mut(i);
-            let mut k = first;
-            while k < stop {
-                let blk = self.block_of[k];
-                let e = self.block_start[blk + 1];
-                if e - self.block_start[blk] == 1 && col[k] != 0.0 {
-                    col[k] /= self.lh[(k, k)];
-                }
-                k = e;
-            }
-            let end = last_nonzero(&col[first..stop]).map_or(first, |p| first + p + 1);
-            self.col_range[i] = (first, end);
-            self.col_norm2[i] = dot(&col[first..end], &col[first..end]);
-            self.axu[i] = self.row_value(i, &self.xu);
-            self.col_ready[i] = true;
-        }
     }
 
     /// Forms `m_i = L⁻¹ a_i` of general row `i` (`L⁻¹` is block diagonal: a forward substitution over the
@@ -763,14 +679,6 @@ impl Workspace {
             return;
         }
         if nc <= n {
-            self.batch.clear();
-            for k in 0..nc {
-                let i = self.candidates[k].index;
-                if i < self.n_gen && !self.col_ready[i] {
-                    self.batch.push(i);
-                }
-            }
-            self.form_general_batch();
             for k in 0..nc {
                 let i = self.candidates[k].index;
                 self.ensure_column(i);
