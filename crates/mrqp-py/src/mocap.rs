@@ -12,6 +12,7 @@ use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyBytes;
 
 use crate::dynamics::PyModel;
 use crate::errors::{io_err, rust_err};
@@ -21,7 +22,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRetargeted>()?;
     m.add_function(wrap_pyfunction!(read_take, m)?)?;
     m.add_function(wrap_pyfunction!(retarget, m)?)?;
-    m.add_function(wrap_pyfunction!(write_convention_bvh, m)?)?;
+    m.add_function(wrap_pyfunction!(convention_bvh, m)?)?;
     Ok(())
 }
 
@@ -443,55 +444,50 @@ fn retarget(
     })
 }
 
-/// Writes `take` (MVN's 23 segments) as a BVH file: `"mvn"`, MVN's own BVH export
-/// (`mrqp_mocap::bvh::write_bvh_to`, `Yrotation Xrotation Zrotation`, shortest exact numbers), or another
-/// skeleton convention (`"cmu"`, `"mixamo"`, `"zup-game"`) with `mrqp_mocap::convention::write_convention_bvh`,
-/// the writer of the Rust tests (`crates/mrqp-scenario/tests/conventions.rs`): `length_unit_m` metres per
-/// file unit, the arms lowered by `arm_drop_deg` in the rest pose, `stature_m` for the end landmarks. The
-/// tests read such a file back.
+/// `take` (MVN's 23 segments) as the text of a BVH file, returned as bytes (the caller writes them):
+/// `"mvn"`, MVN's own BVH export (`mrqp_mocap::bvh::write_bvh_to`, `Yrotation Xrotation Zrotation`, shortest
+/// exact numbers), or another skeleton convention (`"cmu"`, `"mixamo"`, `"zup-game"`) with
+/// `mrqp_mocap::convention::write_convention_bvh`, the writer of the Rust tests
+/// (`crates/mrqp-scenario/tests/conventions.rs`): `length_unit_m` metres per file unit, the arms lowered by
+/// `arm_drop_deg` in the rest pose, `stature_m` for the end landmarks. The tests read such a file back.
 #[pyfunction]
-#[pyo3(name = "_write_convention_bvh", signature = (take, path, convention, length_unit_m, stature_m = 1.75, arm_drop_deg = 0.0))]
-fn write_convention_bvh(
-    py: Python<'_>,
+#[pyo3(name = "_convention_bvh", signature = (take, convention, length_unit_m, stature_m = 1.75, arm_drop_deg = 0.0))]
+fn convention_bvh<'py>(
+    py: Python<'py>,
     take: PyRef<'_, PyTake>,
-    path: PathBuf,
     convention: &str,
     length_unit_m: f64,
     stature_m: f64,
     arm_drop_deg: f64,
-) -> PyResult<()> {
+) -> PyResult<Bound<'py, PyBytes>> {
     use mrqp_mocap::convention::{BvhConvention, ConventionOptions};
     let clip = take.clip.clone();
-    let write_err = |e: std::io::Error| io_err(e.kind(), format!("writing {}: {e}", path.display()));
-    if convention == "mvn" {
+    let bytes = if convention == "mvn" {
         let opts = mrqp_mocap::bvh::BvhWriteOptions {
             length_unit_m,
             ..Default::default()
         };
-        let bytes = py
-            .detach(|| mrqp_mocap::bvh::write_bvh_to(Vec::new(), &clip, &opts).map_err(Box::new))
-            .map_err(|e| mocap_err(*e))?;
-        return std::fs::write(&path, bytes).map_err(write_err);
-    }
-    let convention = match convention {
-        "cmu" => BvhConvention::Cmu,
-        "mixamo" => BvhConvention::Mixamo,
-        "zup-game" => BvhConvention::ZUpGame,
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "convention '{other}': give 'mvn', 'cmu', 'mixamo' or 'zup-game'"
-            )));
-        }
+        py.detach(|| mrqp_mocap::bvh::write_bvh_to(Vec::new(), &clip, &opts).map_err(Box::new))
+            .map_err(|e| mocap_err(*e))?
+    } else {
+        let convention = match convention {
+            "cmu" => BvhConvention::Cmu,
+            "mixamo" => BvhConvention::Mixamo,
+            "zup-game" => BvhConvention::ZUpGame,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "convention '{other}': give 'mvn', 'cmu', 'mixamo' or 'zup-game'"
+                )));
+            }
+        };
+        let opts = ConventionOptions {
+            convention,
+            length_unit_m,
+            arm_drop_deg,
+            stature_m,
+        };
+        py.detach(|| mrqp_mocap::convention::write_convention_bvh(Vec::new(), &clip, &opts).map_err(Box::new))
+            .map_err(|e| mocap_err(*e))?
     };
-    let opts = ConventionOptions {
-        convention,
-        length_unit_m,
-        arm_drop_deg,
-        stature_m,
-    };
-    let clip = take.clip.clone();
-    let bytes = py
-        .detach(|| mrqp_mocap::convention::write_convention_bvh(Vec::new(), &clip, &opts).map_err(Box::new))
-        .map_err(|e| mocap_err(*e))?;
-    std::fs::write(&path, bytes).map_err(|e| io_err(e.kind(), format!("writing {}: {e}", path.display())))
+    Ok(PyBytes::new(py, &bytes))
 }

@@ -182,13 +182,13 @@ BVH_CONVENTIONS = {"cmu": 0.0254 / 0.45, "mixamo": 0.01}
 @pytest.mark.parametrize("convention", list(BVH_CONVENTIONS))
 def test_a_bvh_take_reads_as_the_rust_reader_reads_it(root, tmp_path, takes, convention):
     """The shipped take written as a BVH of another skeleton by the Rust tests' writer
-    (`mrqp._write_convention_bvh`, `mrqp_mocap::convention`), read back through `mrqp.read_take`: MVN's 23
+    (`mrqp._convention_bvh`, `mrqp_mocap::convention`), read back through `mrqp.read_take`: MVN's 23
     segments at 60 Hz; the segments the skeleton has (pelvis, legs) where the MVNX has them to the text's
     precision, the spine interpolated (centimetres off); retargeted, the trajectory of `cargo xtask mocap
     retarget` on the same file to the bit."""
     src = takes["balance-assist"]
     bvh = tmp_path / f"take-{convention}.bvh"
-    mrqp._write_convention_bvh(src, bvh, convention, BVH_CONVENTIONS[convention])
+    bvh.write_bytes(mrqp._convention_bvh(src, convention, BVH_CONVENTIONS[convention]))
     take = mrqp.read_take(bvh)
     assert take.format == "BVH (generic skeleton)"
     assert take.n_frames == src.n_frames == 481 and take.frame_rate == 60.0
@@ -216,7 +216,7 @@ def test_an_mvn_bvh_export_reads_and_retargets_as_the_command_line(root, tmp_pat
     `cargo xtask mocap retarget` on the same file to the bit (its CSV is round-trip)."""
     src = takes["pole-placement"]
     bvh = tmp_path / "take.bvh"
-    mrqp._write_convention_bvh(src, bvh, "mvn", 0.01)
+    bvh.write_bytes(mrqp._convention_bvh(src, "mvn", 0.01))
     take = mrqp.read_take(bvh)
     assert take.format.startswith("BVH") and take.n_frames == src.n_frames == 541
     assert take.segment_names == src.segment_names
@@ -232,11 +232,11 @@ def test_an_mvn_bvh_export_reads_and_retargets_as_the_command_line(root, tmp_pat
     assert np.array_equal(rows[:, cols], r.q)
     # Negative controls: another unit is another file (the pelvis 100 times higher); the trajectory one
     # sample late is not this one.
-    mrqp._write_convention_bvh(src, tmp_path / "m.bvh", "mvn", 1.0)
+    (tmp_path / "m.bvh").write_bytes(mrqp._convention_bvh(src, "mvn", 1.0))
     assert not np.allclose(mrqp.read_take(tmp_path / "m.bvh", length_unit_m=0.01).positions, src.positions)
     assert not np.array_equal(rows[1:, cols], r.q[:-1])
 
 
 def test_a_bvh_writer_convention_is_checked(tmp_path, takes):
     with pytest.raises(ValueError, match="give 'mvn', 'cmu', 'mixamo' or 'zup-game'"):
-        mrqp._write_convention_bvh(takes["balance-assist"], tmp_path / "x.bvh", "cmu2", 0.01)
+        mrqp._convention_bvh(takes["balance-assist"], "cmu2", 0.01)
