@@ -341,38 +341,34 @@ impl ScenarioSpec {
                 }
             }
         }
+        // An error about `key`: where it was set (the last `--set` of it, else its line in the file).
+        let at_key = |key: &str, message: String| {
+            let set = sets
+                .iter()
+                .rev()
+                .find(|s| s.split('=').next().map(str::trim) == Some(key));
+            SpecError {
+                origin: set.map_or_else(|| origin.to_string(), |s| format!("--set {s}")),
+                line: if set.is_some() { None } else { line_of(text, key) },
+                message,
+            }
+        };
         let mut spec: ScenarioSpec =
             serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
                 // The dotted key of the bad value ("contacts.friction"), "." when the file's top level.
                 let key = e.path().to_string();
-                let message = e.inner().message().to_string();
-                let set = sets
-                    .iter()
-                    .rev()
-                    .find(|s| s.split('=').next().map(str::trim) == Some(key.as_str()));
-                SpecError {
-                    origin: set.map_or_else(|| origin.to_string(), |s| format!("--set {s}")),
-                    line: if set.is_some() { None } else { line_of(text, &key) },
-                    message: if key == "." {
-                        format!("{message} (see scenarios/*.toml for the keys and their values)")
-                    } else {
-                        format!("`{key}`: {message} (see scenarios/*.toml for the keys and their values)")
-                    },
+                let message = e.inner().message();
+                let see = "(see scenarios/*.toml for the keys and their values)";
+                if key == "." {
+                    at_key(&key, format!("{message} {see}"))
+                } else {
+                    at_key(&key, format!("`{key}`: {message} {see}"))
                 }
             })?;
         spec.base_dir = base_dir;
         spec.mocap_options = mocap_options;
-        spec.check().map_err(|(key, message)| {
-            let set = sets
-                .iter()
-                .rev()
-                .find(|s| s.split('=').next().map(str::trim) == Some(key.as_str()));
-            SpecError {
-                origin: set.map_or_else(|| origin.to_string(), |s| format!("--set {s}")),
-                line: if set.is_some() { None } else { line_of(text, &key) },
-                message: format!("`{key}` {message}"),
-            }
-        })?;
+        spec.check()
+            .map_err(|(key, message)| at_key(&key, format!("`{key}` {message}")))?;
         Ok(spec)
     }
 
