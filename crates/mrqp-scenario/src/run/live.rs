@@ -606,8 +606,14 @@ pub fn run_live_scenario(
     }
     s.live = live_summary;
     // The 3D replay of what was logged (its human from `--mocap`'s subject); the summary says why if not.
-    if log.is_some()
-        && let Err(e) = super::outputs::write_replay(opts, out_dir, std::slice::from_ref(&main), &s)
+    if let Some(log) = &log
+        && let Err(e) = super::outputs::write_replay_page(
+            opts,
+            &out_dir.join("replay.html"),
+            std::slice::from_ref(&main),
+            std::slice::from_ref(log),
+            serde_json::to_value(&s).ok(),
+        )
     {
         s.notes.push(format!("replay.html not written: {e}"));
     }

@@ -167,8 +167,7 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
     } else {
         Method::Cascaded
     };
-    let mut runs = Vec::new();
-    let mut walls = Vec::new();
+    let (mut runs, mut walls, mut logs) = (Vec::new(), Vec::new(), Vec::new());
     for (i, method) in [opts.method, other, Method::HandTarget].into_iter().enumerate() {
         // Only the run asked for is dumped.
         let o = RunOptions {
@@ -181,9 +180,11 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
         } else {
             format!("log_{}.csv", method.name())
         };
+        let log = out_dir.join(name);
         let start = Instant::now();
-        runs.push(run(&o, Some(&out_dir.join(name)))?);
+        runs.push(run(&o, Some(&log))?);
         walls.push(start.elapsed().as_secs_f64());
+        logs.push(log);
     }
     // Under physics, the negative control: the same human motion with the robot holding its first posture.
     if let Some(p) = &opts.physics
@@ -197,9 +198,11 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
             dump_qp: None,
             ..opts.clone()
         };
+        let log = out_dir.join("log_hold_posture.csv");
         let start = Instant::now();
-        runs.push(run(&o, Some(&out_dir.join("log_hold_posture.csv")))?);
+        runs.push(run(&o, Some(&log))?);
         walls.push(start.elapsed().as_secs_f64());
+        logs.push(log);
     }
     let (main, second, hand) = (&runs[0], &runs[1], &runs[2]);
     let (single, cascaded) = if opts.method == Method::Cascaded {
@@ -366,7 +369,8 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
         }
     }
     // The 3D replay of the runs (replay.html, crates/mrqp-replay); if it cannot be written, the summary says why.
-    if let Err(e) = write_replay(opts, out_dir, &runs, &s) {
+    let page = out_dir.join("replay.html");
+    if let Err(e) = write_replay_page(opts, &page, &runs, &logs, serde_json::to_value(&s).ok()) {
         s.notes.push(format!("replay.html not written: {e}"));
     }
     report::write_summary(out_dir.join("summary.json"), &s)?;
@@ -493,38 +497,10 @@ fn collision_shapes(
         .collect())
 }
 
-/// Writes `<out_dir>/replay.html` from the runs' logs (named as [`run_scenario`] names them: the first run's is
-/// `log.csv`), with the summary in its side panel.
-pub(super) fn write_replay(
-    opts: &RunOptions,
-    out_dir: &Path,
-    runs: &[RunResult],
-    summary: &Summary,
-) -> Result<(), String> {
-    let logs: Vec<PathBuf> = runs
-        .iter()
-        .enumerate()
-        .map(|(i, r)| {
-            out_dir.join(match (i, r.physics.as_ref().map(|p| p.policy)) {
-                (0, _) => "log.csv".to_string(),
-                (_, Some(RobotPolicy::HoldPosture)) => "log_hold_posture.csv".to_string(),
-                _ => format!("log_{}.csv", r.method.name()),
-            })
-        })
-        .collect();
-    write_replay_page(
-        opts,
-        &out_dir.join("replay.html"),
-        runs,
-        &logs,
-        serde_json::to_value(summary).ok(),
-    )
-}
-
 /// Writes the 3D replay `page` (a self-contained HTML file, `crates/mrqp-replay`) of `runs`, run with `opts`,
 /// whose logs are `logs` (one per run, same order; the first run is the main one, the others can be toggled
 /// into its scene), with `summary` (JSON) in the side panel when given. The models are built again from
-/// `opts` (the take is read again for the human). For runs made outside [`run_scenario`], e.g. a sweep's.
+/// `opts` (the take is read again for the human). Used by [`run_scenario`], live runs and sweeps.
 pub fn write_replay_page(
     opts: &RunOptions,
     page: &Path,
