@@ -78,13 +78,14 @@ fn compile(spec: &dyn_::ModelSpec) -> PyResult<PyModel> {
 }
 
 /// The URDF file of a model fetched into the model cache by `cargo xtask models`.
+/// A missing cache or file raises `FileNotFoundError`; an unknown model or a broken index `KeyError`.
 pub(crate) fn cached_urdf(name: &str) -> PyResult<std::path::PathBuf> {
-    mrqp_test_support::model_urdf_path(name).map_err(|e| {
-        if e.contains("cannot be read") || e.contains("is missing") {
-            pyo3::exceptions::PyFileNotFoundError::new_err(e)
-        } else {
-            PyKeyError::new_err(e)
+    use mrqp::models::ModelCacheError as E;
+    mrqp::models::urdf_path(name).map_err(|e| match e {
+        E::IndexUnreadable { .. } | E::FileMissing { .. } => {
+            pyo3::exceptions::PyFileNotFoundError::new_err(e.to_string())
         }
+        _ => PyKeyError::new_err(e.to_string()),
     })
 }
 
