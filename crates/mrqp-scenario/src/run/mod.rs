@@ -63,6 +63,7 @@ pub use system::{
     ROBOT_FEET, ROBOT_PALMS, Tuning, controller_builder, jvrc1_sole, load_models,
 };
 pub use system::{HumanTasks, SystemHandles};
+pub use system::{CollisionPart, collision_parts};
 
 /// Under physics, the contacts' velocity damping `K_d` (1/s), their stiffness being 0 (see [`run`]).
 pub const PHYSICS_CONTACT_DAMPING: f64 = 20.0;
