@@ -37,50 +37,56 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynamicsErr
         data.mass_matrix.fill(0.0);
         data.mass_matrix_dirty = false;
     }
+    // The joint Jacobian's columns and the columns' F as 6-vectors (`F_k = fcols[k]`), taken apart once: the
+    // loops below index whole columns, with no slice arithmetic per joint.
+    let Data {
+        jacobian_world,
+        scratch6,
+        mass_matrix,
+        world_composite_inertia: ycrb,
+        world_from_joint,
+        ..
+    } = data;
+    let (jcols, _) = jacobian_world.as_chunks::<6>();
+    let (fcols, _) = scratch6.as_chunks_mut::<6>();
+    let m = &mut mass_matrix[..nv * nv];
     for i in (1..model.njoints).rev() {
         let (iv, nvi) = (model.idx_v[i], model.nvs[i]);
         let end = iv + model.subtree_nv[i];
-        let y = data.world_composite_inertia[i];
-        // F_k = Y_i J_k for the joint's coordinates, one 6-vector per coordinate (`scratch6[6k..6k + 6]`);
-        // the F of the deeper coordinates were written when their joints were visited.
-        for k in iv..iv + nvi {
-            let col = Motion::from_slice(&data.jacobian_world[6 * k..6 * k + 6]);
-            data.scratch6[6 * k..6 * k + 6].copy_from_slice(&y.mul_motion(&col).to_array());
+        let y = ycrb[i];
+        // F_k = Y_i J_k for the joint's coordinates; the F of the deeper coordinates were written when their
+        // joints were visited.
+        for (fk, jk) in fcols[iv..iv + nvi].iter_mut().zip(&jcols[iv..iv + nvi]) {
+            *fk = y.mul_motion(&Motion::from_slice(jk)).to_array();
         }
-        let (jac, f) = (
-            &data.jacobian_world[6 * iv..6 * (iv + nvi)],
-            &data.scratch6[6 * iv..6 * end],
-        );
-        let m = &mut data.mass_matrix[..nv * nv];
+        let (jac, f) = (&jcols[iv..iv + nvi], &fcols[iv..end]);
         match nvi {
-            1 => joint_row(m, nv, iv, jac, f),
+            1 => joint_row(m, nv, iv, &jac[0], f),
             3 => joint_rows::<3>(m, nv, iv, jac, f),
             6 if model.joints[i] == JointType::FreeFlyer => {
-                free_flyer_rows(m, nv, iv, &data.world_from_joint[i], f)
+                free_flyer_rows(m, nv, iv, &world_from_joint[i], f)
             }
             6 => joint_rows::<6>(m, nv, iv, jac, f),
-            _ => joint_rows_any(m, nv, iv, nvi, jac, f),
+            _ => joint_rows_any(m, nv, iv, jac, f),
         }
         let p = model.parents[i];
-        let yi = data.world_composite_inertia[i];
-        data.world_composite_inertia[p] += yi;
+        ycrb[p] += y;
     }
     Ok(())
 }
 
 /// The rows `iv..iv + N` of `M` over the joint's subtree and their mirror: `M[r, c] = M[c, r] = J_rᵀ F_c` for
-/// the joint's coordinates r and the subtree's coordinates c >= r. `jac`: the joint's N world columns
-/// (6 N), `f`: the F of the subtree's coordinates from `iv` on (6 per coordinate). `m`: nv x nv, column-major.
+/// the joint's coordinates r and the subtree's coordinates c >= r. `jac`: the joint's N world columns, `f`: the
+/// F of the subtree's coordinates from `iv` on. `m`: nv x nv, column-major.
 ///
 /// For each c the N products run as one 6 x N product with the columns of J transposed into component rows
 /// (`jt[j][r]`), fixed sizes that the compiler keeps in registers and vectorises over r.
 #[inline(always)]
-fn joint_rows<const N: usize>(m: &mut [f64], nv: usize, iv: usize, jac: &[f64], f: &[f64]) {
+fn joint_rows<const N: usize>(m: &mut [f64], nv: usize, iv: usize, jac: &[[f64; 6]], f: &[[f64; 6]]) {
     let mut jt = [[0.0; N]; 6];
-    let (cols, _) = jac.as_chunks::<6>();
-    for r in 0..N.min(cols.len()) {
+    for (r, col) in jac.iter().enumerate().take(N) {
         for j in 0..6 {
-            jt[j][r] = cols[r][j];
+            jt[j][r] = col[j];
         }
     }
     rows_with::<N>(m, nv, iv, f, |fc| {
@@ -98,7 +104,7 @@ fn joint_rows<const N: usize>(m: &mut [f64], nv: usize, iv: usize, jac: &[f64], 
 /// placement), so `J_kᵀ F = R_kᵀ f` and `R_kᵀ (n + f × p)` for `F = (f, n)`: 24 products per column instead
 /// of 36.
 #[inline(always)]
-fn free_flyer_rows(m: &mut [f64], nv: usize, iv: usize, o: &Se3, f: &[f64]) {
+fn free_flyer_rows(m: &mut [f64], nv: usize, iv: usize, o: &Se3, f: &[[f64; 6]]) {
     let (r, p) = (&o.rotation, o.translation);
     rows_with::<6>(m, nv, iv, f, |fc| {
         let lin = Vec3::new(fc[0], fc[1], fc[2]);
@@ -115,55 +121,45 @@ fn rows_with<const N: usize>(
     m: &mut [f64],
     nv: usize,
     iv: usize,
-    f: &[f64],
+    f: &[[f64; 6]],
     prod: impl Fn(&[f64; 6]) -> [f64; N],
 ) {
-    let (fc, _) = f.as_chunks::<6>();
-    let (diag, rest) = fc.split_at(N.min(fc.len()));
-    // The diagonal block: rows r <= c of column c and their mirror (exactly symmetric).
-    for (t, fc) in diag.iter().enumerate() {
+    for (t, fc) in f.iter().enumerate() {
         let out = prod(fc);
         let c = iv + t;
-        for (r, x) in out.iter().enumerate().take(t + 1) {
-            m[c * nv + iv + r] = *x;
-            m[(iv + r) * nv + c] = *x;
-        }
-    }
-    // The columns after the joint's own: N contiguous entries of column c, and row r's entry c.
-    for (t, fc) in rest.iter().enumerate() {
-        let out = prod(fc);
-        let c = iv + N + t;
-        m[c * nv + iv..][..N].copy_from_slice(&out);
-        for r in 0..N {
-            m[(iv + r) * nv + c] = out[r];
+        if t < N {
+            // The diagonal block: rows r <= c of column c and their mirror (exactly symmetric).
+            for (r, x) in out.iter().enumerate().take(t + 1) {
+                m[c * nv + iv + r] = *x;
+                m[(iv + r) * nv + c] = *x;
+            }
+        } else {
+            // N contiguous entries of column c, and row r's entry c.
+            m[c * nv + iv..][..N].copy_from_slice(&out);
+            for (r, x) in out.iter().enumerate() {
+                m[(iv + r) * nv + c] = *x;
+            }
         }
     }
 }
 
-/// [`joint_rows`] for a one-coordinate joint: column `iv` over the subtree's rows (contiguous), then its
-/// mirror into row `iv` (every nv-th entry of the later columns).
+/// [`joint_rows`] for a one-coordinate joint: `M[c, iv] = M[iv, c] = J_ivᵀ F_c` for the subtree's
+/// coordinates c (column `iv` contiguous, row `iv` every nv-th entry).
 #[inline(always)]
-fn joint_row(m: &mut [f64], nv: usize, iv: usize, jac: &[f64], f: &[f64]) {
-    let Some(j) = jac.first_chunk::<6>() else {
-        return;
-    };
-    let (fc, _) = f.as_chunks::<6>();
-    let (left, right) = m.split_at_mut((iv + 1) * nv);
-    let col = &mut left[iv * nv + iv..];
-    for (x, fc) in col.iter_mut().zip(fc) {
-        *x = j[0] * fc[0] + j[1] * fc[1] + j[2] * fc[2] + j[3] * fc[3] + j[4] * fc[4] + j[5] * fc[5];
-    }
-    let below = &col[1..fc.len().min(col.len())];
-    for (dst, &x) in right.iter_mut().skip(iv).step_by(nv).zip(below) {
-        *dst = x;
+fn joint_row(m: &mut [f64], nv: usize, iv: usize, j: &[f64; 6], f: &[[f64; 6]]) {
+    let base = iv * nv + iv;
+    for (t, fc) in f.iter().enumerate() {
+        let x = j[0] * fc[0] + j[1] * fc[1] + j[2] * fc[2] + j[3] * fc[3] + j[4] * fc[4] + j[5] * fc[5];
+        m[base + t] = x;
+        m[base + t * nv] = x;
     }
 }
 
 /// [`joint_rows`] for a joint of any number of coordinates.
-fn joint_rows_any(m: &mut [f64], nv: usize, iv: usize, nvi: usize, jac: &[f64], f: &[f64]) {
-    for (t, fc) in f.chunks_exact(6).enumerate() {
+fn joint_rows_any(m: &mut [f64], nv: usize, iv: usize, jac: &[[f64; 6]], f: &[[f64; 6]]) {
+    for (t, fc) in f.iter().enumerate() {
         let c = iv + t;
-        for (r, jr) in jac.chunks_exact(6).enumerate().take(nvi.min(t + 1)) {
+        for (r, jr) in jac.iter().enumerate().take(t + 1) {
             let x: f64 = jr.iter().zip(fc).map(|(a, b)| a * b).sum();
             m[c * nv + iv + r] = x;
             m[(iv + r) * nv + c] = x;

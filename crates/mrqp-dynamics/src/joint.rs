@@ -130,24 +130,25 @@ impl JointType {
             }
             out
         }
-        let rev = |ax: &Axis, s: f64, c: f64| -> Option<Se3> {
+        // `placement · rot(θ)`: for an axis-aligned axis two columns of the placement's rotation mixed (12
+        // products instead of a 3 x 3 product), inlined at the call so that nothing moves through memory.
+        #[inline(always)]
+        fn rev(placement: &Se3, ax: &Axis, s: f64, c: f64) -> Se3 {
             let r = &placement.rotation;
             let rot = match ax {
                 Axis::X => rotate_cols(r, 1, 2, s, c),
                 Axis::Y => rotate_cols(r, 2, 0, s, c),
                 Axis::Z => rotate_cols(r, 0, 1, s, c),
-                Axis::Unaligned(_) => return None,
+                Axis::Unaligned(_) => *r * ax.rotation(s, c),
             };
-            Some(Se3::new(rot, placement.translation))
-        };
+            Se3::new(rot, placement.translation)
+        }
         match self {
             JointType::Revolute(ax) => {
                 let (s, c) = q[0].sin_cos();
-                rev(ax, s, c).unwrap_or_else(|| *placement * self.transform(q))
+                rev(placement, ax, s, c)
             }
-            JointType::RevoluteUnbounded(ax) => {
-                rev(ax, q[1], q[0]).unwrap_or_else(|| *placement * self.transform(q))
-            }
+            JointType::RevoluteUnbounded(ax) => rev(placement, ax, q[1], q[0]),
             JointType::Prismatic(ax) => Se3::new(
                 placement.rotation,
                 placement.translation + placement.rotation * (ax.vector() * q[0]),
