@@ -41,6 +41,9 @@ pub const ROTATION_TOL_RAD: f64 = 2e-3;
 /// Force tolerance (N).
 pub const FORCE_TOL_N: f64 = 0.05;
 
+/// The check's viewport (CSS px).
+const VIEWPORT: (u32, u32) = (1400, 860);
+
 /// The smaller viewports (CSS px) the frame rate is measured in after the full one (0.5× and 0.25× the
 /// check's 1400 × 860 on each side).
 const FPS_VIEWPORTS: [(u32, u32); 2] = [(700, 430), (350, 215)];
@@ -87,6 +90,9 @@ pub struct Report {
     pub fps: f64,
     /// Mean time a played frame spends in the page's script, 3D render aside (ms).
     pub frame_update_ms: f64,
+    /// The same browser's frame rate in the same run with the shadow map not redrawn (`shadow-kept`), the 3D
+    /// scene hidden (`empty`) and nothing drawn to the canvas (`no-webgl`), frames/s.
+    pub fps_baselines: Vec<(String, f64)>,
     /// Largest position error of a drawn link (m), rotation error (rad), force error (N).
     pub max_position_error_m: f64,
     /// Largest rotation error (rad).
@@ -1159,7 +1165,7 @@ pub fn check(opts: &Options) -> Result<Report> {
         "file://{}",
         std::fs::canonicalize(&page).unwrap_or(page.clone()).display()
     );
-    b.open(&url, 1400, 860)?;
+    b.open(&url, VIEWPORT.0, VIEWPORT.1)?;
     if let Err(e) = b.eval("mrqpReplay.ready.then(() => true)") {
         let (errors, _) = b.console();
         bail!(
@@ -1260,6 +1266,7 @@ pub fn check(opts: &Options) -> Result<Report> {
     }
     let mut fps = Value::Null;
     let mut fps_by_viewport = Vec::new();
+    let mut fps_baselines = Vec::new();
     if opts.fps_seconds > 0.0 {
         fps = b.eval_json(&format!("mrqpReplay.measureFps({})", opts.fps_seconds))?;
         report.fps = fps["fps"].as_f64().unwrap_or(f64::NAN);
@@ -1275,6 +1282,22 @@ pub fn check(opts: &Options) -> Result<Report> {
             let mut m = b.eval_json(&format!("mrqpReplay.measureFps({})", opts.fps_seconds))?;
             m["viewport"] = json!([w, h]);
             fps_by_viewport.push(m);
+        }
+        // Baselines in the same browser and run, at the first viewport: the same frames with the shadow map
+        // not redrawn (its 2048² depth pass, the same at every viewport size, left out), with the 3D scene
+        // hidden (the canvas cleared and presented) and with nothing drawn to the canvas. If the hidden scene
+        // runs no faster than the full one, this browser's frame rate is set by presenting a WebGL frame, not
+        // by what the page draws.
+        b.call(
+            "Emulation.setDeviceMetricsOverride",
+            json!({"width": VIEWPORT.0, "height": VIEWPORT.1, "deviceScaleFactor": 1, "mobile": false}),
+        )?;
+        for mode in ["shadow-kept", "empty", "no-webgl"] {
+            let m = b.eval_json(&format!("mrqpReplay.measureFps({}, '{mode}')", opts.fps_seconds))?;
+            report
+                .fps_baselines
+                .push((mode.to_string(), m["fps"].as_f64().unwrap_or(f64::NAN)));
+            fps_baselines.push(m);
         }
     }
     let (errors, warnings) = b.console();
@@ -1293,6 +1316,7 @@ pub fn check(opts: &Options) -> Result<Report> {
         "load_s": report.load_s,
         "playback_headless_software_gl": fps,
         "playback_headless_software_gl_by_viewport": fps_by_viewport,
+        "playback_headless_software_gl_baselines": fps_baselines,
         "poses_checked": report.poses_checked,
         "collision_checked": report.collision_checked,
         "meshes_checked": report.meshes_checked,
@@ -1315,7 +1339,8 @@ pub fn run(opts: &Options) -> Result<()> {
     println!(
         "replay-check {}: {} poses and {} collision meshes compared (worst {:.1e} m, {:.1e} rad, forces {:.1e} N); \
          ready in {:.1} s; \
-         {:.1} frames/s (headless, software rendering; {:.2} ms a frame in the page's script); page {:.2} MB; \
+         {:.1} frames/s (headless, software rendering; {:.2} ms a frame in the page's script; same browser \
+         {}); page {:.2} MB; \
          {} console warnings; {:.1} s",
         opts.dir.display(),
         r.poses_checked,
@@ -1326,6 +1351,11 @@ pub fn run(opts: &Options) -> Result<()> {
         r.load_s,
         r.fps,
         r.frame_update_ms,
+        r.fps_baselines
+            .iter()
+            .map(|(m, f)| format!("{m} {f:.1} frames/s"))
+            .collect::<Vec<_>>()
+            .join(", "),
         r.page_bytes as f64 / 1e6,
         r.warnings.len(),
         r.wall_s
@@ -1500,7 +1530,6 @@ mod tests {
         // Grasp, lean, end, and the collision geometry.
         assert_eq!(r.screenshots.len(), 4);
         assert!(r.screenshots.iter().all(|p| p.is_file()));
-
         // Negative control: the robot drawn 3 cm off.
         let bad = dir.path().join("bad");
         copy_dir(&good, &bad);
@@ -1568,6 +1597,7 @@ mod tests {
         let good = dir.path().join("good");
         let opts = RunOptions {
             robot_urdf: mrqp_test_support::model_urdf_path("talos").unwrap_or_else(|e| panic!("{e}")),
+            robot: mrqp_scenario::run::robot::RobotProfile::talos(),
             ..options(0.5)
         };
         let out = run_scenario(&opts, &good).unwrap();
@@ -1684,8 +1714,12 @@ mod tests {
         let params =
             mrqp_mocap::retarget::params_for_subject(clip.subject(), opts.height_m, opts.mass_kg, opts.sex)
                 .unwrap();
-        let m = mrqp_scenario::run::load_models(&opts.robot_urdf, mrqp_human::build_human(&params).unwrap())
-            .unwrap();
+        let m = mrqp_scenario::run::load_models(
+            &opts.robot_urdf,
+            &opts.robot,
+            mrqp_human::build_human(&params).unwrap(),
+        )
+        .unwrap();
         let input = ReplayInput {
             title: "partial".into(),
             subtitle: String::new(),

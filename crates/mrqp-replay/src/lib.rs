@@ -31,7 +31,7 @@
 //!
 //! **The page's JavaScript interface** (`window.mrqpReplay`, for tests and scripts): `ready` (a promise),
 //! `seek(t)`, `play()`, `pause()`, `setSpeed(x)`, `setView(name)`, `setRunVisible(i, on)`,
-//! `drawnPoses()`, `drawnArrows()`, `measureFps(seconds)`; see `web/replay.js`.
+//! `drawnPoses()`, `drawnArrows()`, `measureFps(seconds, mode)` (mode `full`, or the baselines `shadow-kept`, `empty`, `no-webgl`); see `web/replay.js`.
 
 mod assets;
 mod collision;

@@ -806,13 +806,23 @@ function placeAll() {
 
 // Time spent per drawn frame (ms): placing the objects and the panel, and submitting the 3D render.
 const timing = { frames: 0, update: 0, render: 0 };
+// The frame-rate baselines of `measureFps`: 'full' (the page as shown), 'shadow-kept' (the shadow map not
+// redrawn: the 2048² depth pass left out, the main pass drawn), 'empty' (the 3D scene hidden: the canvas
+// cleared and presented, the script run) and 'no-webgl' (the script run, nothing drawn to the canvas).
+let drawMode = 'full';
 function render() {
   const a = performance.now();
   placeAll();
   updateHud();
   drawPlots();
   const b = performance.now();
-  renderer.render(scene, camera);
+  if (drawMode !== 'no-webgl') {
+    scene.visible = drawMode !== 'empty';
+    renderer.shadowMap.autoUpdate = drawMode !== 'shadow-kept';
+    renderer.render(scene, camera);
+    scene.visible = true;
+    renderer.shadowMap.autoUpdate = true;
+  }
   const c = performance.now();
   timing.frames++;
   timing.update += b - a;
@@ -977,8 +987,13 @@ Object.assign(api, {
     })),
   })),
   // Plays for `seconds` of wall time: the frames drawn per second and the mean time (ms) a frame spends in
-  // this script (placing objects, the panel) and in submitting the 3D render.
-  measureFps: async (seconds = 2) => {
+  // this script (placing objects, the panel) and in submitting the 3D render. `mode`: 'full' (the page as
+  // shown), or a baseline of the same browser in the same run: 'shadow-kept' (the shadow map not redrawn),
+  // 'empty' (the 3D scene hidden: the canvas only cleared and presented) or 'no-webgl' (nothing drawn to the
+  // canvas); the script's work is the same in all.
+  measureFps: async (seconds = 2, mode = 'full') => {
+    if (!['full', 'shadow-kept', 'empty', 'no-webgl'].includes(mode)) throw new Error(`measureFps: unknown mode ${mode}`);
+    drawMode = mode;
     const wasPlaying = state.playing;
     state.t = t0; play();
     const start = performance.now(), c0 = frameCount;
@@ -991,7 +1006,9 @@ Object.assign(api, {
       render_ms: (timing.render - t0s.render) / n,
       triangles: renderer.info.render.triangles,
       draw_calls: renderer.info.render.calls,
+      mode,
     };
+    drawMode = 'full';
     if (!wasPlaying) pause();
     return out;
   },
