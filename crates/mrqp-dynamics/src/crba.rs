@@ -62,6 +62,9 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynamicsErr
         let (jac, f) = (&jcols[iv..iv + nvi], &fcols[iv..end]);
         match nvi {
             1 => joint_row(m, nv, iv, &jac[0], f),
+            3 if model.joints[i] == JointType::Spherical => {
+                spherical_rows(m, nv, iv, &world_from_joint[i], f)
+            }
             3 => joint_rows::<3>(m, nv, iv, jac, f),
             6 if model.joints[i] == JointType::FreeFlyer => {
                 free_flyer_rows(m, nv, iv, &world_from_joint[i], f)
@@ -114,6 +117,18 @@ fn free_flyer_rows(m: &mut [f64], nv: usize, iv: usize, o: &Se3, f: &[[f64; 6]])
     });
 }
 
+/// A ball joint's three rows: its world columns are `[p × R_k; R_k]` (R, p its world placement), so
+/// `J_kᵀ F = R_k · (n + f × p)` for `F = (f, n)`: 15 products per column instead of 18, and no transposed
+/// copy of the columns.
+#[inline(always)]
+fn spherical_rows(m: &mut [f64], nv: usize, iv: usize, o: &Se3, f: &[[f64; 6]]) {
+    let (r, p) = (&o.rotation, o.translation);
+    rows_with::<3>(m, nv, iv, f, |fc| {
+        let g = Vec3::new(fc[3], fc[4], fc[5]) + Vec3::new(fc[0], fc[1], fc[2]).cross(p);
+        r.transpose_mul_vec(g).to_array()
+    });
+}
+
 /// The rows `iv..iv + N` of `M` over the subtree from the products `prod(F_c) = (J_rᵀ F_c)_r`, and their
 /// mirror.
 #[inline(always)]
@@ -124,21 +139,23 @@ fn rows_with<const N: usize>(
     f: &[[f64; 6]],
     prod: impl Fn(&[f64; 6]) -> [f64; N],
 ) {
-    for (t, fc) in f.iter().enumerate() {
+    let (diag, rest) = f.split_at(N.min(f.len()));
+    // The diagonal block: rows r <= c of column c and their mirror (exactly symmetric).
+    for (t, fc) in diag.iter().enumerate() {
         let out = prod(fc);
         let c = iv + t;
-        if t < N {
-            // The diagonal block: rows r <= c of column c and their mirror (exactly symmetric).
-            for (r, x) in out.iter().enumerate().take(t + 1) {
-                m[c * nv + iv + r] = *x;
-                m[(iv + r) * nv + c] = *x;
-            }
-        } else {
-            // N contiguous entries of column c, and row r's entry c.
-            m[c * nv + iv..][..N].copy_from_slice(&out);
-            for (r, x) in out.iter().enumerate() {
-                m[(iv + r) * nv + c] = *x;
-            }
+        for (r, x) in out.iter().enumerate().take(t + 1) {
+            m[c * nv + iv + r] = *x;
+            m[(iv + r) * nv + c] = *x;
+        }
+    }
+    // The columns after the joint's own: N contiguous entries of column c, and row r's entry c.
+    for (t, fc) in rest.iter().enumerate() {
+        let out = prod(fc);
+        let c = iv + N + t;
+        m[c * nv + iv..][..N].copy_from_slice(&out);
+        for (r, x) in out.iter().enumerate() {
+            m[(iv + r) * nv + c] = *x;
         }
     }
 }
