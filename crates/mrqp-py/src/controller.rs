@@ -18,7 +18,7 @@ use std::sync::Arc;
 
 use mrqp::{
     ComTask, ContactId, Controller, EntityInput, FramePoseTask, FrameTarget, MirroredHandTask, PostureTask,
-    StepOutput, TaskId,
+    StepOutput, Task, TaskAccess, TaskId,
 };
 use mrqp_dynamics::spatial::{Motion, Vec3};
 use mrqp_mocap::retarget::{RetargetOptions, Retargeter, Sample};
@@ -45,6 +45,15 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyContactId>()?;
     m.add_class::<PyEntityId>()?;
     m.add_class::<PyForceRegularisationTaskId>()?;
+    m.add_class::<PyFramePositionTaskId>()?;
+    m.add_class::<PyFrameOrientationTaskId>()?;
+    m.add_class::<PyRelativePoseTaskId>()?;
+    m.add_class::<PyMomentumTaskId>()?;
+    m.add_class::<PyJointTorqueTaskId>()?;
+    m.add_class::<PyComDamperId>()?;
+    m.add_class::<PyGeometryId>()?;
+    m.add_class::<PyCollisionPairId>()?;
+    m.add_class::<crate::builder::PyGeometry>()?;
     Ok(())
 }
 
@@ -57,8 +66,9 @@ macro_rules! handle {
             pub(crate) id: $inner,
             /// The task's or contact's name (for display only: the handle, not the name, selects it).
             pub(crate) name: Arc<str>,
-            /// The index of the entity it acts on (a contact: its side A) in the controller's order.
-            pub(crate) entity: usize,
+            /// The entity it acts on (a contact: its side A; a collision pair: geometry `a`'s), `None` for
+            /// the force regularisations.
+            pub(crate) entity: Option<mrqp::EntityId>,
         }
         #[pymethods]
         impl $py {
@@ -72,11 +82,12 @@ macro_rules! handle {
             fn index(&self) -> usize {
                 self.id.index()
             }
-            /// The index of the entity it acts on (a contact: the entity carrying it) in
-            /// `Controller.entity_names`.
+            /// The index of the entity it acts on (a contact: the entity carrying it) in its builder's
+            /// order (`Controller.entity_names` for the main controller's handles); 0 for the force
+            /// regularisations, which act on every contact.
             #[getter]
             fn entity(&self) -> usize {
-                self.entity
+                self.entity.map_or(0, |e| e.index())
             }
             fn __repr__(&self) -> String {
                 format!("{}('{}')", $name, self.name)
@@ -122,6 +133,54 @@ handle!(
     "A handle of the contact-force regularisation `w ‖λ‖²` (`ControllerBuilder.add_force_regularisation`)."
 );
 handle!(
+    PyFramePositionTaskId,
+    "FramePositionTaskId",
+    TaskId<mrqp::FramePositionTask>,
+    "A handle of a frame position task (`ControllerBuilder.add_frame_position_task`)."
+);
+handle!(
+    PyFrameOrientationTaskId,
+    "FrameOrientationTaskId",
+    TaskId<mrqp::FrameOrientationTask>,
+    "A handle of a frame orientation task (`ControllerBuilder.add_frame_orientation_task`)."
+);
+handle!(
+    PyRelativePoseTaskId,
+    "RelativePoseTaskId",
+    TaskId<mrqp::RelativePoseTask>,
+    "A handle of a relative pose task (`ControllerBuilder.add_relative_pose_task`)."
+);
+handle!(
+    PyMomentumTaskId,
+    "MomentumTaskId",
+    TaskId<mrqp::MomentumTask>,
+    "A handle of a centroidal momentum task (`ControllerBuilder.add_momentum_task`)."
+);
+handle!(
+    PyJointTorqueTaskId,
+    "JointTorqueTaskId",
+    TaskId<mrqp::HumanTorqueTask>,
+    "A handle of a joint-torque task (`ControllerBuilder.add_joint_torque_task`)."
+);
+handle!(
+    PyComDamperId,
+    "ComDamperId",
+    mrqp::ComDamperId,
+    "A handle of a CoM bound damper (`Controller.com_bound_distances`)."
+);
+handle!(
+    PyGeometryId,
+    "GeometryId",
+    mrqp::GeometryId,
+    "A handle of a collision geometry (`ControllerBuilder.add_collision_avoidance`)."
+);
+handle!(
+    PyCollisionPairId,
+    "CollisionPairId",
+    mrqp::CollisionPairId,
+    "A handle of a collision-avoidance pair (`ControllerBuilder.add_collision_avoidance`)."
+);
+handle!(
     PyContactId,
     "ContactId",
     ContactId,
@@ -135,6 +194,8 @@ pub(crate) struct Handles {
     robot_grips: [PyContactId; 2],
     human_posture: Option<PyPostureTaskId>,
     human_palms: Option<[PyFramePoseTaskId; 2]>,
+    stage_posture: Option<PyPostureTaskId>,
+    stage_palms: Option<[PyFramePoseTaskId; 2]>,
 }
 
 /// The result of one `Controller.step`: references to the controller's output arrays (overwritten by the
@@ -194,6 +255,8 @@ pub(crate) struct PyController {
     initial: Vec<(Vec<f64>, Vec<f64>)>,
     /// A scenario's handles (`None` for a controller built by `ControllerBuilder`).
     handles: Option<Handles>,
+    /// A scenario's system parts (`crate::parts`; `None` for a controller built by `ControllerBuilder`).
+    parts: Option<Py<pyo3::types::PyDict>>,
     contact_names: Vec<String>,
     task_names: Vec<String>,
     entities: Vec<EntityArrays>,
@@ -239,6 +302,19 @@ const TIMING_NAMES: [&str; 7] = [
 type StatePair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 impl PyController {
+    /// The controller holding `task`: this one, or the cascade's first stage (for the stage builder's
+    /// handles); a handle of neither is the Rust `ForeignHandle` error of this controller.
+    fn owner<T: TaskAccess>(&mut self, task: TaskId<T>) -> PyResult<&mut Controller> {
+        let Some(err) = self.inner.task(task).err() else {
+            return Ok(&mut self.inner);
+        };
+        let staged = self.inner.first_stage().is_some_and(|s| s.task(task).is_ok());
+        match self.inner.first_stage_mut() {
+            Some(stage) if staged => Ok(stage),
+            _ => Err(rust_err(err)),
+        }
+    }
+
     /// The scenario's handles, or the error of a controller built by `ControllerBuilder`.
     fn scenario(&self) -> PyResult<&Handles> {
         self.handles.as_ref().ok_or_else(|| {
@@ -291,6 +367,7 @@ impl PyController {
             Ok((m, first))
         });
         let (m, first) = built.map_err(SetupError::into_py)?;
+        let parts = crate::parts::system_parts(py, &m, opts.method, &first, &opts.tuning)?;
         let InitialStates {
             q_human: q_human0,
             q_pole: q_pole0,
@@ -320,29 +397,45 @@ impl PyController {
             robot_com: PyComTaskId {
                 id: h.robot_com,
                 name: handle_name(&name_of(h.robot_com.index(), "task")),
-                entity: h.robot.index(),
+                entity: Some(h.robot),
             },
             robot_hands: h.robot_hands.map(|id| PyMirroredHandTaskId {
                 id,
                 name: handle_name(&name_of(id.index(), "task")),
-                entity: h.robot.index(),
+                entity: Some(h.robot),
             }),
             robot_grips: h.robot_grips.map(|id| PyContactId {
                 id,
                 name: handle_name(&name_of(id.index(), "contact")),
-                entity: h.robot.index(),
+                entity: Some(h.robot),
             }),
             human_posture: h.human.map(|t| PyPostureTaskId {
                 id: t.posture,
                 name: handle_name(&name_of(t.posture.index(), "task")),
-                entity: t.entity.index(),
+                entity: Some(t.entity),
             }),
             human_palms: h.human.map(|t| {
                 t.palms.map(|id| PyFramePoseTaskId {
                     id,
                     name: handle_name(&name_of(id.index(), "task")),
-                    entity: t.entity.index(),
+                    entity: Some(t.entity),
                 })
+            }),
+            // The first stage's tasks carry the main controller's task names (the stage's human part is
+            // built by the same function).
+            stage_posture: h.stage_human.map(|t| PyPostureTaskId {
+                id: t.posture,
+                name: handle_name("human_posture"),
+                entity: Some(t.entity),
+            }),
+            stage_palms: h.stage_human.map(|t| {
+                let [r, l] = t.palms;
+                let palm = |id, name| PyFramePoseTaskId {
+                    id,
+                    name: handle_name(name),
+                    entity: Some(t.entity),
+                };
+                [palm(r, "human_right_hand"), palm(l, "human_left_hand")]
             }),
         };
         // The controller's entities: the robot, the human (not for the hand-target method), the pole.
@@ -357,7 +450,9 @@ impl PyController {
             initial.push((q0.clone(), vec![0.0; nv]));
         }
         let ids: Vec<mrqp::EntityId> = ids.into_iter().map(|(id, _)| id).collect();
-        Self::from_controller(py, c, dt, &ids, initial, Some(handles))
+        let mut controller = Self::from_controller(py, c, dt, &ids, initial, Some(handles))?;
+        controller.parts = Some(parts);
+        Ok(controller)
     }
 
     /// The Python controller around a built controller: its models, names and output arrays (allocated
@@ -399,6 +494,7 @@ impl PyController {
             models,
             initial,
             handles,
+            parts: None,
             contact_names: out.contacts.iter().map(|o| o.name.clone()).collect(),
             task_names: out.task_costs.iter().map(|o| o.name.clone()).collect(),
             entities,
@@ -650,6 +746,19 @@ impl PyController {
             .map(|(q, v)| (PyArray1::from_slice(py, q), PyArray1::from_slice(py, v)))
             .collect())
     }
+    /// What the scenario runner's system is made of, read from the Rust side (a dict: entity names, the
+    /// feet's, soles' and grips' surfaces as `points` (m, in their frame) and `placement` (frame <- contact),
+    /// the palms, `mu`, the `tuning`, the collision parts and damper, the grasps, the robot's standing
+    /// `q_robot`): the numbers to build the same system from `ControllerBuilder` calls.
+    #[pyo3(name = "_system_parts")]
+    fn system_parts(&self, py: Python<'_>) -> PyResult<Py<pyo3::types::PyDict>> {
+        self.scenario()?;
+        self.parts
+            .as_ref()
+            .map(|p| p.clone_ref(py))
+            .ok_or_else(|| PyValueError::new_err("this controller has no scenario parts"))
+    }
+
     /// The robot's CoM task (a scenario's controller; `ValueError` otherwise).
     #[getter]
     fn robot_com(&self) -> PyResult<PyComTaskId> {
@@ -678,6 +787,22 @@ impl PyController {
         Ok(self
             .scenario()?
             .human_palms
+            .as_ref()
+            .map(|[r, l]| (r.clone(), l.clone())))
+    }
+
+    /// The cascade's first stage's posture task on the human (the cascaded method; `None` otherwise): set
+    /// its target with `set_posture_target` as the main controller's.
+    #[getter]
+    fn stage_human_posture(&self) -> PyResult<Option<PyPostureTaskId>> {
+        Ok(self.scenario()?.stage_posture.clone())
+    }
+    /// The cascade's first stage's palm pose tasks (right, left), or `None`.
+    #[getter]
+    fn stage_human_palms(&self) -> PyResult<Option<(PyFramePoseTaskId, PyFramePoseTaskId)>> {
+        Ok(self
+            .scenario()?
+            .stage_palms
             .as_ref()
             .map(|[r, l]| (r.clone(), l.clone())))
     }
@@ -749,7 +874,7 @@ impl PyController {
         ddc: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let (c, dc, ddc) = (opt3(Some(c), "c")?, opt3(dc, "dc")?, opt3(ddc, "ddc")?);
-        self.inner
+        self.owner(task.id)?
             .task_mut(task.id)
             .map_err(rust_err)?
             .set_target(c, dc, ddc)
@@ -766,23 +891,24 @@ impl PyController {
         v: Option<&Bound<'_, PyAny>>,
         a: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        // The handle is checked first (a foreign handle is refused with the Rust message).
-        self.inner.task_mut(task.id).map_err(rust_err)?;
-        let model = self
-            .models
-            .get(task.entity)
-            .map(|m| m.get().inner.clone())
+        // The handle is checked first (a foreign handle is refused with the Rust message); the model is its
+        // entity's in the controller holding it (this one or the cascade's first stage).
+        let name = task.name.clone();
+        let owner = self.owner(task.id)?;
+        let model = task
+            .entity
+            .and_then(|e| owner.model(e).ok())
+            .cloned()
             .ok_or_else(|| {
                 PyValueError::new_err(format!(
-                    "posture task '{}' names no entity of this controller",
-                    task.name
+                    "posture task '{name}' names no entity of this controller"
                 ))
             })?;
         let q = vector(q, "q", model.nq)?;
         let zeros = vec![0.0; model.nv];
         let v = crate::arrays::opt_vector(v, "v", model.nv)?;
         let a = crate::arrays::opt_vector(a, "a", model.nv)?;
-        let t = self.inner.task_mut(task.id).map_err(rust_err)?;
+        let t = owner.task_mut(task.id).map_err(rust_err)?;
         t.set_target(&model, q.as_slice()).map_err(rust_err)?;
         t.set_reference(
             v.as_ref().map_or(&zeros[..], Vector::as_slice),
@@ -807,7 +933,7 @@ impl PyController {
             velocity: opt6(velocity, "velocity")?,
             acceleration: opt6(acceleration, "acceleration")?,
         };
-        self.inner
+        self.owner(task.id)?
             .task_mut(task.id)
             .map_err(rust_err)?
             .set_target(target)
@@ -822,7 +948,7 @@ impl PyController {
         world_from_robot_ref: PyRef<'_, PySe3>,
         human_ref_from_hand: PyRef<'_, PySe3>,
     ) -> PyResult<()> {
-        self.inner
+        self.owner(task.id)?
             .task_mut(task.id)
             .map_err(rust_err)?
             .set_inputs(world_from_robot_ref.0, human_ref_from_hand.0)
@@ -839,6 +965,45 @@ impl PyController {
     /// Whether a contact is active.
     fn contact_active(&self, contact: PyContactId) -> PyResult<bool> {
         self.inner.contact_active(contact.id).map_err(rust_err)
+    }
+
+    /// A CoM bound damper's signed distances (m) of the CoM to each half-plane of its support polygon at the
+    /// last step (`inf` for unused rows; a new array).
+    fn com_bound_distances<'py>(
+        &self,
+        py: Python<'py>,
+        damper: PyComDamperId,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let d = self.inner.com_bound_distances(damper.id).map_err(rust_err)?;
+        Ok(PyArray1::from_slice(py, d))
+    }
+
+    /// Sets a task's weight `w` (its rows' weights are `w · W_i`), for any task handle of this controller
+    /// or of its cascade's first stage.
+    fn set_task_weight(&mut self, task: &Bound<'_, PyAny>, weight: f64) -> PyResult<()> {
+        macro_rules! try_kind {
+            ($($ty:ty),*) => {
+                $(if let Ok(h) = task.extract::<$ty>() {
+                    return self.owner(h.id)?.task_mut(h.id).map_err(rust_err)?.set_weight(weight).map_err(rust_err);
+                })*
+            };
+        }
+        try_kind!(
+            PyComTaskId,
+            PyPostureTaskId,
+            PyFramePoseTaskId,
+            PyMirroredHandTaskId,
+            PyForceRegularisationTaskId,
+            PyFramePositionTaskId,
+            PyFrameOrientationTaskId,
+            PyRelativePoseTaskId,
+            PyMomentumTaskId,
+            PyJointTorqueTaskId
+        );
+        Err(PyTypeError::new_err(format!(
+            "set_task_weight takes a task handle (ComTaskId, PostureTaskId, ...), got {}",
+            task.get_type().name()?
+        )))
     }
 
     fn __repr__(&self) -> String {

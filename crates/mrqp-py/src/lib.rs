@@ -14,6 +14,7 @@ mod dynamics;
 mod errors;
 mod human;
 mod mocap;
+mod parts;
 mod scenario;
 
 use pyo3::prelude::*;

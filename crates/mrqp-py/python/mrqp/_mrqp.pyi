@@ -369,6 +369,101 @@ class ContactId:
     def entity(self) -> int:
         """The index of the entity it acts on in `Controller.entity_names`."""
 
+class FramePositionTaskId:
+    @property
+    def name(self) -> str: ...
+    @property
+    def index(self) -> int:
+        """Its index in its builder's order (a contact: its row of `Step.wrenches`)."""
+    @property
+    def entity(self) -> int:
+        """The index of the entity it acts on in `Controller.entity_names`."""
+
+class FrameOrientationTaskId:
+    @property
+    def name(self) -> str: ...
+    @property
+    def index(self) -> int:
+        """Its index in its builder's order (a contact: its row of `Step.wrenches`)."""
+    @property
+    def entity(self) -> int:
+        """The index of the entity it acts on in `Controller.entity_names`."""
+
+class RelativePoseTaskId:
+    @property
+    def name(self) -> str: ...
+    @property
+    def index(self) -> int:
+        """Its index in its builder's order (a contact: its row of `Step.wrenches`)."""
+    @property
+    def entity(self) -> int:
+        """The index of the entity it acts on in `Controller.entity_names`."""
+
+class MomentumTaskId:
+    @property
+    def name(self) -> str: ...
+    @property
+    def index(self) -> int:
+        """Its index in its builder's order (a contact: its row of `Step.wrenches`)."""
+    @property
+    def entity(self) -> int:
+        """The index of the entity it acts on in `Controller.entity_names`."""
+
+class JointTorqueTaskId:
+    @property
+    def name(self) -> str: ...
+    @property
+    def index(self) -> int:
+        """Its index in its builder's order (a contact: its row of `Step.wrenches`)."""
+    @property
+    def entity(self) -> int:
+        """The index of the entity it acts on in `Controller.entity_names`."""
+
+class ComDamperId:
+    @property
+    def name(self) -> str: ...
+    @property
+    def index(self) -> int:
+        """Its index in its builder's order (a contact: its row of `Step.wrenches`)."""
+    @property
+    def entity(self) -> int:
+        """The index of the entity it acts on in `Controller.entity_names`."""
+
+class GeometryId:
+    @property
+    def name(self) -> str: ...
+    @property
+    def index(self) -> int:
+        """Its index in its builder's order (a contact: its row of `Step.wrenches`)."""
+    @property
+    def entity(self) -> int:
+        """The index of the entity it acts on in `Controller.entity_names`."""
+
+class CollisionPairId:
+    @property
+    def name(self) -> str: ...
+    @property
+    def index(self) -> int:
+        """Its index in its builder's order (a contact: its row of `Step.wrenches`)."""
+    @property
+    def entity(self) -> int:
+        """The index of the entity it acts on in `Controller.entity_names`."""
+
+class Geometry:
+    """A convex collision shape placed in a frame (m); `placement`: frame <- geometry (identity by default)."""
+
+    @staticmethod
+    def sphere(radius: float, placement: Optional[SE3] = None) -> "Geometry": ...
+    @staticmethod
+    def capsule(a: F64, b: F64, radius: float, placement: Optional[SE3] = None) -> "Geometry":
+        """The segment a-b (3,) swept by a sphere of `radius`."""
+    @staticmethod
+    def cuboid(half_extents: F64, placement: Optional[SE3] = None) -> "Geometry":
+        """half_extents (3,) along the placement's axes."""
+    @staticmethod
+    def convex_hull(points: Sequence[Sequence[float]], placement: Optional[SE3] = None) -> "Geometry":
+        """points: n rows of 3 coordinates."""
+
 class Step:
     """One step's result; its arrays are the controller's, overwritten by the next step."""
 
@@ -425,9 +520,13 @@ class ControllerBuilder:
         other: Optional[EntityId] = None,
         other_frame: Optional[str] = None,
         active: bool = True,
+        kind: Optional[str] = None,
+        points: Optional[Sequence[Sequence[float]]] = None,
     ) -> ContactId:
-        """A rectangle (half extents, m) or a point at `placement` (frame <- contact, z the normal), with
-        the environment or with `other`'s `other_frame`; a friction cone, or bilateral with `max_force` (N)."""
+        """A rectangle (half extents, m), `points` (n rows of 3, m, in `frame`) or a point, contact frame
+        `placement` (frame <- contact, z the normal), with the environment or with `other`'s `other_frame`
+        (one shared force block). kind: "linearised" (mu, generators edges), "exact" (the exact cone, mu) or
+        "bilateral" (max_force, N); default bilateral when max_force is given, else linearised."""
     def add_com_task(
         self,
         name: str,
@@ -463,6 +562,93 @@ class ControllerBuilder:
     def add_force_regularisation(self, name: str, weight: float) -> ForceRegularisationTaskId:
         """weight ‖λ‖² (1/N²)."""
     def add_joint_limit_dampers(self, entity: EntityId) -> None: ...
+    def add_frame_position_task(
+        self,
+        name: str,
+        entity: EntityId,
+        frame: str,
+        target: F64,
+        stiffness: float,
+        weight: float,
+        damping: Optional[float] = None,
+    ) -> FramePositionTaskId:
+        """target (3,) m, world."""
+    def add_frame_orientation_task(
+        self,
+        name: str,
+        entity: EntityId,
+        frame: str,
+        target: SE3,
+        stiffness: float,
+        weight: float,
+        damping: Optional[float] = None,
+    ) -> FrameOrientationTaskId:
+        """target's rotation (world <- frame); its translation is ignored."""
+    def add_relative_pose_task(
+        self,
+        name: str,
+        entity: EntityId,
+        frame: str,
+        other: EntityId,
+        other_frame: str,
+        target: SE3,
+        stiffness: float,
+        weight: float,
+        damping: Optional[float] = None,
+    ) -> RelativePoseTaskId:
+        """target: other_frame <- frame."""
+    def add_momentum_task(self, name: str, entity: EntityId, gain: float, weight: float) -> MomentumTaskId:
+        """Centroidal momentum towards zero, gain 1/s."""
+    def add_mirrored_hand_task(
+        self,
+        name: str,
+        entity: EntityId,
+        frame: str,
+        stiffness: float,
+        weight: float,
+        position_only: bool = True,
+        damping: Optional[float] = None,
+    ) -> MirroredHandTaskId:
+        """The paper's eqs. 8-12 on the robot hand `frame`; inputs by `Controller.set_mirrored_hand_inputs`."""
+    def add_joint_torque_task(self, name: str, entity: EntityId, weight: float) -> JointTorqueTaskId:
+        """weight ‖τ_actuated‖² (1/(N·m)²)."""
+    def add_force_rate_regularisation(
+        self, name: str, contacts: Sequence[ContactId], weight: float
+    ) -> ForceRegularisationTaskId:
+        """weight ‖λ_c − λ_c⁻‖² over `contacts` (1/N²); weight = w_f τ / dt for a time constant τ (s)."""
+    def add_com_bound_damper(
+        self,
+        entity: EntityId,
+        support: Sequence[ContactId],
+        interaction: float,
+        security: float,
+        damping: float,
+        damping_offset: float,
+    ) -> ComDamperId:
+        """Eq. 7: the CoM's ground projection inside the support of the active `support` contacts; m, m/s."""
+    def add_collision_geometry(self, entity: EntityId, frame: str, name: str, geometry: Geometry) -> GeometryId: ...
+    def add_collision_avoidance(
+        self,
+        name: str,
+        a: GeometryId,
+        b: GeometryId,
+        interaction: float,
+        security: float,
+        damping: float,
+        damping_offset: float,
+    ) -> CollisionPairId:
+        """One damper row keeping `a` away from `b`; m, m/s (damping 0: automatic)."""
+    def kinematic_only(self) -> None:
+        """No dynamics rows, no contact forces (the cascade's first stage)."""
+    def cascade(self, entity: EntityId, stage: "ControllerBuilder") -> None:
+        """The cascaded QP-MRQP: `stage` (copied now) runs first, its accelerations of `entity` imposed."""
+    def contact_gains(self, stiffness: float, damping: float) -> None:
+        """K_p (1/s²), K_d (1/s) of the contacts' kinematic rows (Rust default 0, 0)."""
+    def diagonal_regularisation(self, epsilon: float) -> None:
+        """ε added to the Hessian's diagonal (Rust default 0)."""
+    def torques_as_variables(self) -> None: ...
+    def backend(self, name: str) -> None:
+        """"active_set" (the Rust default) or "clarabel", with their Rust default settings."""
     def build(self) -> "Controller":
         """Every frame name and handle checked (mrqp.MrqpError with the Rust message)."""
 
@@ -495,6 +681,11 @@ class Controller:
     def human_posture(self) -> Optional[PostureTaskId]: ...
     @property
     def human_palms(self) -> Optional[Tuple[FramePoseTaskId, FramePoseTaskId]]: ...
+    @property
+    def stage_human_posture(self) -> Optional[PostureTaskId]:
+        """The cascade's first stage's posture task (cascaded method)."""
+    @property
+    def stage_human_palms(self) -> Optional[Tuple[FramePoseTaskId, FramePoseTaskId]]: ...
     def step(self, states: Sequence[State]) -> Step:
         """Runs without the GIL (the states are copied first)."""
     def set_com_target(
@@ -517,3 +708,7 @@ class Controller:
     ) -> None: ...
     def set_contact_active(self, contact: ContactId, active: bool) -> None: ...
     def contact_active(self, contact: ContactId) -> bool: ...
+    def com_bound_distances(self, damper: ComDamperId) -> F64:
+        """Signed distances (m) of the CoM to each half-plane of the support (inf for unused rows)."""
+    def set_task_weight(self, task: object, weight: float) -> None:
+        """Any task handle of this controller or of its cascade's first stage."""
