@@ -16,7 +16,7 @@
 //! * [`HumanTorqueTask`]: the cost `w ‖τ_e(x)‖²_W` on the actuated rows, which makes the robot take load
 //!   off the simulated human.
 
-use faer::{Mat, MatRef};
+use faer::{Mat, MatMut, MatRef};
 
 use crate::error::{TaskError, finite, shaped, sized};
 use crate::layout::{ContactId, EntityId, VariableBlock, VariableLayout};
@@ -61,19 +61,34 @@ fn write_expression(
     terms: &[ContactTerm<'_>],
 ) {
     let nv = m.ncols();
-    {
-        let mut p = rows.piece_mut(0);
-        for c in 0..nv {
-            for (i, &r) in idx.iter().enumerate() {
-                p[(i, c)] = m[(r, c)];
-            }
-        }
-    }
+    gather_rows(rows.piece_mut(0), idx, m, 1.0, nv);
     for (t, term) in terms.iter().enumerate() {
-        let mut p = rows.piece_mut(1 + t);
-        for c in 0..term.jt_g.ncols() {
-            for (i, &r) in idx.iter().enumerate() {
-                p[(i, c)] = -term.sign * term.jt_g[(r, c)];
+        gather_rows(
+            rows.piece_mut(1 + t),
+            idx,
+            term.jt_g,
+            -term.sign,
+            term.jt_g.ncols(),
+        );
+    }
+}
+
+/// `p[i, c] = scale · src[idx[i], c]` for the first `ncols` columns (`scale` is ±1: exact), a column at a
+/// time over contiguous storage when both sides have it.
+fn gather_rows(mut p: MatMut<'_, f64>, idx: &[usize], src: MatRef<'_, f64>, scale: f64, ncols: usize) {
+    for c in 0..ncols {
+        let s = src.col(c);
+        match (s.try_as_col_major(), p.as_mut().col_mut(c).try_as_col_major_mut()) {
+            (Some(s), Some(d)) => {
+                let (s, d) = (s.as_slice(), d.as_slice_mut());
+                for (o, &r) in d.iter_mut().zip(idx) {
+                    *o = scale * s[r];
+                }
+            }
+            _ => {
+                for (i, &r) in idx.iter().enumerate() {
+                    p[(i, c)] = scale * src[(r, c)];
+                }
             }
         }
     }
@@ -107,6 +122,10 @@ impl Expression {
     fn check(&self, m: MatRef<'_, f64>, b: &[f64], terms: &[ContactTerm<'_>]) -> Result<(), TaskError> {
         shaped("mass matrix", m, self.nv, self.nv)?;
         sized("non-linear effects b", b, self.nv)?;
+        self.check_terms(terms)
+    }
+    /// The contact terms alone (their number, blocks, signs, `JᵀG` shapes and values).
+    fn check_terms(&self, terms: &[ContactTerm<'_>]) -> Result<(), TaskError> {
         if terms.len() != self.contacts.len() {
             return Err(TaskError::WrongSize {
                 what: "contact terms",
@@ -252,7 +271,8 @@ impl DynamicsRows {
         terms: &[ContactTerm<'_>],
         out: &mut [f64],
     ) -> Result<(), TaskError> {
-        self.expr.check(self.m.as_ref(), &self.b, terms)?;
+        // `M` and `b` are the last update's, checked there.
+        self.expr.check_terms(terms)?;
         sized("x", x, layout.n())?;
         if out.len() != self.expr.nv {
             return Err(TaskError::WrongSize {
@@ -264,16 +284,26 @@ impl DynamicsRows {
         let acc = layout.block(VariableBlock::Acceleration(self.expr.entity))?;
         let qdd = &x[acc];
         out.copy_from_slice(&self.b);
-        for c in 0..self.expr.nv {
-            for r in 0..self.expr.nv {
-                out[r] += self.m[(r, c)] * qdd[c];
+        for (c, &q) in qdd.iter().enumerate().take(self.expr.nv) {
+            for (o, &m) in out.iter_mut().zip(self.m.col_as_slice(c)) {
+                *o += m * q;
             }
         }
         for t in terms {
             let lam = &x[layout.block(VariableBlock::Force(t.contact))?];
-            for c in 0..t.jt_g.ncols() {
-                for r in 0..self.expr.nv {
-                    out[r] -= t.sign * t.jt_g[(r, c)] * lam[c];
+            for (c, &l) in lam.iter().enumerate().take(t.jt_g.ncols()) {
+                let col = t.jt_g.col(c);
+                match col.try_as_col_major() {
+                    Some(col) => {
+                        for (o, &j) in out.iter_mut().zip(col.as_slice()) {
+                            *o -= t.sign * j * l;
+                        }
+                    }
+                    None => {
+                        for (r, o) in out.iter_mut().enumerate() {
+                            *o -= t.sign * t.jt_g[(r, c)] * l;
+                        }
+                    }
                 }
             }
         }

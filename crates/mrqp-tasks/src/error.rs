@@ -82,13 +82,33 @@ pub(crate) fn sized(what: &'static str, x: &[f64], expected: usize) -> Result<()
 
 pub(crate) fn finite_mat(what: &'static str, m: faer::MatRef<'_, f64>) -> Result<(), TaskError> {
     for j in 0..m.ncols() {
-        for i in 0..m.nrows() {
-            if !m[(i, j)].is_finite() {
-                return Err(TaskError::NonFinite { what });
-            }
+        let finite = match m.col(j).try_as_col_major() {
+            Some(col) => all_finite(col.as_slice()),
+            None => (0..m.nrows()).all(|i| m[(i, j)].is_finite()),
+        };
+        if !finite {
+            return Err(TaskError::NonFinite { what });
         }
     }
     Ok(())
+}
+
+/// Whether every entry of `v` is finite: `0 · v_i` is `0` for a finite entry and NaN otherwise, summed in
+/// eight independent partial sums (no branch per entry; the mass matrices and `JᵀG` maps are checked every
+/// tick).
+pub(crate) fn all_finite(v: &[f64]) -> bool {
+    let mut acc = [0.0f64; 8];
+    let chunks = v.chunks_exact(8);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for k in 0..8 {
+            acc[k] += c[k] * 0.0;
+        }
+    }
+    for (k, t) in tail.iter().enumerate() {
+        acc[k] += t * 0.0;
+    }
+    acc.iter().all(|a| *a == 0.0)
 }
 
 pub(crate) fn shaped(

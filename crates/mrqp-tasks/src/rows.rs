@@ -122,8 +122,9 @@ impl BlockRows {
             for (j, c) in b.columns.clone().enumerate() {
                 let xc = x[c];
                 if xc != 0.0 {
-                    for i in 0..self.rows {
-                        out[i] += b.matrix[(i, j)] * xc;
+                    // A piece's column is contiguous (column-major `k × size`): one pass, no index checks.
+                    for (o, &m) in out.iter_mut().zip(b.matrix.col_as_slice(j)) {
+                        *o += m * xc;
                     }
                 }
             }

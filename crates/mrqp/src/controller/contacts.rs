@@ -253,12 +253,24 @@ fn zero_bounds(b: &mut BoundRows) {
 /// `out = jᵀ w` (j: 6 × nv, w: 6 × m, out: nv × m).
 fn transpose_product(j: MatRef<'_, f64>, w: MatRef<'_, f64>, out: &mut Mat<f64>) {
     for col in 0..w.ncols() {
-        for r in 0..j.ncols() {
+        let wc: [f64; 6] = std::array::from_fn(|i| w[(i, col)]);
+        let dst = out.col_as_slice_mut(col);
+        for (r, o) in dst.iter_mut().enumerate().take(j.ncols()) {
+            let jr = j.col(r);
             let mut s = 0.0;
-            for i in 0..6 {
-                s += j[(i, r)] * w[(i, col)];
+            match jr.try_as_col_major() {
+                Some(jr) => {
+                    for (a, b) in jr.as_slice()[..6].iter().zip(&wc) {
+                        s += a * b;
+                    }
+                }
+                None => {
+                    for (i, b) in wc.iter().enumerate() {
+                        s += jr[i] * b;
+                    }
+                }
             }
-            out[(r, col)] = s;
+            *o = s;
         }
     }
 }
