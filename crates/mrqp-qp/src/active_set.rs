@@ -391,13 +391,13 @@ impl Workspace {
                 } else {
                     settings.regularization
                 };
-                let mut blk = self.lh.as_mut().submatrix_mut(s, s, len, len);
-                for jj in 0..len {
-                    for ii in jj..len {
-                        blk[(ii, jj)] = h[(s + ii, s + jj)];
-                    }
-                    blk[(jj, jj)] += rho;
+                // The block's lower triangle, a column slice at a time.
+                for c in s..e {
+                    let dst = &mut self.lh.col_as_slice_mut(c)[c..e];
+                    dst.copy_from_slice(&hm.col_as_slice(c)[c..e]);
+                    dst[0] += rho;
                 }
+                let mut blk = self.lh.as_mut().submatrix_mut(s, s, len, len);
                 let factored = cholesky_in_place(
                     blk.as_mut(),
                     LltRegularization::default(),
@@ -429,13 +429,41 @@ impl Workspace {
     /// the original data.
     fn prepare_rows(&mut self, problem: &QpProblem) {
         let (n, n_eq, n_gen) = (self.n, self.n_eq, self.n_gen);
-        transpose_into(problem.eq_mat(), &mut self.at, 0);
-        transpose_into(problem.ineq_mat(), &mut self.at, n_eq);
-        for i in 0..n_gen {
-            let a = self.at.col_as_slice(i);
-            let first = first_nonzero(a).unwrap_or(n);
-            let last = last_nonzero(a).map_or(first, |p| p + 1).max(first);
-            self.raw_range[i] = (first, last);
+        if let Some((eq_rows, in_rows)) = problem.row_ranges() {
+            // An assembled problem: each row is zero outside its written columns, so only those are copied
+            // and scanned. The entries of `at` outside a row's range are not written (they may hold an
+            // earlier solve's values): every reader of `at` stays within the row's nonzero range.
+            for (i, &(s, e)) in eq_rows.iter().chain(in_rows).enumerate().take(n_gen) {
+                let (src, r) = if i < n_eq {
+                    (problem.eq_mat(), i)
+                } else {
+                    (problem.ineq_mat(), i - n_eq)
+                };
+                let (s, e) = (s.min(n), e.min(n));
+                if s >= e {
+                    self.raw_range[i] = (n, n);
+                    continue;
+                }
+                self.at
+                    .as_mut()
+                    .col_mut(i)
+                    .subrows_mut(s, e - s)
+                    .copy_from(src.as_ref().row(r).subcols(s, e - s).transpose());
+                let a = &self.at.col_as_slice(i)[s..e];
+                self.raw_range[i] = match first_nonzero(a) {
+                    Some(f) => (s + f, s + last_nonzero(a).map_or(f, |p| p) + 1),
+                    None => (n, n),
+                };
+            }
+        } else {
+            transpose_into(problem.eq_mat(), &mut self.at, 0);
+            transpose_into(problem.ineq_mat(), &mut self.at, n_eq);
+            for i in 0..n_gen {
+                let a = self.at.col_as_slice(i);
+                let first = first_nonzero(a).unwrap_or(n);
+                let last = last_nonzero(a).map_or(first, |p| p + 1).max(first);
+                self.raw_range[i] = (first, last);
+            }
         }
         self.col_ready.fill(false);
     }
@@ -453,7 +481,9 @@ impl Workspace {
         let stop = self.block_start[self.block_of[last - 1] + 1];
         let (lh, at) = (&self.lh, &self.at);
         let col = self.mt.col_as_slice_mut(i);
-        col[first..stop].copy_from_slice(&at.col_as_slice(i)[first..stop]);
+        // The row is zero past `last` (and `at` is only meaningful within the row's range).
+        col[first..last].copy_from_slice(&at.col_as_slice(i)[first..last]);
+        col[last..stop].fill(0.0);
         let mut k = first;
         while k < stop {
             let e = self.block_start[self.block_of[k] + 1];
@@ -573,8 +603,8 @@ impl Workspace {
             let lk = l.col_as_slice(k);
             col[k] /= lk[k];
             let yk = col[k];
-            for r in (k + 1)..e {
-                col[r] -= lk[r] * yk;
+            for (c, &l) in col[k + 1..e].iter_mut().zip(&lk[k + 1..e]) {
+                *c -= l * yk;
             }
         }
         self.col_range[i] = (j, e);
@@ -770,9 +800,9 @@ impl Workspace {
                 continue;
             }
             let (s, e) = self.col_range[i];
-            let col = self.mt.col_as_slice(i);
-            for k in s..e {
-                self.v[k] -= lam * col[k];
+            let col = &self.mt.col_as_slice(i)[s..e];
+            for (v, &c) in self.v[s..e].iter_mut().zip(col) {
+                *v -= lam * c;
             }
         }
         self.x.copy_from_slice(&self.v);
@@ -1125,23 +1155,13 @@ fn last_nonzero(v: &[f64]) -> Option<usize> {
     None
 }
 
-/// Writes the rows of `src` (m × n) as columns `offset .. offset + m` of `dst` (n × ·), eight rows at a
-/// time: each column of `src` is read once per stripe and the stripe's eight destination columns are written
-/// in order.
+/// Writes the rows of `src` (m × n) as columns `offset .. offset + m` of `dst` (n × ·): faer's copy of the
+/// transposed view (a plain copy, no arithmetic).
 fn transpose_into(src: &Mat<f64>, dst: &mut Mat<f64>, offset: usize) {
-    const STRIPE: usize = 8;
     let (m, n) = (src.nrows(), src.ncols());
-    let mut r0 = 0;
-    while r0 < m {
-        let len = STRIPE.min(m - r0);
-        for j in 0..n {
-            let col = &src.col_as_slice(j)[r0..r0 + len];
-            for (k, &v) in col.iter().enumerate() {
-                dst[(j, offset + r0 + k)] = v;
-            }
-        }
-        r0 += len;
-    }
+    dst.as_mut()
+        .submatrix_mut(0, offset, n, m)
+        .copy_from(src.as_ref().transpose());
 }
 
 /// Solves `L y = b` in place (`l` column-major with leading dimension `ld`, leading q × q used).
@@ -1175,8 +1195,8 @@ fn block_forward(lh: &Mat<f64>, block_start: &[usize], y: &mut [f64]) {
             let lk = lh.col_as_slice(k);
             y[k] /= lk[k];
             let yk = y[k];
-            for r in (k + 1)..e {
-                y[r] -= lk[r] * yk;
+            for (v, &l) in y[k + 1..e].iter_mut().zip(&lk[k + 1..e]) {
+                *v -= l * yk;
             }
         }
     }

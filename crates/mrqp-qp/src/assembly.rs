@@ -35,7 +35,7 @@ use std::ops::Range;
 
 use mrqp_tasks::{BlockRows, BoundRows, ConstraintRows, TaskRows, VariableBlock, VariableLayout};
 
-use crate::problem::{QpDims, QpProblem};
+use crate::problem::{QpDims, QpProblem, Tracked, widen};
 
 /// An inconsistency between the rows given to a [`QpAssembler`] and its layout or capacity.
 ///
@@ -118,27 +118,6 @@ pub struct QpAssembler {
     n_soc_used: usize,
     /// Per column of `x`: the rows `[first, end)` holding the nonzeros of the task being added.
     spans: Vec<(usize, usize)>,
-    /// Per column of `H`, `A_eq`, `C`, `D`: the rows written since the last clear (`(usize::MAX, 0)` when
-    /// none), so that [`clear`](Self::clear) zeroes only those (the rest of the dense problem stays zero).
-    written: Written,
-}
-
-/// The row range written in each column of the problem's matrices since the last clear.
-#[derive(Clone, Debug)]
-struct Written {
-    hessian: Vec<(usize, usize)>,
-    eq: Vec<(usize, usize)>,
-    ineq: Vec<(usize, usize)>,
-    soc: Vec<(usize, usize)>,
-}
-
-/// No row written.
-const NONE: (usize, usize) = (usize::MAX, 0);
-
-/// Widens the written range `r` to cover `rows`.
-fn widen(r: &mut (usize, usize), rows: Range<usize>) {
-    r.0 = r.0.min(rows.start);
-    r.1 = r.1.max(rows.end);
 }
 
 impl QpAssembler {
@@ -158,20 +137,19 @@ impl QpAssembler {
             .filter_map(|c| layout.block(VariableBlock::Force(c)).ok())
             .collect();
         let n_soc = cone_sizes.iter().sum();
+        // The problem tracks, per column of `H`, `A_eq`, `C`, `D`, the rows written since the last clear, so
+        // that `clear` zeroes and `validate` checks only those (the rest of the dense problem stays zero).
+        let mut problem =
+            QpProblem::with_soc(QpDims::new(layout.n(), n_eq, n_in).with_soc(n_soc), cone_sizes);
+        problem.track_writes();
         QpAssembler {
-            problem: QpProblem::with_soc(QpDims::new(layout.n(), n_eq, n_in).with_soc(n_soc), cone_sizes),
+            problem,
             force_columns,
             n_eq_used: 0,
             n_in_used: 0,
             n_cones_used: 0,
             n_soc_used: 0,
             spans: vec![(0, 0); layout.n()],
-            written: Written {
-                hessian: vec![NONE; layout.n()],
-                eq: vec![NONE; layout.n()],
-                ineq: vec![NONE; layout.n()],
-                soc: vec![NONE; layout.n()],
-            },
         }
     }
 
@@ -199,11 +177,7 @@ impl QpAssembler {
     /// counters. Only the entries written since the last clear are zeroed (the rows of each column that the
     /// tasks, rows and regularisations wrote): the dense problem is mostly zeros, which stay.
     pub fn clear(&mut self) {
-        let w = &mut self.written;
-        self.problem.clear_rows(&w.hessian, &w.eq, &w.ineq, &w.soc);
-        for v in [&mut w.hessian, &mut w.eq, &mut w.ineq, &mut w.soc] {
-            v.fill(NONE);
-        }
+        self.problem.clear_rows();
         self.n_eq_used = 0;
         self.n_in_used = 0;
         self.n_cones_used = 0;
@@ -253,18 +227,20 @@ impl QpAssembler {
                 self.spans[c] = (first, end);
             }
         }
-        for (bi, pi) in blocks.iter().enumerate() {
-            for pj in &blocks[..=bi] {
-                for c in pj.columns.clone() {
-                    widen(&mut self.written.hessian[c], pi.columns.clone());
-                }
-                for c in pi.columns.clone() {
-                    widen(&mut self.written.hessian[c], pj.columns.clone());
+        let spans = &self.spans;
+        let (mut h, written) = self.problem.hessian_tracked();
+        if let Some(written) = written {
+            for (bi, pi) in blocks.iter().enumerate() {
+                for pj in &blocks[..=bi] {
+                    for c in pj.columns.clone() {
+                        widen(&mut written[c], pi.columns.clone());
+                    }
+                    for c in pi.columns.clone() {
+                        widen(&mut written[c], pj.columns.clone());
+                    }
                 }
             }
         }
-        let spans = &self.spans;
-        let mut h = self.problem.hessian_mut_mirrored();
         for (bi, pi) in blocks.iter().enumerate() {
             for pj in &blocks[..=bi] {
                 // H[cols_i, cols_j] += P_iᵀ diag(w) P_j, mirrored into H[cols_j, cols_i].
@@ -339,12 +315,8 @@ impl QpAssembler {
             return Err(AssemblyError::NotAnEquality { row });
         }
         let r0 = self.n_eq_used;
-        copy_rows(
-            &rows.jacobian,
-            self.problem.eq_matrix_mut(),
-            r0,
-            &mut self.written.eq,
-        );
+        let (out, written) = self.problem.eq_tracked();
+        copy_rows(&rows.jacobian, out, r0, written);
         self.problem.eq_rhs_mut()[r0..r0 + k].copy_from_slice(&rows.lower);
         self.n_eq_used += k;
         Ok(())
@@ -363,12 +335,8 @@ impl QpAssembler {
             });
         }
         let r0 = self.n_in_used;
-        copy_rows(
-            &rows.jacobian,
-            self.problem.ineq_matrix_mut(),
-            r0,
-            &mut self.written.ineq,
-        );
+        let (out, written) = self.problem.ineq_tracked();
+        copy_rows(&rows.jacobian, out, r0, written);
         self.problem.ineq_lower_mut()[r0..r0 + k].copy_from_slice(&rows.lower);
         self.problem.ineq_upper_mut()[r0..r0 + k].copy_from_slice(&rows.upper);
         self.n_in_used += k;
@@ -408,7 +376,8 @@ impl QpAssembler {
             });
         }
         let r0 = self.n_soc_used;
-        copy_rows(jacobian, self.problem.soc_matrix_mut(), r0, &mut self.written.soc);
+        let (out, written) = self.problem.soc_tracked();
+        copy_rows(jacobian, out, r0, written);
         self.problem.soc_offset_mut()[r0..r0 + k].copy_from_slice(offset);
         self.n_soc_used += k;
         self.n_cones_used += 1;
@@ -456,11 +425,13 @@ impl QpAssembler {
         if !(weight.is_finite() && weight >= 0.0) {
             return Err(AssemblyError::BadWeight(weight));
         }
-        let mut h = self.problem.hessian_mut_mirrored();
+        let (mut h, mut written) = self.problem.hessian_tracked();
         for cols in &self.force_columns {
             for c in cols.clone() {
                 h[(c, c)] += weight;
-                widen(&mut self.written.hessian[c], c..c + 1);
+                if let Some(w) = written.as_deref_mut() {
+                    widen(&mut w[c], c..c + 1);
+                }
             }
         }
         Ok(())
@@ -472,10 +443,12 @@ impl QpAssembler {
             return Err(AssemblyError::BadWeight(epsilon));
         }
         let n = self.problem.dims().n;
-        let mut h = self.problem.hessian_mut_mirrored();
+        let (mut h, mut written) = self.problem.hessian_tracked();
         for i in 0..n {
             h[(i, i)] += epsilon;
-            widen(&mut self.written.hessian[i], i..i + 1);
+            if let Some(w) = written.as_deref_mut() {
+                widen(&mut w[i], i..i + 1);
+            }
         }
         Ok(())
     }
@@ -519,8 +492,9 @@ fn weighted_dot(a: &[f64], w: &[f64], b: &[f64]) -> f64 {
 }
 
 /// Writes the pieces of `j` into rows `r0 .. r0 + k` of `out` (the other columns of those rows stay as they
-/// are: zero after a clear), widening each written column's range in `written`.
-fn copy_rows(j: &BlockRows, mut out: faer::MatMut<'_, f64>, r0: usize, written: &mut [(usize, usize)]) {
+/// are: zero after a clear), widening each written column's row range and each written row's column range in
+/// `written`.
+fn copy_rows(j: &BlockRows, mut out: faer::MatMut<'_, f64>, r0: usize, mut written: Option<Tracked<'_>>) {
     let k = j.nrows();
     for p in j.blocks() {
         for (a, c) in p.columns.clone().enumerate() {
@@ -532,7 +506,14 @@ fn copy_rows(j: &BlockRows, mut out: faer::MatMut<'_, f64>, r0: usize, written: 
                     out[(r0 + i, c)] = src[i];
                 }
             }
-            widen(&mut written[c], r0..r0 + k);
+            if let Some((cols, _)) = written.as_mut() {
+                widen(&mut cols[c], r0..r0 + k);
+            }
+        }
+        if let Some((_, Some(rows))) = written.as_mut() {
+            for r in &mut rows[r0..r0 + k] {
+                widen(r, p.columns.clone());
+            }
         }
     }
 }

@@ -99,9 +99,43 @@ pub struct QpProblem {
     soc_offset: Vec<f64>,
     soc_cones: Vec<usize>,
     /// `H` is symmetric by construction: zeros, or written since by mirrored updates only (the assembler's,
-    /// through [`hessian_mut_mirrored`](Self::hessian_mut_mirrored)); [`hessian_mut`](Self::hessian_mut)
+    /// through [`hessian_tracked`](Self::hessian_tracked)); [`hessian_mut`](Self::hessian_mut)
     /// clears it, and [`validate`](Self::validate) then checks the symmetry entry by entry.
     mirrored: bool,
+    /// Per column of `H`, `A_eq`, `C` and `D`, the rows that may be nonzero, when tracked (an assembler's
+    /// problem: written only through the crate-private tracked writers since it was zero); `None` when any
+    /// entry may be nonzero (the public writers clear it). [`validate`](Self::validate) checks only the
+    /// tracked rows, and [`clear_rows`](Self::clear_rows) zeroes only those.
+    written: Option<Written>,
+}
+
+/// Per column of each matrix of a [`QpProblem`], the row range `[start, end)` written since it was zero
+/// ([`NONE`] when none).
+#[derive(Clone, Debug)]
+pub(crate) struct Written {
+    pub(crate) hessian: Vec<(usize, usize)>,
+    pub(crate) eq: Vec<(usize, usize)>,
+    pub(crate) ineq: Vec<(usize, usize)>,
+    pub(crate) soc: Vec<(usize, usize)>,
+    /// Per row of `A_eq`, the column range `[start, end)` written (the rest of the row is zero).
+    pub(crate) eq_rows: Vec<(usize, usize)>,
+    /// Per row of `C`, the column range `[start, end)` written.
+    pub(crate) ineq_rows: Vec<(usize, usize)>,
+}
+
+/// A range `[start, end)` of rows (of a column) or of columns (of a row).
+pub(crate) type Span = (usize, usize);
+
+/// A matrix's tracked ranges for a writer: per column the rows, per row (when kept) the columns.
+pub(crate) type Tracked<'a> = (&'a mut [(usize, usize)], Option<&'a mut [(usize, usize)]>);
+
+/// No row written.
+pub(crate) const NONE: (usize, usize) = (usize::MAX, 0);
+
+/// Widens the written range `r` to cover `rows`.
+pub(crate) fn widen(r: &mut (usize, usize), rows: std::ops::Range<usize>) {
+    r.0 = r.0.min(rows.start);
+    r.1 = r.1.max(rows.end);
 }
 
 impl QpProblem {
@@ -137,7 +171,67 @@ impl QpProblem {
             soc_offset: vec![0.0; n_soc],
             soc_cones: cone_sizes.to_vec(),
             mirrored: true,
+            written: None,
         }
+    }
+
+    /// Starts tracking the written rows of every column (the problem must be all zeros: a new or cleared
+    /// one). Allocates the four range vectors (`n` each).
+    pub(crate) fn track_writes(&mut self) {
+        let n = self.dims.n;
+        self.written = Some(Written {
+            hessian: vec![NONE; n],
+            eq: vec![NONE; n],
+            ineq: vec![NONE; n],
+            soc: vec![NONE; n],
+            eq_rows: vec![NONE; self.dims.n_eq],
+            ineq_rows: vec![NONE; self.dims.n_in],
+        });
+    }
+
+    /// The written column range of every row of `A_eq` and of `C` when tracked (outside it a row is zero).
+    pub(crate) fn row_ranges(&self) -> Option<(&[Span], &[Span])> {
+        self.written.as_ref().map(|w| (&w.eq_rows[..], &w.ineq_rows[..]))
+    }
+
+    /// `H` (n × n), writable, for writers that keep it symmetric (every off-diagonal update written to both
+    /// `H[i, j]` and `H[j, i]` with the same value: [`validate`](Self::validate) then skips its
+    /// entry-by-entry symmetry check), with its tracked row ranges, which the writer widens over what it
+    /// writes.
+    pub(crate) fn hessian_tracked(&mut self) -> (MatMut<'_, f64>, Option<&mut [Span]>) {
+        (
+            self.hessian.as_mut(),
+            self.written.as_mut().map(|w| &mut w.hessian[..]),
+        )
+    }
+
+    /// `A_eq` with its tracked row ranges per column and column ranges per row, which the writer widens
+    /// over what it writes.
+    pub(crate) fn eq_tracked(&mut self) -> (MatMut<'_, f64>, Option<Tracked<'_>>) {
+        (
+            self.eq_matrix.as_mut(),
+            self.written
+                .as_mut()
+                .map(|w| (&mut w.eq[..], Some(&mut w.eq_rows[..]))),
+        )
+    }
+
+    /// `C` with its tracked ranges, as [`eq_tracked`](Self::eq_tracked).
+    pub(crate) fn ineq_tracked(&mut self) -> (MatMut<'_, f64>, Option<Tracked<'_>>) {
+        (
+            self.ineq_matrix.as_mut(),
+            self.written
+                .as_mut()
+                .map(|w| (&mut w.ineq[..], Some(&mut w.ineq_rows[..]))),
+        )
+    }
+
+    /// `D` with its tracked row ranges per column (no column ranges per row).
+    pub(crate) fn soc_tracked(&mut self) -> (MatMut<'_, f64>, Option<Tracked<'_>>) {
+        (
+            self.soc_matrix.as_mut(),
+            self.written.as_mut().map(|w| (&mut w.soc[..], None)),
+        )
     }
 
     /// The dimensions this problem was allocated with.
@@ -152,12 +246,7 @@ impl QpProblem {
     /// `H` (n × n), writable.
     pub fn hessian_mut(&mut self) -> MatMut<'_, f64> {
         self.mirrored = false;
-        self.hessian.as_mut()
-    }
-    /// `H` (n × n), writable, for writers that keep it symmetric (every off-diagonal update written to
-    /// both `H[i, j]` and `H[j, i]` with the same value): [`validate`](Self::validate) then skips its
-    /// entry-by-entry symmetry check.
-    pub(crate) fn hessian_mut_mirrored(&mut self) -> MatMut<'_, f64> {
+        self.written = None;
         self.hessian.as_mut()
     }
     /// `H` as its owned dense storage (contiguous columns).
@@ -186,6 +275,7 @@ impl QpProblem {
     }
     /// `A_eq` (m_eq × n), writable.
     pub fn eq_matrix_mut(&mut self) -> MatMut<'_, f64> {
+        self.written = None;
         self.eq_matrix.as_mut()
     }
     /// `b_eq` (m_eq).
@@ -202,6 +292,7 @@ impl QpProblem {
     }
     /// `C` (m_in × n), writable.
     pub fn ineq_matrix_mut(&mut self) -> MatMut<'_, f64> {
+        self.written = None;
         self.ineq_matrix.as_mut()
     }
     /// `l` (m_in).
@@ -242,6 +333,7 @@ impl QpProblem {
     }
     /// `D` (m_soc × n), writable.
     pub fn soc_matrix_mut(&mut self) -> MatMut<'_, f64> {
+        self.written = None;
         self.soc_matrix.as_mut()
     }
     /// `e` (m_soc).
@@ -275,30 +367,42 @@ impl QpProblem {
         self.soc_matrix.fill(0.0);
         self.soc_offset.fill(0.0);
         self.mirrored = true;
+        if let Some(w) = &mut self.written {
+            for v in [
+                &mut w.hessian,
+                &mut w.eq,
+                &mut w.ineq,
+                &mut w.soc,
+                &mut w.eq_rows,
+                &mut w.ineq_rows,
+            ] {
+                v.fill(NONE);
+            }
+        }
     }
 
-    /// As [`clear`](Self::clear), but zeroing only the given rows of each column of `H`, `A_eq`, `C` and
-    /// `D` (one `start..end` row range per column; the caller guarantees that every other entry is zero
-    /// already, as an assembler that tracks what it wrote does).
-    pub(crate) fn clear_rows(
-        &mut self,
-        hessian: &[(usize, usize)],
-        eq: &[(usize, usize)],
-        ineq: &[(usize, usize)],
-        soc: &[(usize, usize)],
-    ) {
+    /// As [`clear`](Self::clear), but when the written rows are tracked (an assembler's problem) zeroing
+    /// only those rows of each column of `H`, `A_eq`, `C` and `D` (every other entry is zero already).
+    pub(crate) fn clear_rows(&mut self) {
+        let Some(w) = &mut self.written else {
+            self.clear();
+            return;
+        };
         for (m, ranges) in [
-            (&mut self.hessian, hessian),
-            (&mut self.eq_matrix, eq),
-            (&mut self.ineq_matrix, ineq),
-            (&mut self.soc_matrix, soc),
+            (&mut self.hessian, &mut w.hessian),
+            (&mut self.eq_matrix, &mut w.eq),
+            (&mut self.ineq_matrix, &mut w.ineq),
+            (&mut self.soc_matrix, &mut w.soc),
         ] {
             for (j, &(s, e)) in ranges.iter().enumerate().take(m.ncols()) {
                 if s < e {
                     m.col_as_slice_mut(j)[s..e].fill(0.0);
                 }
             }
+            ranges.fill(NONE);
         }
+        w.eq_rows.fill(NONE);
+        w.ineq_rows.fill(NONE);
         self.gradient.fill(0.0);
         self.eq_rhs.fill(0.0);
         self.ineq_lower.fill(f64::NEG_INFINITY);
@@ -330,7 +434,8 @@ impl QpProblem {
     /// Allocates nothing; on failure the error names the first offending entry.
     pub fn validate(&self) -> Result<(), QpError> {
         let n = self.dims.n;
-        check_finite_mat("hessian", &self.hessian)?;
+        let w = self.written.as_ref();
+        check_finite_mat("hessian", &self.hessian, w.map(|w| &w.hessian[..]))?;
         for j in 0..n {
             if self.mirrored {
                 break;
@@ -344,9 +449,9 @@ impl QpProblem {
             }
         }
         check_finite_vec("gradient", &self.gradient)?;
-        check_finite_mat("eq_matrix", &self.eq_matrix)?;
+        check_finite_mat("eq_matrix", &self.eq_matrix, w.map(|w| &w.eq[..]))?;
         check_finite_vec("eq_rhs", &self.eq_rhs)?;
-        check_finite_mat("ineq_matrix", &self.ineq_matrix)?;
+        check_finite_mat("ineq_matrix", &self.ineq_matrix, w.map(|w| &w.ineq[..]))?;
         check_sides("ineq", &self.ineq_lower, &self.ineq_upper)?;
         check_sides("bounds", &self.lower_bounds, &self.upper_bounds)?;
         if let Some(index) = self.soc_cones.iter().position(|&k| k < 2) {
@@ -363,7 +468,7 @@ impl QpProblem {
                 found: total,
             });
         }
-        check_finite_mat("soc_matrix", &self.soc_matrix)?;
+        check_finite_mat("soc_matrix", &self.soc_matrix, w.map(|w| &w.soc[..]))?;
         check_finite_vec("soc_offset", &self.soc_offset)?;
         Ok(())
     }
@@ -537,13 +642,26 @@ fn all_finite(v: &[f64]) -> bool {
     acc.iter().all(|a| *a == 0.0)
 }
 
-fn check_finite_mat(what: &'static str, m: &Mat<f64>) -> Result<(), QpError> {
+/// Checks every entry of `m`, or with `rows` (tracked writes) only each column's written rows: the others
+/// are zero.
+fn check_finite_mat(
+    what: &'static str,
+    m: &Mat<f64>,
+    rows: Option<&[(usize, usize)]>,
+) -> Result<(), QpError> {
     for j in 0..m.ncols() {
         let col = m.col_as_slice(j);
-        if all_finite(col) {
+        let (s, e) = match rows {
+            Some(r) => {
+                let (s, e) = r.get(j).copied().unwrap_or((0, col.len()));
+                (s.min(col.len()), e.min(col.len()))
+            }
+            None => (0, col.len()),
+        };
+        if s >= e || all_finite(&col[s..e]) {
             continue;
         }
-        if let Some(i) = col.iter().position(|x| !x.is_finite()) {
+        if let Some(i) = col[s..e].iter().position(|x| !x.is_finite()).map(|i| s + i) {
             return Err(QpError::NonFinite { what, row: i, col: j });
         }
     }

@@ -2,7 +2,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Helpers outside #[test] functions may panic.
 
 use faer::Mat;
-use mrqp_qp::{AssemblyError, QpAssembler};
+use mrqp_qp::{AssemblyError, QpAssembler, QpError};
 use mrqp_tasks::{BoundRows, ConstraintRows, TaskRows, VariableBlock, VariableLayout};
 
 /// A small deterministic generator (uniform in [-1, 1)).
@@ -343,4 +343,54 @@ fn clear_after_a_larger_tick_leaves_the_problem_of_a_fresh_assembler() {
     assert_eq!(p.ineq_lower(), f.ineq_lower());
     assert_eq!(p.ineq_upper(), f.ineq_upper());
     p.validate().unwrap();
+}
+
+/// `validate` checks only the rows the assembler wrote (the rest is zero by construction): a NaN in a task
+/// or an inequality row is still found, at its entry, in the matrix it went to, after any number of clears;
+/// the same ticks without the NaN validate.
+#[test]
+fn validate_finds_a_non_finite_entry_the_assembler_wrote() {
+    let l = layout();
+    let mut rng = Lcg(7);
+    let acc_a = VariableBlock::Acceleration(l.entity_id("a").unwrap());
+    let f1 = VariableBlock::Force(l.contact_id("c1").unwrap());
+    let task = random_task(&l, 3, &[acc_a, f1], &mut rng);
+    let eq = random_constraint(&l, 2, &[acc_a], true, &mut rng);
+    let ineq = random_constraint(&l, 4, &[f1], false, &mut rng);
+    let mut asm = QpAssembler::new(&l, 2, 4);
+    let fill = |asm: &mut QpAssembler, task: &TaskRows, ineq: &ConstraintRows| {
+        asm.clear();
+        asm.add_task(task).unwrap();
+        asm.add_equality(&eq).unwrap();
+        asm.add_inequality(ineq).unwrap();
+        asm.finish().unwrap().validate()
+    };
+    assert_eq!(fill(&mut asm, &task, &ineq), Ok(()));
+
+    // A NaN in the task's force piece (row 1, force column 1): H's force block is not finite.
+    let mut bad_task = task.clone();
+    bad_task.jacobian.piece_mut(1)[(1, 1)] = f64::NAN;
+    let f1_cols = l.block(f1).unwrap();
+    match fill(&mut asm, &bad_task, &ineq) {
+        Err(QpError::NonFinite {
+            what: "hessian",
+            row,
+            col,
+        }) => assert!(f1_cols.contains(&row) || f1_cols.contains(&col), "({row}, {col})"),
+        other => panic!("expected a non-finite hessian entry, got {other:?}"),
+    }
+    assert_eq!(fill(&mut asm, &task, &ineq), Ok(()));
+
+    // An infinite entry in inequality row 2 on force column 0 of c1.
+    let mut bad_ineq = ineq.clone();
+    bad_ineq.jacobian.piece_mut(0)[(2, 0)] = f64::INFINITY;
+    assert_eq!(
+        fill(&mut asm, &task, &bad_ineq),
+        Err(QpError::NonFinite {
+            what: "ineq_matrix",
+            row: 2,
+            col: f1_cols.start,
+        })
+    );
+    assert_eq!(fill(&mut asm, &task, &ineq), Ok(()));
 }
