@@ -1598,6 +1598,7 @@ mod tests {
         let good = dir.path().join("good");
         let opts = RunOptions {
             robot_urdf: mrqp_test_support::model_urdf_path("talos").unwrap_or_else(|e| panic!("{e}")),
+            robot: mrqp_scenario::run::robot::RobotProfile::talos(),
             ..options(0.5)
         };
         let out = run_scenario(&opts, &good).unwrap();
@@ -1714,7 +1715,11 @@ mod tests {
         let params =
             mrqp_mocap::retarget::params_for_subject(clip.subject(), opts.height_m, opts.mass_kg, opts.sex)
                 .unwrap();
-        let m = mrqp_scenario::run::load_models(&opts.robot_urdf, mrqp_human::build_human(&params).unwrap())
+        let m = mrqp_scenario::run::load_models(
+            &opts.robot_urdf,
+            &opts.robot,
+            mrqp_human::build_human(&params).unwrap(),
+        )
             .unwrap();
         let input = ReplayInput {
             title: "partial".into(),

@@ -2,7 +2,8 @@
 //!
 //! Usually started by `cargo xtask scenario ...` / `cargo xtask sweep ...`, which fetch the robot models and
 //! MuJoCo first and pass `--model-cache`; `--robot NAME` picks a robot of the cache (JVRC-1 by default) and
-//! `--robot-urdf FILE` any URDF whose robot the scenarios know ([`mrqp_scenario::run::robot::PROFILES`]).
+//! `--robot-urdf FILE` any humanoid URDF: with its built-in profile ([`mrqp_scenario::run::robot::BUILTIN`]) or
+//! the scenario file's `[robot.profile]` table ([`ScenarioSpec::robot_profile`]).
 //! Exit codes ([`EXIT_CODES`]): 0 done, 1 the run failed or stopped early
 //! (what it had is written), 2 a usage error. Every numeric option is bounded ([`mrqp_scenario::report::Range`], the ranges of [`mrqp_scenario::spec`]); an error is
 //! printed once, on one line, with its causes ([`error_chain`]).
@@ -19,7 +20,7 @@ use std::process::ExitCode;
 use anyhow::Result;
 use clap::{CommandFactory, Parser, Subcommand, ValueEnum};
 use mrqp_scenario::report::error_chain;
-use mrqp_scenario::run::robot::{JVRC1, RobotProfile};
+use mrqp_scenario::run::robot::RobotProfile;
 use mrqp_scenario::run::{
     ComTarget, ControlMode, HumanDrive, Method, MocapInput, RunOptions, TickLimit, Tuning, run_scenario,
 };
@@ -174,7 +175,8 @@ struct RunArgs {
     /// The robot, from the model cache (its feet, soles, palms and standing pose are known for these).
     #[arg(long, value_name = "NAME", default_value = "jvrc1", value_parser = robot_name)]
     robot: String,
-    /// The robot's URDF instead of the cache's (its `<robot name>` must be one of `--robot`'s).
+    /// The robot's URDF instead of the cache's: one of `--robot`'s, or any humanoid's with the scenario
+    /// file's `[robot.profile]` table.
     #[arg(long, value_name = "FILE")]
     robot_urdf: Option<PathBuf>,
     /// The model cache (passed by `cargo xtask`; default `$MRQP_MODEL_CACHE`, else ~/.cache/mrqp/models).
@@ -282,8 +284,8 @@ fn workspace_root() -> PathBuf {
 
 /// `--robot`'s values: the names of the robot profiles.
 fn robot_name(s: &str) -> Result<String, String> {
-    match RobotProfile::for_model(s) {
-        Some(p) => Ok(p.name.to_string()),
+    match RobotProfile::builtin(s) {
+        Some(p) => Ok(p.name),
         None => Err(format!("no robot `{s}`; give one of {}", RobotProfile::known())),
     }
 }
@@ -295,13 +297,19 @@ fn cached_urdf(cache: Option<&Path>, name: &str) -> Result<PathBuf> {
     Ok(mrqp_models::urdf_path_in(&cache, name)?)
 }
 
-fn options(a: &RunArgs) -> Result<(RunOptions, PathBuf)> {
+fn options(a: &RunArgs, file: Option<&ScenarioSpec>) -> Result<(RunOptions, PathBuf)> {
     let name = a.scenario.name();
     let root = workspace_root();
     let robot_urdf = match &a.robot_urdf {
         Some(f) => f.clone(),
         None => cached_urdf(a.model_cache.as_deref(), &a.robot)?,
     };
+    // The file's `[robot.profile]` table, else the URDF's built-in profile (the file says where it failed).
+    let robot = match file {
+        Some(spec) => spec.robot_profile(&robot_urdf),
+        None => ScenarioSpec::default().robot_profile(&robot_urdf),
+    }
+    .map_err(|e| usage(if file.is_some() { e.to_string() } else { e.message }))?;
     let method = match a.method {
         MethodArg::Single => Method::Single,
         MethodArg::Cascaded => Method::Cascaded,
@@ -338,8 +346,8 @@ fn options(a: &RunArgs) -> Result<(RunOptions, PathBuf)> {
     }
     let physics = (a.sim == SimArg::Mujoco).then(|| mrqp_cli::mujoco_physics(control, human, a.physics_step));
     let mut dir = format!("{name}-{}-{}hz", method.name(), a.rate);
-    if a.robot != JVRC1.name {
-        dir = format!("{name}-{}-{}-{}hz", a.robot, method.name(), a.rate);
+    if robot.name != mrqp_scenario::run::ROBOT {
+        dir = format!("{name}-{}-{}-{}hz", robot.name, method.name(), a.rate);
     }
     if a.sim == SimArg::Mujoco {
         dir.push_str(&format!("-mujoco-{}", control.name()));
@@ -357,6 +365,7 @@ fn options(a: &RunArgs) -> Result<(RunOptions, PathBuf)> {
             method,
             rate_hz: a.rate,
             robot_urdf,
+            robot,
             mocap,
             mocap_input: {
                 let mut m = MocapInput::default();
@@ -388,10 +397,11 @@ fn options(a: &RunArgs) -> Result<(RunOptions, PathBuf)> {
 }
 
 /// Runs the command; `Ok(false)`: it ran but did not complete (a run stopped early).
-fn run(command: Cmd, tuning: Tuning) -> Result<bool> {
+fn run(command: Cmd, file: Option<ScenarioSpec>) -> Result<bool> {
+    let tuning = file.as_ref().map_or_else(Tuning::default, ScenarioSpec::tuning);
     match command {
         Cmd::Scenario(a) => {
-            let (mut opts, out) = options(&a)?;
+            let (mut opts, out) = options(&a, file.as_ref())?;
             opts.tuning = tuning;
             let outcome = match a.live {
                 Some(addr) => {
@@ -421,7 +431,7 @@ fn run(command: Cmd, tuning: Tuning) -> Result<bool> {
                     "--dump-qp dumps one run: use it with `scenario`, not `sweep`",
                 ));
             }
-            let (mut opts, out) = options(&run)?;
+            let (mut opts, out) = options(&run, file.as_ref())?;
             opts.progress = false;
             opts.tuning = tuning;
             let out = if run.out.is_none() {
@@ -464,12 +474,12 @@ fn parse_error(e: &clap::Error) -> ExitCode {
 /// `.toml` path, or a shipped scenario's name for `scenarios/<NAME>.toml`) becomes the file's scenario
 /// name followed by the options the file stands for ([`ScenarioSpec::to_args`]), so that the options given
 /// on the command line, which come after, take precedence; `--set` assignments change the file's values
-/// first. Returns the arguments and the file's weights and gains. Error: an unreadable or invalid file
-/// (its path, line and key), or `--set` without a file.
-fn expand_scenario_file(args: Vec<OsString>) -> Result<(Vec<OsString>, Tuning)> {
+/// first. Returns the arguments and the file (its weights and gains, its robot profile). Error: an
+/// unreadable or invalid file (its path, line and key), or `--set` without a file.
+fn expand_scenario_file(args: Vec<OsString>) -> Result<(Vec<OsString>, Option<ScenarioSpec>)> {
     let text: Vec<String> = args.iter().map(|a| a.to_string_lossy().into_owned()).collect();
     if !matches!(text.get(1).map(String::as_str), Some("scenario" | "sweep")) {
-        return Ok((args, Tuning::default()));
+        return Ok((args, None));
     }
     let mut sets = Vec::new();
     let mut name = None;
@@ -494,7 +504,7 @@ fn expand_scenario_file(args: Vec<OsString>) -> Result<(Vec<OsString>, Tuning)> 
                 "--set changes a scenario file's values: give the file (or a scenario name)",
             ));
         }
-        return Ok((args, Tuning::default()));
+        return Ok((args, None));
     };
     let file = if text[at].ends_with(".toml") {
         PathBuf::from(&text[at])
@@ -508,11 +518,11 @@ fn expand_scenario_file(args: Vec<OsString>) -> Result<(Vec<OsString>, Tuning)> 
     out.push(spec.scenario.clone().into());
     out.extend(spec.to_args().into_iter().map(OsString::from));
     out.extend(args[at + 1..].iter().cloned());
-    Ok((out, spec.tuning()))
+    Ok((out, Some(spec)))
 }
 
 fn main() -> ExitCode {
-    let (args, tuning) = match expand_scenario_file(std::env::args_os().collect()) {
+    let (args, file) = match expand_scenario_file(std::env::args_os().collect()) {
         Ok(x) => x,
         Err(e) => {
             eprintln!("error: {}", error_chain(e.as_ref()));
@@ -523,7 +533,7 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => return parse_error(&e),
     };
-    match run(cli.command, tuning) {
+    match run(cli.command, file) {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::FAILURE,
         Err(e) => {

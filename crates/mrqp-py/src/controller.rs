@@ -355,7 +355,7 @@ impl PyController {
             .map_err(mocap_err_msg)?;
             let human = mrqp_human::build_human(&params)
                 .map_err(|e| SetupError::Other(format!("human model: {e}")))?;
-            let m = load_models(&opts.robot_urdf, human).map_err(other)?;
+            let m = load_models(&opts.robot_urdf, &opts.robot, human).map_err(other)?;
             let rt = Retargeter::new(&m.human_model, clip.subject(), RetargetOptions::default())
                 .map_err(mocap_err_msg)?;
             let mut spline = rt.spline(clip.frames.iter().map(Ok)).map_err(mocap_err_msg)?;

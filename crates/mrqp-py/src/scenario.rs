@@ -62,6 +62,9 @@ pub(crate) fn options(spec: &ScenarioSpec) -> PyResult<RunOptions> {
         (Some(u), _) => spec.base_dir.join(u),
         (None, m) => cached_urdf(m.as_deref().unwrap_or("jvrc1"))?,
     };
+    let robot = spec
+        .robot_profile(&robot_urdf)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
     let mocap = match &spec.mocap {
         Some(p) => spec.base_dir.join(p),
         None => root
@@ -84,6 +87,7 @@ pub(crate) fn options(spec: &ScenarioSpec) -> PyResult<RunOptions> {
         tuning: spec.tuning(),
         lean_scale: spec.lean_scale.unwrap_or(1.0),
         com_target,
+        robot,
         ..RunOptions::new(spec.scenario.clone(), robot_urdf, mocap)
     })
 }

@@ -14,6 +14,8 @@
 //! # duration_s = 5.0                  # default: the whole take
 //! [robot]
 //! model = "jvrc1"                     # or "talos"; from the model cache (`cargo xtask models`)
+//! # urdf = "my-robot.urdf"            # or any humanoid's URDF, relative to this file, with its profile:
+//! # [robot.profile]                   #   see below and scenarios/examples/custom-robot.toml
 //! [human]
 //! mass_kg = 70.0                      # height_m: default the take's own (1.75 for the shipped takes)
 //! sex = "male"
@@ -25,7 +27,40 @@
 //! ```
 //!
 //! Every key is optional except `scenario`; a missing one takes the value of the command line's default
-//! (and of [`Tuning::default`]). Unknown keys are errors. `--set key=value` (a dotted key, a TOML value)
+//! (and of [`Tuning::default`]). Unknown keys are errors.
+//!
+//! **The robot's profile** ([`ProfileTable`], [`ScenarioSpec::robot_profile`]). What the scenarios need of a
+//! robot beyond its URDF: its feet, soles, palms, a chest box and how it stands. JVRC-1 and TALOS have one
+//! built in (`crates/mrqp-scenario/src/run/robot.rs`); any other humanoid URDF (its `<robot name>` not
+//! one of them) runs with a `[robot.profile]` table, which for JVRC-1 or TALOS replaces the built-in one
+//! (the summary's notes say so). Every field is required but `title`; frames, links and joints are the
+//! URDF's, lengths in metres in the named frame, angles in radians:
+//!
+//! ```toml
+//! [robot.profile]
+//! source = "sole: mc_rtc_data jvrc_description/rsdf/jvrc1/*_ANKLE_P_S.rsdf; palms, chest: measured"
+//! title = "My robot"                        # default: the URDF's <robot name>
+//! feet = ["L_ANKLE_P_S", "R_ANKLE_P_S"]     # the ankle frames the soles are fixed to (left, right)
+//! sole_centre = [0.0303, -0.0012, -0.1077]  # the sole rectangle's centre in the ankle frame
+//! sole_half = [0.1, 0.04]                   # its half sizes along the ankle frame's x and y
+//! palms = [                                 # grasp frames added to the model (right, left)
+//!   { name = "r_palm", link = "R_WRIST_Y_S", offset = [0.0, 0.0, -0.09] },
+//!   { name = "l_palm", link = "L_WRIST_Y_S", offset = [0.0, 0.0, -0.09] },
+//! ]
+//! chest_link = "WAIST_R_S"                  # the chest box kept away from the human: its link,
+//! chest_centre = [0.0, 0.0, 0.2]            #   centre in that link
+//! chest_half = [0.1, 0.14, 0.12]            #   and half sizes
+//! [robot.profile.standing]                  # 1-DoF joints (left, right); knees bent, elbows bent
+//! knees = ["L_KNEE", "R_KNEE"]
+//! hip_pitches = ["L_HIP_P", "R_HIP_P"]
+//! ankle_pitches = ["L_ANKLE_P", "R_ANKLE_P"]
+//! elbows = ["L_ELBOW_P", "R_ELBOW_P"]
+//! knee_rad = 0.6
+//! elbow_rad = -0.5
+//! ```
+//!
+//! A robot without a built-in profile and without the table, a table without `source`, or a frame, link or
+//! joint the URDF lacks (the message lists the URDF's nearest names) is refused before any work. `--set key=value` (a dotted key, a TOML value)
 //! changes one value before the file is read. Every error names the file, the line and the key, and says
 //! what is accepted.
 
@@ -38,6 +73,7 @@ pub use mrqp_mocap::UpAxis;
 
 use crate::report::Range;
 use crate::run::Tuning;
+use crate::run::robot::{AddedFrame, BUILTIN, ProfileOrigin, RobotProfile, StandingRecipe};
 
 /// What is wrong with a scenario file (or a `--set` override): where, which key, and why.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -95,10 +131,112 @@ pub struct ContactsSpec {
 #[derive(Clone, Debug, Default, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
-    /// A model of the cache by name (`jvrc1`, `talos`: the robots of `run::robot::PROFILES`).
+    /// A model of the cache by name (`jvrc1`, `talos`: the robots of [`crate::run::robot::BUILTIN`]).
     pub model: Option<String>,
     /// Or a URDF file (relative to the scenario file).
     pub urdf: Option<PathBuf>,
+    /// The robot's profile (required for a robot without a built-in one; replaces a built-in one).
+    pub profile: Option<ProfileTable>,
+}
+
+/// The `[robot.profile]` table: a [`RobotProfile`] as data, with its source (see the [module docs](self)).
+/// Its name is the URDF's `<robot name>`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ProfileTable {
+    /// Where the numbers come from (required, not empty): papers, data files, measurements.
+    pub source: String,
+    /// The name people know the robot by; default the URDF's `<robot name>`.
+    pub title: Option<String>,
+    /// The ankle frames the soles are fixed to (left, right).
+    pub feet: [String; 2],
+    /// Centre of the sole rectangle in the ankle frame (m).
+    pub sole_centre: [f64; 3],
+    /// Half sizes of the sole rectangle along the ankle frame's x and y axes (m), in (0, 0.5].
+    pub sole_half: [f64; 2],
+    /// The palm frames added to the model (right, left).
+    pub palms: [AddedFrame; 2],
+    /// The chest box's link.
+    pub chest_link: String,
+    /// The chest box's centre in that link (m).
+    pub chest_centre: [f64; 3],
+    /// The chest box's half sizes (m), in (0, 0.5].
+    pub chest_half: [f64; 3],
+    /// How it stands.
+    pub standing: StandingRecipe,
+}
+
+impl ProfileTable {
+    /// The profile of the robot `name` (its URDF's `<robot name>`) this table describes, read from `file`.
+    pub fn to_profile(&self, name: &str, file: PathBuf) -> RobotProfile {
+        RobotProfile {
+            name: name.to_string(),
+            title: self.title.clone().unwrap_or_else(|| name.to_string()),
+            feet: self.feet.clone(),
+            sole_centre: self.sole_centre,
+            sole_half: self.sole_half,
+            palms: self.palms.clone(),
+            chest_link: self.chest_link.clone(),
+            chest_centre: self.chest_centre,
+            chest_half: self.chest_half,
+            standing: self.standing.clone(),
+            source: self.source.clone(),
+            origin: ProfileOrigin::ScenarioFile {
+                file,
+                replaces_builtin: BUILTIN.contains(&name),
+            },
+        }
+    }
+}
+
+/// The fields of a `[robot.profile]` table, for messages.
+const PROFILE_FIELDS: &str = "source, feet, sole_centre, sole_half, palms, chest_link, chest_centre, \
+                              chest_half and [robot.profile.standing] (knees, hip_pitches, ankle_pitches, \
+                              elbows, knee_rad, elbow_rad)";
+/// The shipped example of a `[robot.profile]` table.
+const PROFILE_EXAMPLE: &str = "scenarios/examples/custom-robot.toml";
+
+/// Where a scenario's text came from, to say where a key was set in later errors.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Located {
+    /// The file (or `"test.toml"`).
+    origin: String,
+    /// Its text.
+    text: String,
+    /// The `--set` assignments applied.
+    sets: Vec<String>,
+}
+
+impl Located {
+    /// An error about `key`: where it was set (the last `--set` of it, else its line in the file, else the
+    /// line of its nearest enclosing key).
+    fn at_key(&self, key: &str, message: String) -> SpecError {
+        let set = self.sets.iter().rev().find(|s| {
+            s.split('=').next().map(str::trim).is_some_and(|k| {
+                key.strip_prefix(k)
+                    .is_some_and(|rest| rest.is_empty() || rest.starts_with(['.', '[']))
+            })
+        });
+        let line = || {
+            let mut k = key.to_string();
+            loop {
+                if let Some(l) = line_of(&self.text, &k) {
+                    return Some(l);
+                }
+                if !k.starts_with("robot.profile") {
+                    return None;
+                }
+                // `robot.profile.palms[0].link`: the line of `palms`, then of the table.
+                let cut = k.rfind(['.', '['])?;
+                k.truncate(cut);
+            }
+        };
+        SpecError {
+            origin: set.map_or_else(|| self.origin.clone(), |s| format!("--set {s}")),
+            line: if set.is_some() { None } else { line() },
+            message,
+        }
+    }
 }
 
 /// The `[human]` table: the generated subject.
@@ -179,6 +317,9 @@ pub struct ScenarioSpec {
     /// The folder of the file (relative paths are resolved against it).
     #[serde(skip)]
     pub base_dir: PathBuf,
+    /// Where the text came from (for [`ScenarioSpec::robot_profile`]'s errors).
+    #[serde(skip)]
+    located: Located,
 }
 
 /// The accepted values of the scenarios' numbers, in the files and on the command lines.
@@ -226,6 +367,9 @@ fn line_of(text: &str, key: &str) -> Option<usize> {
         let line = raw.split('#').next().unwrap_or("").trim();
         if let Some(h) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
             table = h.split('.').map(|s| s.trim().to_string()).collect();
+            if table == parts {
+                return Some(i + 1);
+            }
             continue;
         }
         let Some((k, rest)) = line.split_once('=') else {
@@ -285,6 +429,39 @@ fn set(table: &mut toml::Table, assignment: &str) -> Result<(), SpecError> {
     Ok(())
 }
 
+/// A `[robot.profile]` table's values: a `source`, positive half sizes, finite numbers.
+fn check_profile(p: &ProfileTable) -> Result<(), (String, String)> {
+    if p.source.trim().is_empty() {
+        return Err((
+            "robot.profile.source".into(),
+            "is empty: say where the numbers come from (a paper, a data file, a measurement)".into(),
+        ));
+    }
+    let range = |key: &str, xs: &[f64], r: &Range| match xs.iter().find(|x| !r.contains(**x)) {
+        Some(x) => Err((format!("robot.profile.{key}"), format!("must be in {r}, got {x}"))),
+        None => Ok(()),
+    };
+    range("sole_centre", &p.sole_centre, &PROFILE_OFFSET_M)?;
+    range("sole_half", &p.sole_half, &PROFILE_HALF_M)?;
+    range("chest_centre", &p.chest_centre, &PROFILE_OFFSET_M)?;
+    range("chest_half", &p.chest_half, &PROFILE_HALF_M)?;
+    for (i, palm) in p.palms.iter().enumerate() {
+        range(&format!("palms[{i}].offset"), &palm.offset, &PROFILE_OFFSET_M)?;
+    }
+    let s = &p.standing;
+    range("standing.knee_rad", &[s.knee_rad], &PROFILE_ANGLE_RAD)?;
+    range("standing.elbow_rad", &[s.elbow_rad], &PROFILE_ANGLE_RAD)?;
+    Ok(())
+}
+
+/// A profile's offsets (m, in a link frame): a humanoid's links are within 2 m of each other.
+const PROFILE_OFFSET_M: Range = Range::closed(-2.0, 2.0, "m");
+/// A profile's half sizes (sole, chest box; m): positive, and a half metre is beyond any humanoid's sole or
+/// chest.
+const PROFILE_HALF_M: Range = Range::above(0.0, 0.5, "m");
+/// A profile's standing angles (rad): within a half turn.
+const PROFILE_ANGLE_RAD: Range = Range::closed(-std::f64::consts::PI, std::f64::consts::PI, "rad");
+
 impl ScenarioSpec {
     /// Reads the file at `path`, applies the `--set` assignments, checks every value.
     pub fn load(path: &Path, sets: &[String]) -> Result<Self, SpecError> {
@@ -341,24 +518,22 @@ impl ScenarioSpec {
                 }
             }
         }
-        // An error about `key`: where it was set (the last `--set` of it, else its line in the file).
-        let at_key = |key: &str, message: String| {
-            let set = sets
-                .iter()
-                .rev()
-                .find(|s| s.split('=').next().map(str::trim) == Some(key));
-            SpecError {
-                origin: set.map_or_else(|| origin.to_string(), |s| format!("--set {s}")),
-                line: if set.is_some() { None } else { line_of(text, key) },
-                message,
-            }
+        let located = Located {
+            origin: origin.to_string(),
+            text: text.to_string(),
+            sets: sets.to_vec(),
         };
+        let at_key = |key: &str, message: String| located.at_key(key, message);
         let mut spec: ScenarioSpec =
             serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
                 // The dotted key of the bad value ("contacts.friction"), "." when the file's top level.
                 let key = e.path().to_string();
                 let message = e.inner().message();
-                let see = "(see scenarios/*.toml for the keys and their values)";
+                let see = if key.starts_with("robot.profile") {
+                    format!("(a [robot.profile] table has {PROFILE_FIELDS}; an example: {PROFILE_EXAMPLE})")
+                } else {
+                    "(see scenarios/*.toml for the keys and their values)".to_string()
+                };
                 if key == "." {
                     at_key(&key, format!("{message} {see}"))
                 } else {
@@ -369,6 +544,7 @@ impl ScenarioSpec {
         spec.mocap_options = mocap_options;
         spec.check()
             .map_err(|(key, message)| at_key(&key, format!("`{key}` {message}")))?;
+        spec.located = located;
         Ok(spec)
     }
 
@@ -409,8 +585,10 @@ impl ScenarioSpec {
             &["torque", "position"],
         )?;
         one_of("simulator.human", &self.simulator.human, &["torque", "kinematic"])?;
-        let robots: Vec<&str> = crate::run::robot::PROFILES.iter().map(|p| p.name).collect();
-        one_of("robot.model", &self.robot.model, &robots)?;
+        one_of("robot.model", &self.robot.model, &BUILTIN)?;
+        if let Some(p) = &self.robot.profile {
+            check_profile(p)?;
+        }
         range("rate_hz", self.rate_hz, &RATE_HZ)?;
         range("duration_s", self.duration_s, &DURATION_S)?;
         range("lean_scale", self.lean_scale, &LEAN_SCALE)?;
@@ -445,6 +623,57 @@ impl ScenarioSpec {
             ));
         }
         Ok(())
+    }
+
+    /// The profile of the robot whose URDF is `urdf` (the file the run loads: `robot.urdf`, `robot.model`'s
+    /// in the model cache, or the command line's): the `[robot.profile]` table where given (replacing a
+    /// built-in one), else the built-in profile of the URDF's `<robot name>`, checked against the URDF.
+    ///
+    /// Errors (the file, the line, the key): the URDF cannot be read; a robot without a built-in profile and
+    /// without the table (the message names the fields and the shipped example); a frame, link or joint of
+    /// the table that the URDF lacks (with the URDF's nearest names).
+    pub fn robot_profile(&self, urdf: &Path) -> Result<RobotProfile, SpecError> {
+        let l = &self.located;
+        let model = mrqp_urdf::load_file(urdf, mrqp_dynamics::RootJoint::FreeFlyer)
+            .map_err(|e| {
+                let key = if self.robot.urdf.is_some() {
+                    "robot.urdf"
+                } else {
+                    "robot.model"
+                };
+                l.at_key(key, format!("`{key}`: cannot read the robot's URDF: {e}"))
+            })?
+            .spec;
+        let name = model.name.as_str();
+        let file = if l.origin.is_empty() {
+            PathBuf::from("(no file)")
+        } else {
+            PathBuf::from(&l.origin)
+        };
+        let profile = match &self.robot.profile {
+            Some(table) => table.to_profile(name, file),
+            None => RobotProfile::builtin(name).ok_or_else(|| {
+                let key = if self.robot.urdf.is_some() { "robot.urdf" } else { "robot.profile" };
+                let mut e = l.at_key(
+                    key,
+                    format!(
+                        "`robot.profile` is missing: the robot `{name}` of {} has no built-in profile (built in: \
+                         {}); add a [robot.profile] table with {PROFILE_FIELDS}, as in {PROFILE_EXAMPLE}",
+                        urdf.display(),
+                        RobotProfile::known()
+                    ),
+                );
+                if self.robot.urdf.is_none() {
+                    e.line = None;
+                }
+                e
+            })?,
+        };
+        profile.check_against(&model).map_err(|e| {
+            let key = format!("robot.profile.{}", e.field);
+            l.at_key(&key, format!("`{key}` {}", e.detail()))
+        })?;
+        Ok(profile)
     }
 
     /// The weights and gains: the file's where given, [`Tuning::default`]'s otherwise.

@@ -1,9 +1,9 @@
 //! Another humanoid in the paper's balance-assist experiment: TALOS from its registry package, with the
 //! profile of `mrqp_scenario::run::robot` (soles, palms, chest and standing pose from its meshes and URDF),
-//! held to JVRC-1's balance-assist conditions; and a robot the scenarios know nothing of, refused.
+//! held to JVRC-1's balance-assist conditions; and a robot given another robot's profile, refused.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test helpers outside #[test] functions
 
-use mrqp_scenario::run::robot::{JVRC1, RobotProfile, TALOS};
+use mrqp_scenario::run::robot::RobotProfile;
 use mrqp_scenario::run::{RunOptions, ScenarioError, load_models, run_scenario};
 
 mod paper;
@@ -49,21 +49,27 @@ fn talos_pulls_leans_back_and_stays_balanced_as_jvrc1_does() {
 
 #[test]
 fn the_profiles_agree_with_their_urdfs() {
-    for p in [&JVRC1, &TALOS] {
-        let m = load_models(&mrqp_test_support::model_urdf_path(p.name).unwrap(), human()).unwrap();
+    for p in [RobotProfile::jvrc1(), RobotProfile::talos()] {
+        let m = load_models(&mrqp_test_support::model_urdf_path(&p.name).unwrap(), &p, human()).unwrap();
         assert_eq!(m.profile, p);
-        for f in p.feet.iter().chain(p.palm_frames().iter()) {
+        for f in p.feet.iter().map(String::as_str).chain(p.palm_frames()) {
             assert!(m.robot.frame_id(f).is_some(), "{}: no frame {f}", p.name);
         }
-        assert!(m.robot.frame_id(p.chest_link).is_some());
+        assert!(m.robot.frame_id(&p.chest_link).is_some());
     }
+    let talos = RobotProfile::talos();
     // TALOS's sole, measured on its ankle's collision mesh, lies on the URDF's own sole frames (0.107 m below
     // the ankle) within a millimetre, and the sole centres are symmetric about the pelvis.
-    let m = load_models(&mrqp_test_support::model_urdf_path("talos").unwrap(), human()).unwrap();
+    let m = load_models(
+        &mrqp_test_support::model_urdf_path("talos").unwrap(),
+        &talos,
+        human(),
+    )
+    .unwrap();
     assert!(
-        (TALOS.sole_centre[2] + 0.107).abs() < 1e-3,
+        (talos.sole_centre[2] + 0.107).abs() < 1e-3,
         "{}",
-        TALOS.sole_centre[2]
+        talos.sole_centre[2]
     );
     let mut data = mrqp_dynamics::Data::new(&m.robot);
     mrqp_dynamics::forward_kinematics(&m.robot, &mut data, &m.q_robot).unwrap();
@@ -76,7 +82,7 @@ fn the_profiles_agree_with_their_urdfs() {
         ("leg_left_6_link", "left_sole_link"),
         ("leg_right_6_link", "right_sole_link"),
     ] {
-        let (c, _) = TALOS.sole(ankle).unwrap();
+        let (c, _) = talos.sole(ankle).unwrap();
         let ours = z(ankle).act_point(c);
         let urdf = z(sole).translation;
         assert!(
@@ -87,16 +93,19 @@ fn the_profiles_agree_with_their_urdfs() {
 }
 
 #[test]
-fn a_robot_the_scenarios_do_not_know_is_refused_naming_the_known_ones() {
+fn another_robot_s_profile_is_refused_naming_the_known_ones() {
+    // G1 with JVRC-1's profile: the profile is another robot's.
     let g1 = mrqp_test_support::model_urdf_path("g1").unwrap();
-    let e = match load_models(&g1, human()) {
+    let e = match load_models(&g1, &RobotProfile::jvrc1(), human()) {
         Err(ScenarioError::Setup(e)) => e,
         Err(e) => panic!("{e}"),
-        Ok(_) => panic!("G1 has no profile: it must be refused"),
+        Ok(_) => panic!("G1 with JVRC-1's profile must be refused"),
     };
     assert!(
-        e.contains("`g1_29dof_rev_1_0`") && e.contains(&RobotProfile::known()),
+        e.contains("`g1_29dof_rev_1_0`")
+            && e.contains(&RobotProfile::known())
+            && e.contains("[robot.profile]"),
         "{e}"
     );
-    assert!(RobotProfile::for_model("g1").is_none());
+    assert!(RobotProfile::builtin("g1").is_none());
 }

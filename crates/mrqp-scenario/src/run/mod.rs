@@ -62,8 +62,8 @@ pub use system::{
     HUMAN_PALMS, HUMAN_SOLES, JVRC1_SOLE_CENTRE, JVRC1_SOLE_HALF, MU, Method, Models, POLE, POLE_MASS, ROBOT,
     ROBOT_FEET, ROBOT_PALMS, Tuning, controller_builder, jvrc1_sole, load_models,
 };
-pub use system::{HumanTasks, SystemHandles};
 pub use system::{CollisionPart, collision_parts};
+pub use system::{HumanTasks, SystemHandles};
 
 /// Under physics, the contacts' velocity damping `K_d` (1/s), their stiffness being 0 (see [`run`]).
 pub const PHYSICS_CONTACT_DAMPING: f64 = 20.0;
@@ -143,6 +143,10 @@ pub struct RunOptions {
     pub rate_hz: f64,
     /// The robot's URDF (JVRC-1 from the model cache).
     pub robot_urdf: PathBuf,
+    /// What the scenarios know of that robot (feet, soles, palms, chest, standing recipe): a built-in
+    /// profile ([`robot::RobotProfile::builtin`]) or a scenario file's table
+    /// ([`crate::spec::ScenarioSpec::robot_profile`]); its name must be the URDF's `<robot name>`.
+    pub robot: robot::RobotProfile,
     /// The take: MVNX (v3, v4), MVN's BVH export or a generic BVH humanoid (format from the content).
     pub mocap: PathBuf,
     /// How the take is read and used (skeleton map overrides).
@@ -210,7 +214,8 @@ impl TickLimit {
 }
 
 impl RunOptions {
-    /// The settings of `scenario` on the take `mocap` with the robot of `robot_urdf`, as `mrqp scenario` runs
+    /// The settings of `scenario` on the take `mocap` with the robot of `robot_urdf` and JVRC-1's profile
+    /// ([`robot::RobotProfile::jvrc1`]; set [`RunOptions::robot`] for another robot), as `mrqp scenario` runs
     /// them without options: the single MRQP at 200 Hz with the kinematic integrator, the whole take as
     /// recorded, a 70 kg male subject of the take's own stature, the default [`Tuning`] and CoM target, no
     /// progress bar, no QP dump. Change any field with struct update syntax:
@@ -234,6 +239,7 @@ impl RunOptions {
             method: Method::Single,
             rate_hz: 200.0,
             robot_urdf: robot_urdf.into(),
+            robot: robot::RobotProfile::jvrc1(),
             mocap: mocap.into(),
             mocap_input: MocapInput::default(),
             height_m: None,
@@ -526,7 +532,7 @@ fn run_inner(
     }
     let dt = 1.0 / opts.rate_hz;
     let (clip, human_model) = read_take(opts)?;
-    let m = load_models(&opts.robot_urdf, human_model)?;
+    let m = load_models(&opts.robot_urdf, &opts.robot, human_model)?;
     let rt = Retargeter::new(&m.human_model, clip.subject(), RetargetOptions::default())?;
     let spline = rt.spline(clip.frames.iter().map(Ok))?;
     let (t0, t1) = (spline.start_time(), spline.end_time());
@@ -617,7 +623,7 @@ fn run_inner(
     let mut ctrl_entities = Vec::new();
     let human_entity = h.human.map(|t| t.entity);
     for (name, id) in [
-        (m.profile.name, Some(h.robot)),
+        (m.profile.name.as_str(), Some(h.robot)),
         (HUMAN, human_entity),
         (POLE, Some(h.pole)),
     ] {
@@ -639,7 +645,7 @@ fn run_inner(
     }
     let sim_human = sim.entity_names().iter().position(|x| x == HUMAN);
     let mut reader = match &opts.physics {
-        Some(_) => Some(physics::PhysicsReader::new(sim.as_ref(), m.profile.name)?),
+        Some(_) => Some(physics::PhysicsReader::new(sim.as_ref(), &m.profile.name)?),
         None => None,
     };
     let pole_index = sim_of[sim_of.len() - 1];

@@ -359,6 +359,7 @@ pub fn run_scenario(opts: &RunOptions, out_dir: &Path) -> Result<Outcome, Scenar
             controls,
         });
     }
+    s.notes.extend(opts.robot.summary_note());
     for r in &runs {
         if let Some(e) = &r.stopped {
             let who = match r.physics.as_ref().map(|x| x.policy) {
@@ -514,8 +515,8 @@ pub fn write_replay_page(
     }
     use mrqp_replay::{ArrowAt, ContactArrow, Entity, Ghost, Look, ReplayInput, RunInput};
     let (_, human) = super::read_take(opts).map_err(|e| e.to_string())?;
-    let m = super::load_models(&opts.robot_urdf, human).map_err(|e| e.to_string())?;
-    let (robot, palms) = (m.profile.name, m.profile.palm_frames());
+    let m = super::load_models(&opts.robot_urdf, &opts.robot, human).map_err(|e| e.to_string())?;
+    let (robot, palms) = (m.profile.name.as_str(), m.profile.palm_frames());
     let arrow = |contact: &str, entity: &str, at: ArrowAt| ContactArrow {
         contact: contact.to_string(),
         entity: entity.to_string(),
@@ -589,7 +590,7 @@ pub fn write_replay_page(
             arrow("human_left_grip", HUMAN, at(HUMAN_PALMS[1])),
             arrow("human_hand_target", POLE, at(POLE)),
         ],
-        collision: collision_shapes(m.profile, robot)?,
+        collision: collision_shapes(&m.profile, robot)?,
         runs,
         summary,
         web_dir: None,

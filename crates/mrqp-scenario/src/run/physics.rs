@@ -154,7 +154,7 @@ pub const ROBOT_GRIPS: [&str; 2] = ["robot_right_grip", "robot_left_grip"];
 pub const HUMAN_GRIPS: [&str; 2] = ["human_right_grip", "human_left_grip"];
 
 fn sole_specs_robot(m: &Models) -> Result<Vec<SoleSpec>, ScenarioError> {
-    let p = m.profile;
+    let p = &m.profile;
     p.feet
         .iter()
         .map(|f| {
@@ -271,7 +271,7 @@ pub fn world(
     human_armature[..6].iter_mut().for_each(|x| *x = 0.0);
     let entities = vec![
         WorldEntity {
-            name: m.profile.name.into(),
+            name: m.profile.name.clone(),
             model: robot.clone(),
             initial: EntityState {
                 q: m.q_robot.clone(),
@@ -324,7 +324,7 @@ pub fn world(
         });
         welds.push(Weld {
             name: ROBOT_GRIPS[i].into(),
-            a: (m.profile.name.into(), m.profile.palms[i].name.into()),
+            a: (m.profile.name.clone(), m.profile.palms[i].name.clone()),
             b: (POLE.into(), POLE.into()),
             active: false,
         });

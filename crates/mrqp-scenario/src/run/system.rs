@@ -1,6 +1,6 @@
-//! The three-entity system of the scenarios: a humanoid robot (JVRC-1 by default, or another of
-//! [`super::robot::PROFILES`], from its registry package), the generated human, the pole; their contacts, tasks
-//! and the controller of each reconstruction method.
+//! The three-entity system of the scenarios: a humanoid robot (JVRC-1 by default, or any humanoid URDF with
+//! its [`RobotProfile`]), the generated human, the pole; their contacts, tasks and the controller of each
+//! reconstruction method.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -17,20 +17,20 @@ use mrqp_dynamics::{
 };
 
 use super::ScenarioError;
-use super::robot::{JVRC1, RobotProfile};
+use super::robot::RobotProfile;
 
-/// JVRC-1's entity name (the default robot's; another robot's entity is named after its profile,
-/// [`Models::profile`]).
-pub const ROBOT: &str = JVRC1.name;
+/// JVRC-1's entity name, its URDF's `<robot name>` (the default robot's; another robot's entity is named
+/// after its profile, [`Models::profile`]).
+pub const ROBOT: &str = "jvrc1";
 /// The human entity.
 pub const HUMAN: &str = "human";
 /// The pole entity.
 pub const POLE: &str = "pole";
 /// JVRC-1's ankle frames (left, right).
-pub const ROBOT_FEET: [&str; 2] = JVRC1.feet;
-/// JVRC-1's palm frames added to its model (right, left), 9 cm below the wrist (every profile names its palms
-/// so).
-pub const ROBOT_PALMS: [&str; 2] = [JVRC1.palms[0].name, JVRC1.palms[1].name];
+pub const ROBOT_FEET: [&str; 2] = ["L_ANKLE_P_S", "R_ANKLE_P_S"];
+/// JVRC-1's palm frames added to its model (right, left), 9 cm below the wrist (the built-in profiles name
+/// their palms so; a scenario file's profile may name them otherwise).
+pub const ROBOT_PALMS: [&str; 2] = ["r_palm", "l_palm"];
 /// The human's palm frames (right, left).
 pub const HUMAN_PALMS: [&str; 2] = ["RightPalm", "LeftPalm"];
 /// The human's sole frames (right, left).
@@ -39,10 +39,10 @@ pub const HUMAN_SOLES: [&str; 2] = ["RightSole", "LeftSole"];
 pub const MU: f64 = 0.7;
 /// Centre of JVRC-1's sole rectangle in its ankle frame (`L_ANKLE_P_S`, `R_ANKLE_P_S`; m): the sole plane is
 /// the ankle frame's x-y plane moved to this point (no rotation). See [`jvrc1_sole`].
-pub const JVRC1_SOLE_CENTRE: [f64; 3] = JVRC1.sole_centre;
+pub const JVRC1_SOLE_CENTRE: [f64; 3] = [0.030310330912470818, -0.001216750591993332, -0.10773589462041855];
 /// Half sizes of JVRC-1's sole rectangle along the ankle frame's x and y axes (m): 0.2 m × 0.08 m.
 /// See [`jvrc1_sole`].
-pub const JVRC1_SOLE_HALF: [f64; 2] = JVRC1.sole_half;
+pub const JVRC1_SOLE_HALF: [f64; 2] = [0.1, 0.04];
 
 /// JVRC-1's sole for the ankle frame `ankle_frame` (one of [`ROBOT_FEET`]): the centre of its rectangle in
 /// that frame (m) and its half sizes along the frame's x and y axes (m); `None` for another frame.
@@ -63,7 +63,10 @@ pub const JVRC1_SOLE_HALF: [f64; 2] = JVRC1.sole_half;
 /// is kept for both feet (the rectangle, y ∈ [−0.0412, 0.0388], is inside the footprint either way). Along
 /// x the rectangle, [−0.0697, 0.1303], overhangs the mesh's heel by 8 mm and stops 7 mm short of its toe.
 pub fn jvrc1_sole(ankle_frame: &str) -> Option<(Vec3, [f64; 2])> {
-    JVRC1.sole(ankle_frame)
+    ROBOT_FEET.contains(&ankle_frame).then(|| {
+        let [x, y, z] = JVRC1_SOLE_CENTRE;
+        (Vec3::new(x, y, z), JVRC1_SOLE_HALF)
+    })
 }
 /// Pole mass (kg), radius and length (m).
 pub const POLE_MASS: f64 = 5.0;
@@ -93,8 +96,8 @@ impl Method {
 
 /// The models and initial configurations.
 pub struct Models {
-    /// What the scenarios know of the robot (picked by its URDF's name).
-    pub profile: &'static RobotProfile,
+    /// What the scenarios know of the robot (the run's [`super::RunOptions::robot`]).
+    pub profile: RobotProfile,
     /// The robot with its palm frames.
     pub robot: Arc<Model>,
     /// The generated human.
@@ -112,7 +115,7 @@ pub struct Models {
 impl Models {
     /// The robot's sole on `ankle_frame` (one of its profile's feet): the four corners of its rectangle.
     pub fn robot_sole(&self, ankle_frame: &str) -> Result<ContactSurface, ScenarioError> {
-        robot_sole(self.profile, ankle_frame)
+        robot_sole(&self.profile, ankle_frame)
     }
 
     /// The human's sole `name` (one of [`HUMAN_SOLES`]): the rectangle of its contact surface.
@@ -140,26 +143,43 @@ pub fn placement(model: &Model, data: &mut Data, q: &[f64], frame: &str) -> Resu
     Ok(frame_placement(model, data, f)?)
 }
 
-/// Loads the robot (`urdf`: its URDF, e.g. from the model cache; its `<robot name>` picks its
-/// [`RobotProfile`]) and builds the human and the pole.
-pub fn load_models(urdf: &Path, human_model: mrqp_human::HumanModel) -> Result<Models, ScenarioError> {
+/// Loads the robot (`urdf`: its URDF, e.g. from the model cache) with its `profile` (palm frames added,
+/// standing configuration) and builds the human and the pole. Error: the profile is another robot's (its
+/// [`RobotProfile::name`] is not the URDF's `<robot name>`), or it names a frame, link or joint the URDF lacks.
+pub fn load_models(
+    urdf: &Path,
+    profile: &RobotProfile,
+    human_model: mrqp_human::HumanModel,
+) -> Result<Models, ScenarioError> {
     let mut spec = mrqp_urdf::load_file(urdf, RootJoint::FreeFlyer)
         .map_err(|e| ScenarioError::Setup(format!("robot model: {e}")))?
         .spec;
-    let profile = RobotProfile::for_model(&spec.name).ok_or_else(|| {
-        ScenarioError::Setup(format!(
-            "robot model {}: the scenarios know no robot named `{}` (its feet, soles, palms and standing pose); \
-             known: {}",
+    if profile.name != spec.name {
+        return Err(ScenarioError::Setup(format!(
+            "robot model {}: its `<robot name>` is `{}` but the run's profile is {}'s (`{}`); give the run \
+             that robot's profile (RobotProfile::builtin(\"{}\") for a built-in one: {}; else a scenario \
+             file's [robot.profile] table)",
             urdf.display(),
             spec.name,
+            profile.title,
+            profile.name,
+            spec.name,
             RobotProfile::known()
+        )));
+    }
+    profile.check_against(&spec).map_err(|e| {
+        ScenarioError::Setup(format!(
+            "robot model {}: profile of {}: {e}",
+            urdf.display(),
+            profile.title
         ))
     })?;
-    for palm in profile.palms {
+    let profile = profile.clone();
+    for palm in &profile.palms {
         let [x, y, z] = palm.offset;
         spec.frames.push(FrameSpec {
-            name: palm.name.to_string(),
-            link: palm.link.to_string(),
+            name: palm.name.clone(),
+            link: palm.link.clone(),
             link_from_frame: Se3::from_translation(Vec3::new(x, y, z)),
         });
     }
@@ -167,7 +187,7 @@ pub fn load_models(urdf: &Path, human_model: mrqp_human::HumanModel) -> Result<M
     let human = Arc::new(Model::compile(&human_model.spec)?);
     let pole_spec = ModelSpec::rigid_body(POLE, POLE, InertialSpec::solid_cylinder_y(POLE_MASS, 0.015, 1.0));
     let pole = Arc::new(Model::compile(&pole_spec)?);
-    let q_robot = robot_standing(&robot, profile)?;
+    let q_robot = robot_standing(&robot, &profile)?;
     Ok(Models {
         profile,
         robot,
@@ -209,19 +229,19 @@ fn robot_standing(model: &Model, profile: &RobotProfile) -> Result<Vec<f64>, Sce
         }
     }
     for side in 0..2 {
-        set_joint(model, &mut q, recipe.knees[side], recipe.knee_rad)?;
-        set_joint(model, &mut q, recipe.elbows[side], recipe.elbow_rad)?;
+        set_joint(model, &mut q, &recipe.knees[side], recipe.knee_rad)?;
+        set_joint(model, &mut q, &recipe.elbows[side], recipe.elbow_rad)?;
     }
     let mut data = Data::new(model);
     // The soles' midpoint (world) with the legs at δ, and the CoM's x offset from it.
     let mut legs = |q: &mut [f64], delta: f64| -> Result<(Vec3, f64), ScenarioError> {
         let half = 0.5 * recipe.knee_rad;
         for side in 0..2 {
-            set_joint(model, q, recipe.hip_pitches[side], -half - delta)?;
-            set_joint(model, q, recipe.ankle_pitches[side], -half + delta)?;
+            set_joint(model, q, &recipe.hip_pitches[side], -half - delta)?;
+            set_joint(model, q, &recipe.ankle_pitches[side], -half + delta)?;
         }
         let mut mid = Vec3::ZERO;
-        for f in profile.feet {
+        for f in &profile.feet {
             let (centre, _) = sole_of(profile, f)?;
             mid += placement(model, &mut data, q, f)?.act_point(centre) * 0.5;
         }
@@ -276,8 +296,8 @@ fn ground_corners(
 /// The corners of the robot's two soles on the ground at `q` (m).
 pub fn robot_sole_corners(m: &Models, q: &[f64]) -> Result<Vec<[f64; 2]>, ScenarioError> {
     let mut soles = Vec::with_capacity(2);
-    for f in m.profile.feet {
-        soles.push((f, robot_sole(m.profile, f)?));
+    for f in &m.profile.feet {
+        soles.push((f.as_str(), robot_sole(&m.profile, f)?));
     }
     ground_corners(&m.robot, q, &soles)
 }
@@ -472,8 +492,8 @@ fn robot_part(
         feet.push(b.add_contact(ContactSpec::with_environment(
             name,
             robot,
-            *f,
-            robot_sole(m.profile, f)?,
+            f.as_str(),
+            robot_sole(&m.profile, f)?,
             kind,
         )));
     }
@@ -555,7 +575,7 @@ pub fn human_part(
 /// The entities: the robot, the human (with `human`) and the pole, an unactuated rigid body moved by the
 /// hands holding it and gravity. The order is the controller's (and the log's).
 fn entities(b: &mut ControllerBuilder, m: &Models, human: bool) -> (EntityId, Option<EntityId>, EntityId) {
-    let robot = b.add_entity(EntitySpec::robot(m.profile.name, m.robot.clone()));
+    let robot = b.add_entity(EntitySpec::robot(&m.profile.name, m.robot.clone()));
     let human = human.then(|| b.add_entity(EntitySpec::robot(HUMAN, m.human.clone())));
     let pole = b.add_entity(EntitySpec::object(POLE, m.pole.clone()));
     (robot, human, pole)
@@ -598,7 +618,7 @@ pub struct CollisionPart {
     /// On the robot (`true`) or on the human.
     pub on_robot: bool,
     /// The frame of the entity's model that carries it.
-    pub frame: &'static str,
+    pub frame: String,
     /// Its name (`right_palm`, ..., `head`).
     pub name: &'static str,
     /// The shape and its placement in `frame`.
@@ -622,16 +642,16 @@ pub fn collision_parts(profile: &RobotProfile) -> Result<Vec<CollisionPart>, Sce
         Se3::IDENTITY,
     )?;
     let head = Geometry::sphere(0.1, Se3::from_translation(Vec3::new(0.0, 0.0, 0.1)))?;
-    let part = |on_robot, frame, name, geometry| CollisionPart {
+    let part = |on_robot, frame: &str, name, geometry| CollisionPart {
         on_robot,
-        frame,
+        frame: frame.to_string(),
         name,
         geometry,
     };
     Ok(vec![
         part(true, palms[0], "right_palm", palm.clone()),
         part(true, palms[1], "left_palm", palm),
-        part(true, profile.chest_link, "chest", chest),
+        part(true, &profile.chest_link, "chest", chest),
         part(false, "T8", "torso", torso),
         part(false, "Head", "head", head),
     ])
@@ -649,12 +669,12 @@ fn collision_part(
         if p.on_robot {
             robot_parts.push((
                 p.name,
-                b.add_collision_geometry(robot, p.frame, p.name, p.geometry),
+                b.add_collision_geometry(robot, &p.frame, p.name, p.geometry),
             ));
         } else {
             human_parts.push((
                 p.name,
-                b.add_collision_geometry(human, p.frame, p.name, p.geometry),
+                b.add_collision_geometry(human, &p.frame, p.name, p.geometry),
             ));
         }
     }
@@ -756,7 +776,7 @@ pub fn controller_builder(
         Some(human) => {
             let tasks = human_part(&mut b, human, m, q_human0, t)?;
             let held = human_grips(&mut b, human, pole)?;
-            collision_part(&mut b, robot, human, m.profile)?;
+            collision_part(&mut b, robot, human, &m.profile)?;
             let stage_human = if method == Method::Cascaded {
                 // The first stage tracks the mocap on the human holding the pole (kinematics only), so
                 // that its palm accelerations keep the pole rigid.
@@ -813,12 +833,12 @@ mod tests {
         let urdf = mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}"));
         let human = mrqp_human::build_human(&mrqp_human::HumanParams::new(1.75, 70.0, mrqp_human::Sex::Male))
             .unwrap();
-        let m = load_models(&urdf, human).unwrap();
+        let m = load_models(&urdf, &RobotProfile::jvrc1(), human).unwrap();
         let mut data = Data::new(&m.robot);
         let mut mid = Vec3::ZERO;
         for f in ROBOT_FEET {
             let p = placement(&m.robot, &mut data, &m.q_robot, f).unwrap();
-            for c in robot_sole(m.profile, f).unwrap().points() {
+            for c in robot_sole(&m.profile, f).unwrap().points() {
                 let w = p.act_point(*c);
                 assert!(w.z.abs() < 1e-12, "{f}: corner at z = {:e}", w.z);
             }

@@ -51,7 +51,12 @@ pub fn placement(model: &Model, q: &[f64], frame: &str) -> Se3 {
 pub fn system() -> System {
     let urdf = mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}"));
     let human_model = build_human(&HumanParams::new(1.75, 70.0, Sex::Male)).unwrap();
-    let models = mrqp_scenario::run::load_models(&urdf, human_model).unwrap();
+    let models = mrqp_scenario::run::load_models(
+        &urdf,
+        &mrqp_scenario::run::robot::RobotProfile::jvrc1(),
+        human_model,
+    )
+    .unwrap();
     let mut q_human = standing_configuration(&models.human_model);
     q_human[0] = HUMAN_X;
     // Yaw π: quaternion (x, y, z, w) = (0, 0, 1, 0).

@@ -4,12 +4,14 @@
 
 use mrqp_scenario::report::Summary;
 use mrqp_scenario::run::RunOptions;
+use mrqp_scenario::run::robot::RobotProfile;
 
 /// `scenario` on the shipped take (1.75 m subject), with the cached robot `robot`, for `seconds` of the take.
 pub fn options(robot: &str, scenario: &str, seconds: f64) -> RunOptions {
     RunOptions {
         height_m: Some(1.75),
         max_motion_s: Some(seconds),
+        robot: RobotProfile::builtin(robot).unwrap_or_else(|| panic!("no built-in profile {robot}")),
         ..RunOptions::new(
             scenario,
             mrqp_test_support::model_urdf_path(robot).unwrap_or_else(|e| panic!("{e}")),
