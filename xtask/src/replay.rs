@@ -1720,7 +1720,7 @@ mod tests {
             &opts.robot,
             mrqp_human::build_human(&params).unwrap(),
         )
-            .unwrap();
+        .unwrap();
         let input = ReplayInput {
             title: "partial".into(),
             subtitle: String::new(),
