@@ -149,13 +149,30 @@ fn rows_with<const N: usize>(
             m[(iv + r) * nv + c] = *x;
         }
     }
-    // The columns after the joint's own: N contiguous entries of column c, and row r's entry c.
-    for (t, fc) in rest.iter().enumerate() {
-        let out = prod(fc);
-        let c = iv + N + t;
-        m[c * nv + iv..][..N].copy_from_slice(&out);
-        for (r, x) in out.iter().enumerate() {
-            m[(iv + r) * nv + c] = *x;
+    if N < 6 {
+        // The columns after the joint's own: N contiguous entries of column c, and row r's entry c.
+        for (t, fc) in rest.iter().enumerate() {
+            let out = prod(fc);
+            let c = iv + N + t;
+            m[c * nv + iv..][..N].copy_from_slice(&out);
+            for (r, x) in out.iter().enumerate() {
+                m[(iv + r) * nv + c] = *x;
+            }
+        }
+        return;
+    }
+    // Six rows (measured: fewer instructions this way from six rows on, more for three): the N contiguous
+    // entries of each later column c first, then the mirror row by row, row iv + r of those columns being the
+    // contiguous run of column iv + r below the diagonal block.
+    let len = rest.len();
+    let (left, right) = m.split_at_mut((iv + N) * nv);
+    for (col, fc) in right.chunks_exact_mut(nv).zip(rest) {
+        col[iv..iv + N].copy_from_slice(&prod(fc));
+    }
+    for r in 0..N {
+        let dst = &mut left[(iv + r) * nv + iv + N..][..len];
+        for (d, col) in dst.iter_mut().zip(right.chunks_exact(nv)) {
+            *d = col[iv + r];
         }
     }
 }
