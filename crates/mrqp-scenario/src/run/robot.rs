@@ -270,10 +270,9 @@ impl RobotProfile {
                 file,
                 replaces_builtin: true,
             } => Some(format!(
-                "robot: the [robot.profile] table of {} replaces the built-in profile of `{}` (source: {})",
+                "robot: the [robot.profile] table of {} replaces the built-in profile of `{}`",
                 file.display(),
-                self.name,
-                self.source
+                self.name
             )),
             _ => None,
         }
