@@ -955,6 +955,27 @@ impl PyController {
             .map_err(rust_err)
     }
 
+    /// Enters the mirrored hand's contact mode (the paper's eq. 11) at a grasp: the robot hand's and the human
+    /// hand's lateral offsets (`y` in their reference frames, m) at this moment are kept as the contact
+    /// onset, from the hand's placement at the last step and the current inputs. Call it when the robot's
+    /// grip is made, as the scenario runner does.
+    fn begin_mirrored_hand_contact(&mut self, task: PyMirroredHandTaskId) -> PyResult<()> {
+        self.owner(task.id)?
+            .task_mut(task.id)
+            .map_err(rust_err)?
+            .begin_contact()
+            .map_err(rust_err)
+    }
+
+    /// Leaves the mirrored hand's contact mode (the hand mirrors the human's again, eqs. 8-10).
+    fn end_mirrored_hand_contact(&mut self, task: PyMirroredHandTaskId) -> PyResult<()> {
+        self.owner(task.id)?
+            .task_mut(task.id)
+            .map_err(rust_err)?
+            .end_contact();
+        Ok(())
+    }
+
     /// Makes (`True`) or breaks (`False`) a contact; its anchor is where its frames are at the next step.
     fn set_contact_active(&mut self, contact: PyContactId, active: bool) -> PyResult<()> {
         self.inner

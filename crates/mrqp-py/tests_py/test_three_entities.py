@@ -130,8 +130,8 @@ def handles_of(ref):
 
 def run(c, states, h, ticks=6):
     """`ticks` steps integrated kinematically, driven as the runner drives them: the human's palm targets at
-    their first placements (in the first stage too), the mirrored hands' inputs, the robot's grips made at
-    tick 2; every output copied."""
+    their first placements (in the first stage too), the mirrored hands' inputs, the robot's grips made and
+    the hands' contact mode begun at tick 2; every output copied."""
     models = c.models
     states = [(q.copy(), v.copy()) for q, v in states]
     human = models[1]
@@ -147,8 +147,9 @@ def run(c, states, h, ticks=6):
     outs = []
     for tick in range(ticks):
         if tick == 2:
-            for g in grips:
+            for g, hand in zip(grips, hands):  # the grasp, as the runner makes it
                 c.set_contact_active(g, True)
+                c.begin_mirrored_hand_contact(hand)
         s = c.step(states)
         outs.append(([a.copy() for a in s.accelerations], [t.copy() for t in s.torques], s.wrenches.copy(),
                      s.objective, s.iterations, s.status, s.fallback))
