@@ -149,6 +149,23 @@ fn rows_with<const N: usize>(
             m[(iv + r) * nv + c] = *x;
         }
     }
+    if N == 3 {
+        // The columns after the joint's own: 3 contiguous entries of column c, and their mirror, entry c of
+        // columns iv, iv + 1, iv + 2 (three contiguous runs below the diagonal block, walked by iterators: no
+        // bounds check per entry).
+        let len = rest.len();
+        let (left, right) = m.split_at_mut((iv + N) * nv);
+        let (c0, tail) = left[iv * nv..].split_at_mut(nv);
+        let (c1, c2) = tail.split_at_mut(nv);
+        let (lo, hi) = (iv + N, iv + N + len);
+        let mirror = c0[lo..hi].iter_mut().zip(&mut c1[lo..hi]).zip(&mut c2[lo..hi]);
+        for ((col, fc), ((d0, d1), d2)) in right.chunks_exact_mut(nv).zip(rest).zip(mirror) {
+            let out = prod(fc);
+            col[iv..iv + N].copy_from_slice(&out);
+            (*d0, *d1, *d2) = (out[0], out[1], out[2]);
+        }
+        return;
+    }
     if N < 6 {
         // The columns after the joint's own: N contiguous entries of column c, and row r's entry c.
         for (t, fc) in rest.iter().enumerate() {
