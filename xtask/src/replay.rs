@@ -1530,6 +1530,11 @@ mod tests {
         // Grasp, lean, end, and the collision geometry.
         assert_eq!(r.screenshots.len(), 4);
         assert!(r.screenshots.iter().all(|p| p.is_file()));
+        // The frame rate and its three baselines were measured (frames drawn in each).
+        assert!(r.fps > 0.0, "{r:?}");
+        let modes: Vec<&str> = r.fps_baselines.iter().map(|(m, _)| m.as_str()).collect();
+        assert_eq!(modes, ["shadow-kept", "empty", "no-webgl"]);
+        assert!(r.fps_baselines.iter().all(|(_, f)| *f > 0.0), "{r:?}");
 
         // Negative control: the robot drawn 3 cm off.
         let bad = dir.path().join("bad");
