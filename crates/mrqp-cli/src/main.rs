@@ -24,7 +24,7 @@ use mrqp_scenario::run::robot::RobotProfile;
 use mrqp_scenario::run::{
     ComTarget, ControlMode, HumanDrive, Method, MocapInput, RunOptions, TickLimit, Tuning, run_scenario,
 };
-use mrqp_scenario::spec::ScenarioSpec;
+use mrqp_scenario::spec::{ProfileError, ScenarioSpec};
 
 /// The exit codes, as `--help` states them.
 const EXIT_CODES: &str = "Exit status: 0 done; 1 the run failed or stopped early (the outputs it had are \
@@ -304,12 +304,6 @@ fn options(a: &RunArgs, file: Option<&ScenarioSpec>) -> Result<(RunOptions, Path
         Some(f) => f.clone(),
         None => cached_urdf(a.model_cache.as_deref(), &a.robot)?,
     };
-    // The file's `[robot.profile]` table, else the URDF's built-in profile (the file says where it failed).
-    let robot = match file {
-        Some(spec) => spec.robot_profile(&robot_urdf),
-        None => ScenarioSpec::default().robot_profile(&robot_urdf),
-    }
-    .map_err(|e| usage(if file.is_some() { e.to_string() } else { e.message }))?;
     let method = match a.method {
         MethodArg::Single => Method::Single,
         MethodArg::Cascaded => Method::Cascaded,
@@ -345,6 +339,17 @@ fn options(a: &RunArgs, file: Option<&ScenarioSpec>) -> Result<(RunOptions, Path
         }
     }
     let physics = (a.sim == SimArg::Mujoco).then(|| mrqp_cli::mujoco_physics(control, human, a.physics_step));
+    // The file's `[robot.profile]` table, else the URDF's built-in profile: a mistake in the file is a usage
+    // error (it says where), an unreadable URDF a run-time one.
+    let robot = match file {
+        Some(spec) => spec.robot_profile(&robot_urdf),
+        None => ScenarioSpec::default().robot_profile(&robot_urdf),
+    }
+    .map_err(|e| match e {
+        ProfileError::Spec(e) if file.is_some() => usage(e.to_string()),
+        ProfileError::Spec(e) => usage(e.message),
+        e => anyhow::anyhow!("scenario set-up: {e}"),
+    })?;
     let mut dir = format!("{name}-{}-{}hz", method.name(), a.rate);
     if robot.name != mrqp_scenario::run::ROBOT {
         dir = format!("{name}-{}-{}-{}hz", robot.name, method.name(), a.rate);

@@ -87,6 +87,18 @@ pub struct SpecError {
     pub message: String,
 }
 
+/// Why a robot's profile could not be had ([`ScenarioSpec::robot_profile`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ProfileError {
+    /// The robot's URDF could not be read (the file and the parser's message, with its line).
+    #[error("robot model: {0}")]
+    Urdf(String),
+    /// The scenario file's profile is missing or wrong: where, which key, and why.
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+}
+
 /// A task's weight and stiffness `K_p` (1/s²; the damping is critical, `2 √K_p`).
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -629,20 +641,14 @@ impl ScenarioSpec {
     /// in the model cache, or the command line's): the `[robot.profile]` table where given (replacing a
     /// built-in one), else the built-in profile of the URDF's `<robot name>`, checked against the URDF.
     ///
-    /// Errors (the file, the line, the key): the URDF cannot be read; a robot without a built-in profile and
-    /// without the table (the message names the fields and the shipped example); a frame, link or joint of
-    /// the table that the URDF lacks (with the URDF's nearest names).
-    pub fn robot_profile(&self, urdf: &Path) -> Result<RobotProfile, SpecError> {
+    /// Errors: [`ProfileError::Urdf`], the URDF cannot be read; [`ProfileError::Spec`] (the file, the line,
+    /// the key), a robot without a built-in profile and without the table (the message names the fields and
+    /// the shipped example), or a frame, link or joint of the table that the URDF lacks (with the URDF's
+    /// nearest names).
+    pub fn robot_profile(&self, urdf: &Path) -> Result<RobotProfile, ProfileError> {
         let l = &self.located;
         let model = mrqp_urdf::load_file(urdf, mrqp_dynamics::RootJoint::FreeFlyer)
-            .map_err(|e| {
-                let key = if self.robot.urdf.is_some() {
-                    "robot.urdf"
-                } else {
-                    "robot.model"
-                };
-                l.at_key(key, format!("`{key}`: cannot read the robot's URDF: {e}"))
-            })?
+            .map_err(|e| ProfileError::Urdf(e.to_string()))?
             .spec;
         let name = model.name.as_str();
         let file = if l.origin.is_empty() {
