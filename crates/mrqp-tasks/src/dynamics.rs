@@ -76,13 +76,32 @@ fn write_expression(
 /// `p[i, c] = scale · src[idx[i], c]` for the first `ncols` columns (`scale` is ±1: exact), a column at a
 /// time over contiguous storage when both sides have it.
 fn gather_rows(mut p: MatMut<'_, f64>, idx: &[usize], src: MatRef<'_, f64>, scale: f64, ncols: usize) {
+    // The coordinates are usually consecutive (a free flyer's six, then the joints): a slice copy then.
+    let run = match idx.first() {
+        Some(&r0) if idx.iter().enumerate().all(|(i, &r)| r == r0 + i) => Some(r0..r0 + idx.len()),
+        _ => None,
+    };
     for c in 0..ncols {
         let s = src.col(c);
         match (s.try_as_col_major(), p.as_mut().col_mut(c).try_as_col_major_mut()) {
             (Some(s), Some(d)) => {
                 let (s, d) = (s.as_slice(), d.as_slice_mut());
-                for (o, &r) in d.iter_mut().zip(idx) {
-                    *o = scale * s[r];
+                match &run {
+                    // `1 · v = v` for the finite values checked before.
+                    Some(rows) if scale == 1.0 => {
+                        let k = d.len().min(rows.len());
+                        d[..k].copy_from_slice(&s[rows.start..rows.start + k]);
+                    }
+                    Some(rows) => {
+                        for (o, &v) in d.iter_mut().zip(&s[rows.clone()]) {
+                            *o = scale * v;
+                        }
+                    }
+                    None => {
+                        for (o, &r) in d.iter_mut().zip(idx) {
+                            *o = scale * s[r];
+                        }
+                    }
                 }
             }
             _ => {
