@@ -917,13 +917,14 @@ impl PyController {
         .map_err(rust_err)
     }
 
-    /// Sets a frame pose task's target: `placement` (an `SE3`, world <- frame), reference velocity and
+    /// Sets a frame pose, position or orientation task's target: `placement` (an `SE3`, world <- frame; a
+    /// position task reads its translation, an orientation task its rotation), reference velocity and
     /// acceleration `[linear; angular]` (6,; m/s, rad/s and m/s², rad/s²; world axes at the frame, default
     /// zero).
     #[pyo3(signature = (task, placement, velocity = None, acceleration = None))]
     fn set_frame_target(
         &mut self,
-        task: PyFramePoseTaskId,
+        task: &Bound<'_, PyAny>,
         placement: PyRef<'_, PySe3>,
         velocity: Option<&Bound<'_, PyAny>>,
         acceleration: Option<&Bound<'_, PyAny>>,
@@ -933,10 +934,52 @@ impl PyController {
             velocity: opt6(velocity, "velocity")?,
             acceleration: opt6(acceleration, "acceleration")?,
         };
+        if let Ok(t) = task.extract::<PyFramePoseTaskId>() {
+            self.owner(t.id)?.task_mut(t.id).map_err(rust_err)?.set_target(target)
+        } else if let Ok(t) = task.extract::<PyFramePositionTaskId>() {
+            self.owner(t.id)?.task_mut(t.id).map_err(rust_err)?.set_target(target)
+        } else if let Ok(t) = task.extract::<PyFrameOrientationTaskId>() {
+            self.owner(t.id)?.task_mut(t.id).map_err(rust_err)?.set_target(target)
+        } else {
+            return Err(PyTypeError::new_err(format!(
+                "set_frame_target takes a FramePoseTaskId, FramePositionTaskId or FrameOrientationTaskId, got {}",
+                task.get_type().name()?
+            )));
+        }
+        .map_err(rust_err)
+    }
+
+    /// Sets a relative pose task's target `b_from_a` (an `SE3`: frame a's placement in frame b).
+    fn set_relative_pose_target(
+        &mut self,
+        task: PyRelativePoseTaskId,
+        b_from_a: PyRef<'_, PySe3>,
+    ) -> PyResult<()> {
         self.owner(task.id)?
             .task_mut(task.id)
             .map_err(rust_err)?
-            .set_target(target)
+            .set_target(b_from_a.0)
+            .map_err(rust_err)
+    }
+
+    /// Sets a centroidal momentum task's target `h` and its rate `hdot` (6,; `[linear; angular]`, kg·m/s and
+    /// kg·m²/s, world axes, angular about the CoM; `hdot` in N and N·m, default zero).
+    #[pyo3(signature = (task, h, hdot = None))]
+    fn set_momentum_target(
+        &mut self,
+        task: PyMomentumTaskId,
+        h: &Bound<'_, PyAny>,
+        hdot: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let force = |m: Motion| mrqp_dynamics::spatial::Force {
+            linear: m.linear,
+            angular: m.angular,
+        };
+        let (h, hdot) = (force(opt6(Some(h), "h")?), force(opt6(hdot, "hdot")?));
+        self.owner(task.id)?
+            .task_mut(task.id)
+            .map_err(rust_err)?
+            .set_target(h, hdot)
             .map_err(rust_err)
     }
 

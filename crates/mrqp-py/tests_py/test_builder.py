@@ -181,3 +181,69 @@ POLE_URDF = f"""<robot name="pole">
   <link name="pole"><inertial><mass value="{POLE_MASS}"/><origin xyz="0 0 0"/>
     <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.1"/></inertial></link>
 </robot>"""
+
+
+def _targets_system(model, pos, rot, rel):
+    q = mrqp.neutral(model)
+    c0 = mrqp.centerOfMass(model, model.createData(), q)
+    b = mrqp.ControllerBuilder(DT)
+    robot = b.add_robot("jvrc1", model)
+    for name in ("L_ANKLE_P_S", "R_ANKLE_P_S"):
+        b.add_contact(name, robot, name, half_extents=(0.1, 0.04), placement=SOLE, mu=0.7, generators=4)
+    b.add_com_task("com", robot, c0, stiffness=20.0, weight=1e3)
+    b.add_posture_task("posture", robot, q, stiffness=10.0, weight=1.0)
+    handles = (
+        b.add_frame_position_task("r_wrist", robot, "R_WRIST_Y_S", pos, stiffness=30.0, weight=10.0),
+        b.add_frame_orientation_task("l_wrist", robot, "L_WRIST_Y_S", rot, stiffness=30.0, weight=10.0),
+        b.add_relative_pose_task("wrists", robot, "R_WRIST_Y_S", robot, "L_WRIST_Y_S", rel, stiffness=30.0,
+                                 weight=1.0),
+        b.add_momentum_task("momentum", robot, gain=5.0, weight=0.1),
+    )
+    b.add_force_regularisation("forces", 1e-5)
+    return b.build(), handles
+
+
+def test_every_task_target_set_from_python_equals_the_target_given_at_build(jvrc1):
+    d = jvrc1.createData()
+    q = mrqp.neutral(jvrc1)
+    mrqp.framesForwardKinematics(jvrc1, d, q)
+    r = d.oMf[jvrc1.getFrameId("R_WRIST_Y_S")]
+    l_ = d.oMf[jvrc1.getFrameId("L_WRIST_Y_S")]
+    pos0, rot0, rel0 = r.translation, l_, l_.inverse() * r
+    pos1 = pos0 + np.array([0.05, 0.0, 0.03])
+    turn = mrqp.SE3(np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]), np.zeros(3))
+    rot1 = mrqp.SE3(l_.rotation @ turn.rotation, l_.translation)
+    rel1 = mrqp.SE3(rel0.rotation, rel0.translation + np.array([0.0, 0.02, 0.0]))
+
+    def outs(c):
+        return [(a.copy(), t.copy(), w.copy()) for a, t, w, *_ in run(c, jvrc1, ticks=3)]
+
+    # Set after build to the other targets = built with them, to the bit.
+    moved, (tp, to, tr, tm) = _targets_system(jvrc1, pos0, rot0, rel0)
+    moved.set_frame_target(tp, mrqp.SE3(np.eye(3), pos1))
+    moved.set_frame_target(to, rot1)
+    moved.set_relative_pose_target(tr, rel1)
+    built, _ = _targets_system(jvrc1, pos1, rot1, rel1)
+    kept, _ = _targets_system(jvrc1, pos0, rot0, rel0)
+    for (a1, t1, w1), (a2, t2, w2) in zip(outs(moved), outs(built)):
+        assert np.array_equal(a1, a2) and np.array_equal(t1, t2) and np.array_equal(w1, w2)
+    # Negative control: the targets move the robot (the kept controller differs).
+    assert not np.array_equal(outs(kept)[0][0], outs(built)[0][0])
+
+    # The momentum target: zero is the build's; another one changes the step; NaN raises.
+    zero, (_, _, _, tm0) = _targets_system(jvrc1, pos0, rot0, rel0)
+    zero.set_momentum_target(tm0, np.zeros(6), np.zeros(6))
+    assert all(np.array_equal(x[0], y[0]) for x, y in zip(outs(zero), outs(kept)))
+    push, (_, _, _, tm1) = _targets_system(jvrc1, pos0, rot0, rel0)
+    push.set_momentum_target(tm1, np.array([2.0, 0.0, 0.0, 0.0, 0.0, 0.0]))
+    assert not np.array_equal(outs(push)[0][0], outs(kept)[0][0])
+    with pytest.raises((ValueError, mrqp.MrqpError), match="momentum target"):
+        push.set_momentum_target(tm1, np.array([np.nan, 0.0, 0.0, 0.0, 0.0, 0.0]))
+    with pytest.raises(ValueError, match="length 5, expected 6"):
+        push.set_momentum_target(tm1, np.zeros(5))
+    # Another kind of handle is refused by set_frame_target, naming the kinds it takes.
+    with pytest.raises(TypeError, match="FramePositionTaskId"):
+        push.set_frame_target(tm1, r)
+    # A handle of another controller is refused with the Rust message.
+    with pytest.raises(mrqp.MrqpError, match="was not made by this controller's builder"):
+        kept.set_frame_target(tp, r)

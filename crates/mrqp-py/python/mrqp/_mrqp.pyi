@@ -697,12 +697,17 @@ class Controller:
     ) -> None: ...
     def set_frame_target(
         self,
-        task: FramePoseTaskId,
+        task: Union[FramePoseTaskId, FramePositionTaskId, FrameOrientationTaskId],
         placement: SE3,
         velocity: Optional[F64] = None,
         acceleration: Optional[F64] = None,
     ) -> None:
-        """velocity, acceleration (6,) `[linear; angular]`."""
+        """velocity, acceleration (6,) `[linear; angular]`; a position task reads the translation, an
+        orientation task the rotation."""
+    def set_relative_pose_target(self, task: RelativePoseTaskId, b_from_a: SE3) -> None:
+        """Frame a's placement in frame b."""
+    def set_momentum_target(self, task: MomentumTaskId, h: F64, hdot: Optional[F64] = None) -> None:
+        """h (6,) `[linear; angular]` kg·m/s, kg·m²/s (world axes, about the CoM); hdot N, N·m."""
     def set_mirrored_hand_inputs(
         self, task: MirroredHandTaskId, world_from_robot_ref: SE3, human_ref_from_hand: SE3
     ) -> None: ...
