@@ -5,23 +5,10 @@
 //! URDF lacks and a table without its source are refused before any work, naming the file and the key.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test helpers outside #[test] functions
 
+mod common;
+
+use common::{mrqp, root, stderr};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn mrqp(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mrqp"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 fn jvrc1_urdf() -> PathBuf {
     mrqp_test_support::model_urdf_path("jvrc1").unwrap_or_else(|e| panic!("{e}"))
@@ -63,31 +50,9 @@ fn scenario_file(dir: &Path, name: &str, urdf: Option<&Path>, edit: impl Fn(Stri
     path
 }
 
-/// The summary's values without the wall-clock ones (step times, real-time factors), the file lists and
-/// the notes.
+/// The summary's values without the wall-clock ones, the file lists, the notes and the plots.
 fn values(dir: &Path) -> Vec<(String, String)> {
-    fn walk(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, String)>) {
-        match v {
-            serde_json::Value::Object(m) => {
-                for (k, x) in m {
-                    walk(&format!("{prefix}.{k}"), x, out);
-                }
-            }
-            x => out.push((prefix.to_string(), x.to_string())),
-        }
-    }
-    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
-    let mut out = Vec::new();
-    walk("", &serde_json::from_str(&text).unwrap(), &mut out);
-    out.retain(|(k, _)| {
-        !(k.contains("_us")
-            || k.contains("real_time")
-            || k.contains("files")
-            || k.contains("out")
-            || k == ".notes"
-            || k == ".plots")
-    });
-    out
+    common::summary_values(dir, &[".notes", ".plots"])
 }
 
 fn notes(dir: &Path) -> Vec<String> {

@@ -3,12 +3,11 @@
 //! line naming the file, the line and the key.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test helpers outside #[test] functions
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use common::{root, stderr};
+use std::path::Path;
+use std::process::{Command, Output};
 
 /// `mrqp scenario <what> --out <out> --robot-urdf <JVRC-1> <extra>`.
 fn scenario(what: &str, out: &Path, extra: &[&str]) -> Output {
@@ -23,29 +22,9 @@ fn scenario(what: &str, out: &Path, extra: &[&str]) -> Output {
         .unwrap()
 }
 
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
 /// The summary's values without the wall-clock ones (step times, real-time factors).
 fn values(dir: &Path) -> Vec<(String, String)> {
-    fn walk(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, String)>) {
-        match v {
-            serde_json::Value::Object(m) => {
-                for (k, x) in m {
-                    walk(&format!("{prefix}.{k}"), x, out);
-                }
-            }
-            x => out.push((prefix.to_string(), x.to_string())),
-        }
-    }
-    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
-    let mut out = Vec::new();
-    walk("", &serde_json::from_str(&text).unwrap(), &mut out);
-    out.retain(|(k, _)| {
-        !(k.contains("_us") || k.contains("real_time") || k.contains("files") || k.contains("out"))
-    });
-    out
+    common::summary_values(dir, &[])
 }
 
 #[test]
