@@ -11,7 +11,9 @@ batch beside it; the same inputs on both sides.
   the same model and state, timed by `tools/bench/pinocchio_cpp/pinocchio_timing.cpp` (`--cpp-json`, the
   program's output on the state `--write-state` writes; `cargo xtask python --bench` does both). Without
   the C++ figure, Pinocchio's overhead is estimated by `pin.rnea` on a one-joint model (the same five
-  arguments converted, almost no dynamics), and mrqp's the same way for comparison.
+  arguments converted, almost no dynamics), and mrqp's the same way for comparison. With `--cpp-serve
+  PROGRAM STATE` (what `cargo xtask python --bench` passes) the C++ RNEA is also timed inside every paired
+  round by the program's `--serve` mode, so that Pinocchio's overhead is paired round by round like mrqp's.
 * `Controller.step` on the three entities of balance-assist (JVRC-1, the human, the pole; 200 Hz): the
   Python call minus `Controller._time_step` (the same steps looped inside Rust), and call by call: each
   call's wall time from Python minus the step's own total timed inside Rust on that call (`step per call`,
@@ -86,6 +88,8 @@ def write_state(directory):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--cpp-json", help="pinocchio_timing's output on the JVRC-1 state (--write-state)")
+    ap.add_argument("--cpp-serve", nargs=2, metavar=("PROGRAM", "STATE"),
+                    help="pinocchio_timing and the JVRC-1 state: its C++ RNEA timed within each paired round")
     ap.add_argument("--write-state", metavar="DIR", help="write DIR/jvrc1.state and exit")
     ap.add_argument("--quick", action="store_true", help="fewer calls (a smoke run)")
     args = ap.parse_args()
@@ -103,16 +107,41 @@ def main():
     assert np.allclose(mrqp.rnea(m, d, q, v, a), pin.rnea(pm, pd, q, v, a), rtol=1e-9, atol=1e-9)
     rows = []
 
-    # Paired: every round times mrqp.rnea, pin.rnea and the Rust loop back to back, so that the machine's
-    # load changes all three alike; mrqp's overhead is the median of the rounds' differences.
+    # Paired: every round times mrqp.rnea, pin.rnea, the Rust loop and (with --cpp-serve) Pinocchio's C++
+    # RNEA back to back, so that the machine's load changes all of them alike; each library's overhead is the
+    # median of the rounds' differences.
+    serve = None
+    if args.cpp_serve:
+        import subprocess
+
+        serve = subprocess.Popen([args.cpp_serve[0], args.cpp_serve[1], "--serve"], stdin=subprocess.PIPE,
+                                 stdout=subprocess.PIPE, text=True)
+        header = json.loads(serve.stdout.readline())
+        check = header["rnea_check"]
+        if not check["max_rel_error"] <= check["tolerance"]:
+            raise SystemExit(f"pinocchio_timing: its RNEA differs from mrqp's on the state ({check})")
+
+    def cpp_us():
+        serve.stdin.write(f"rnea 1 {number}\n")
+        serve.stdin.flush()
+        line = serve.stdout.readline().split()
+        if len(line) != 2:
+            raise SystemExit(f"pinocchio_timing --serve answered {' '.join(line)!r}")
+        return float(line[0])
+
     paired = []
     for _ in range(repeat):
         paired.append((
             per_call_us(lambda: mrqp.rnea(m, d, q, v, a), number, 1)[0],
             per_call_us(lambda: pin.rnea(pm, pd, q, v, a), number, 1)[0],
             rust_us(lambda n: mrqp._time_rnea(m, d, q, v, a, n), number, 1)[0],
+            cpp_us() if serve else float("nan"),
         ))
+    if serve:
+        serve.stdin.close()
+        serve.wait()
     paired = np.array(paired)
+    pin_paired_overhead = float(np.median(paired[:, 1] - paired[:, 3])) if serve else None
     py_mrqp = (float(np.median(paired[:, 0])), float(paired[:, 0].min()))
     py_pin = (float(np.median(paired[:, 1])), float(paired[:, 1].min()))
     rs_mrqp = (float(np.median(paired[:, 2])), float(paired[:, 2].min()))
@@ -178,11 +207,15 @@ def main():
         print(f"{call:<16} {lib:<10} {fmt(py):>18} {fmt(native):>18} {over}  {what}")
     print("(median per call over the batches, the fastest batch in parentheses)")
     print(f"rnea jvrc1, mrqp overhead paired round by round: {paired_overhead:.3f} us (median of {repeat} rounds)")
+    if pin_paired_overhead is not None:
+        print(f"rnea jvrc1, pinocchio overhead paired round by round (its C++ RNEA timed in each round): "
+              f"{pin_paired_overhead:.3f} us (median of {repeat} rounds)")
     print("where mrqp.rnea's time goes (jvrc1, us per call from Python):")
     for what, t in zip(stages, parts):
         print(f"  {t:7.3f}  {what}")
     result = {
         "rnea_paired_overhead_us": paired_overhead,
+        "rnea_pinocchio_paired_overhead_us": pin_paired_overhead,
         "rnea_parts_us": dict(zip(stages, parts)),
         "rows": [
             {"call": call, "library": lib, "python_us": py, "native_us": native,
