@@ -625,22 +625,8 @@ pub(crate) fn rows_times(m: &Mat<f64>, x: &[f64], mut each: impl FnMut(usize, f6
     }
 }
 
-/// `true` when every entry of `v` is finite: `Σ 0·v_i` is 0 unless some `v_i` is infinite or NaN; eight
-/// partial sums, so that the pass runs at the speed of the loads.
-fn all_finite(v: &[f64]) -> bool {
-    let mut acc = [0.0f64; 8];
-    let chunks = v.chunks_exact(8);
-    let tail = chunks.remainder();
-    for c in chunks {
-        for k in 0..8 {
-            acc[k] += c[k] * 0.0;
-        }
-    }
-    for (k, t) in tail.iter().enumerate() {
-        acc[k] += t * 0.0;
-    }
-    acc.iter().all(|a| *a == 0.0)
-}
+// Whether every entry of a slice is finite: eight partial sums of `0·v_i`, no branch per entry.
+use mrqp_tasks::all_finite;
 
 /// Checks every entry of `m`, or with `rows` (tracked writes) only each column's written rows: the others
 /// are zero.

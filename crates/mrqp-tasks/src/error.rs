@@ -95,8 +95,8 @@ pub(crate) fn finite_mat(what: &'static str, m: faer::MatRef<'_, f64>) -> Result
 
 /// Whether every entry of `v` is finite: `0 · v_i` is `0` for a finite entry and NaN otherwise, summed in
 /// eight independent partial sums (no branch per entry; the mass matrices and `JᵀG` maps are checked every
-/// tick).
-pub(crate) fn all_finite(v: &[f64]) -> bool {
+/// tick, and `mrqp-qp` checks the assembled problem with it).
+pub fn all_finite(v: &[f64]) -> bool {
     let mut acc = [0.0f64; 8];
     let chunks = v.chunks_exact(8);
     let tail = chunks.remainder();

@@ -37,7 +37,7 @@ pub use constraints::{
     SurfaceOther, SurfaceSide,
 };
 pub use dynamics::{ContactTerm, DynamicsRows, HumanTorqueTask, TorqueLimits};
-pub use error::TaskError;
+pub use error::{TaskError, all_finite};
 pub use force::ForceRegularisationTask;
 pub use frame::{FrameOrientationTask, FramePoseTask, FramePositionTask, FrameTarget};
 pub use kinematics::{EntityScratch, FrameState, prepare_entity};
