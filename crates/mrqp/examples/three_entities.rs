@@ -2,8 +2,6 @@
 //! 5 kg pole in the human's hands; each grasp is one force block shared by hand and pole. The robot's grasps
 //! start inactive: a controller makes them after the reach (`set_contact_active`).
 //! Run `cargo xtask models` once (JVRC-1), then `cargo run --release -p mrqp --example three_entities`.
-use std::sync::Arc;
-
 use mrqp::dynamics::{InertialSpec, ModelSpec, center_of_mass, neutral};
 use mrqp::human::{HumanParams, Sex, standing_configuration};
 use mrqp::{ContactKind, ContactSpec, ContactSurface as Surface, ControllerBuilder, Data, EntityInput};
@@ -13,7 +11,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let robot = mrqp::load_robot("jvrc1")?;
     let (person, human) = mrqp::human_model(&HumanParams::new(1.75, 70.0, Sex::Male))?;
     let body = InertialSpec::solid_cylinder_y(5.0, 0.015, 1.0);
-    let pole = Arc::new(Model::compile(&ModelSpec::rigid_body("pole", "pole", body))?);
+    let pole = Model::compile(&ModelSpec::rigid_body("pole", "pole", body))?;
     let (mut q_robot, mut q_human) = (vec![0.0; robot.nq], standing_configuration(&person));
     neutral(&robot, &mut q_robot)?;
     // JVRC-1's sole: mc_rtc's jvrc_description surfaces (0.2 m × 0.08 m, centre in the ankle frame).
@@ -27,28 +25,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut b = ControllerBuilder::new(0.005);
     let r = b.add_entity(EntitySpec::robot("jvrc1", robot.clone()));
     let h = b.add_entity(EntitySpec::robot("human", human.clone()));
-    let p = b.add_entity(EntitySpec::object("pole", pole));
+    let p = b.add_entity(EntitySpec::object("pole", pole.into()));
     let (foot, grasp) = (ContactKind::unilateral(0.7, 4)?, ContactKind::bilateral(2000.0)?);
     let hs = person.contact("RightSole").ok_or("no sole")?; // the generated human's sole rectangle
-    let robot_sole = Surface::rectangle(0.1, 0.04, sole)?;
     let human_sole = Surface::rectangle(hs.half_extent_x, hs.half_extent_y, Se3::IDENTITY)?;
-    for (e, sole, feet) in [
-        (r, robot_sole, ["L_ANKLE_P_S", "R_ANKLE_P_S"]),
-        (h, human_sole, ["RightSole", "LeftSole"]),
-    ] {
-        for f in feet {
-            b.add_contact(ContactSpec::with_environment(f, e, f, sole.clone(), foot.clone()));
-        }
-    }
     // A grasp: three points, a full wrench; the pole receives the opposite of what the hand receives.
     let tri = [[0.03, 0.0], [-0.015, 0.026], [-0.015, -0.026]].map(|[x, y]| Vec3::new(x, y, 0.0));
     let grip = Surface::from_points_in_link(Se3::IDENTITY, tri.to_vec())?;
-    for (e, hands) in [
-        (r, ["R_WRIST_Y_S", "L_WRIST_Y_S"]),
-        (h, ["RightPalm", "LeftPalm"]),
-    ] {
-        for f in hands {
-            let c = ContactSpec::between(f, (e, f), (p, "pole"), grip.clone(), grasp.clone());
+    let robot_limbs = [("L_ANKLE_P_S", "R_WRIST_Y_S"), ("R_ANKLE_P_S", "L_WRIST_Y_S")];
+    let human_limbs = [("RightSole", "RightPalm"), ("LeftSole", "LeftPalm")];
+    let robot_sole = Surface::rectangle(0.1, 0.04, sole)?;
+    for (e, sole, limbs) in [(r, robot_sole, robot_limbs), (h, human_sole, human_limbs)] {
+        for (f, hand) in limbs {
+            b.add_contact(ContactSpec::with_environment(f, e, f, sole.clone(), foot.clone()));
+            let c = ContactSpec::between(hand, (e, hand), (p, "pole"), grip.clone(), grasp.clone());
             b.add_contact(if e == h { c } else { c.initially_inactive() });
         }
     }
@@ -63,15 +53,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     b.add_task(TaskSpec::force_regularisation("forces", 1e-5));
     let mut c = b.build()?;
 
-    let (v_r, v_h, v_p) = (vec![0.0; robot.nv], vec![0.0; human.nv], [0.0; 6]);
-    let q_v = [(&q_robot[..], &v_r[..]), (&q_human, &v_h), (&q_pole, &v_p)];
+    let (v_r, v_h) = (vec![0.0; robot.nv], vec![0.0; human.nv]);
+    let q_v = [(&q_robot[..], &v_r[..]), (&q_human, &v_h), (&q_pole, &[0.0; 6])];
     let out = c.step(&q_v.map(|(q, v)| EntityInput::new(q, v)))?;
     println!("{:?} after {} iterations", out.status, out.iterations);
     for f in &out.contacts {
-        println!(
-            "  {:>12} {:+8.1} N (world z, on side A)",
-            f.name, f.wrench_world.linear.z
-        );
+        println!("  {:>12} {:+8.1} N (world z)", f.name, f.wrench_world.linear.z);
     }
     println!("robot CoM {:?} m", c.task(lean)?.com());
     Ok(())
