@@ -123,10 +123,55 @@ fn free_flyer_rows(m: &mut [f64], nv: usize, iv: usize, o: &Se3, f: &[[f64; 6]])
 #[inline(always)]
 fn spherical_rows(m: &mut [f64], nv: usize, iv: usize, o: &Se3, f: &[[f64; 6]]) {
     let (r, p) = (&o.rotation, o.translation);
-    rows_with::<3>(m, nv, iv, f, |fc| {
+    let prod = |fc: &[f64; 6]| {
         let g = Vec3::new(fc[3], fc[4], fc[5]) + Vec3::new(fc[0], fc[1], fc[2]).cross(p);
         r.transpose_mul_vec(g).to_array()
-    });
+    };
+    let (diag, rest) = f.split_at(3.min(f.len()));
+    rows_with::<3>(m, nv, iv, diag, prod);
+    if rest.is_empty() {
+        return;
+    }
+    // The columns after the joint's own, two at a time: the same operations as `prod`, in the same order (the
+    // same bits), on pairs `[column c, column c + 1]` that the compiler keeps in one SSE2 register each; the
+    // mirror's entries c, c + 1 of columns iv..iv + 3 are contiguous pairs.
+    let len = rest.len();
+    let (left, right) = m.split_at_mut((iv + 3) * nv);
+    let (c0, tail) = left[iv * nv..].split_at_mut(nv);
+    let (c1, c2) = tail.split_at_mut(nv);
+    let (lo, hi) = (iv + 3, iv + 3 + len);
+    let (d0, d1, d2) = (&mut c0[lo..hi], &mut c1[lo..hi], &mut c2[lo..hi]);
+    let rm = &r.m;
+    let (pairs, odd) = rest.as_chunks::<2>();
+    let (cols, cols_odd) = right[..len * nv].split_at_mut(2 * pairs.len() * nv);
+    let mirror = d0
+        .chunks_exact_mut(2)
+        .zip(d1.chunks_exact_mut(2))
+        .zip(d2.chunks_exact_mut(2));
+    for ((fp, two), ((e0, e1), e2)) in pairs.iter().zip(cols.chunks_exact_mut(2 * nv)).zip(mirror) {
+        let (a, b) = (&fp[0], &fp[1]);
+        let gx = [a[3] + (a[1] * p.z - a[2] * p.y), b[3] + (b[1] * p.z - b[2] * p.y)];
+        let gy = [a[4] + (a[2] * p.x - a[0] * p.z), b[4] + (b[2] * p.x - b[0] * p.z)];
+        let gz = [a[5] + (a[0] * p.y - a[1] * p.x), b[5] + (b[0] * p.y - b[1] * p.x)];
+        let mut out = [[0.0; 2]; 3];
+        for (j, oj) in out.iter_mut().enumerate() {
+            for l in 0..2 {
+                oj[l] = rm[0][j] * gx[l] + rm[1][j] * gy[l] + rm[2][j] * gz[l];
+            }
+        }
+        e0.copy_from_slice(&out[0]);
+        e1.copy_from_slice(&out[1]);
+        e2.copy_from_slice(&out[2]);
+        let (ca, cb) = two.split_at_mut(nv);
+        ca[iv..iv + 3].copy_from_slice(&[out[0][0], out[1][0], out[2][0]]);
+        cb[iv..iv + 3].copy_from_slice(&[out[0][1], out[1][1], out[2][1]]);
+    }
+    if let [fc] = odd {
+        let out = prod(fc);
+        cols_odd[iv..iv + 3].copy_from_slice(&out);
+        let t = len - 1;
+        (d0[t], d1[t], d2[t]) = (out[0], out[1], out[2]);
+    }
 }
 
 /// The rows `iv..iv + N` of `M` over the subtree from the products `prod(F_c) = (J_rᵀ F_c)_r`, and their
