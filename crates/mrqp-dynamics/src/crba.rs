@@ -109,12 +109,85 @@ fn joint_rows<const N: usize>(m: &mut [f64], nv: usize, iv: usize, jac: &[[f64; 
 #[inline(always)]
 fn free_flyer_rows(m: &mut [f64], nv: usize, iv: usize, o: &Se3, f: &[[f64; 6]]) {
     let (r, p) = (&o.rotation, o.translation);
-    rows_with::<6>(m, nv, iv, f, |fc| {
+    let prod = |fc: &[f64; 6]| {
         let lin = Vec3::new(fc[0], fc[1], fc[2]);
         let g = Vec3::new(fc[3], fc[4], fc[5]) + lin.cross(p);
         let (a, b) = (r.transpose_mul_vec(lin), r.transpose_mul_vec(g));
         [a.x, a.y, a.z, b.x, b.y, b.z]
+    };
+    let (diag, rest) = f.split_at(6.min(f.len()));
+    rows_with::<6>(m, nv, iv, diag, prod);
+    let rm = &r.m;
+    later_columns_in_pairs::<6>(m, nv, iv, rest, prod, |a, b| {
+        let g = |x: &[f64; 6]| {
+            [
+                x[3] + (x[1] * p.z - x[2] * p.y),
+                x[4] + (x[2] * p.x - x[0] * p.z),
+                x[5] + (x[0] * p.y - x[1] * p.x),
+            ]
+        };
+        let (ga, gb) = (g(a), g(b));
+        let mut out = [[0.0; 2]; 6];
+        for j in 0..3 {
+            out[j] = [
+                rm[0][j] * a[0] + rm[1][j] * a[1] + rm[2][j] * a[2],
+                rm[0][j] * b[0] + rm[1][j] * b[1] + rm[2][j] * b[2],
+            ];
+            out[3 + j] = [
+                rm[0][j] * ga[0] + rm[1][j] * ga[1] + rm[2][j] * ga[2],
+                rm[0][j] * gb[0] + rm[1][j] * gb[1] + rm[2][j] * gb[2],
+            ];
+        }
+        out
     });
+}
+
+/// The columns after a joint's own (`rest`: their F, from column `iv + N` on), two at a time: `prod2(F_c,
+/// F_c+1)` gives the N rows of both as pairs `[column c, column c + 1]` (the same operations in the same
+/// order as `prod`, so the same bits), which the compiler keeps in one SSE2 register each; the mirror's
+/// entries c, c + 1 of the columns iv..iv + N are contiguous pairs, stored whole. An odd last column goes
+/// through `prod`. `m`: nv x nv, column-major.
+#[inline(always)]
+fn later_columns_in_pairs<const N: usize>(
+    m: &mut [f64],
+    nv: usize,
+    iv: usize,
+    rest: &[[f64; 6]],
+    prod: impl Fn(&[f64; 6]) -> [f64; N],
+    prod2: impl Fn(&[f64; 6], &[f64; 6]) -> [[f64; 2]; N],
+) {
+    let len = rest.len();
+    if len == 0 {
+        return;
+    }
+    let (left, right) = m.split_at_mut((iv + N) * nv);
+    let (lo, hi) = (iv + N, iv + N + len);
+    // The mirror: entries lo..hi of the columns iv..iv + N.
+    let mut runs = left[iv * nv..].chunks_exact_mut(nv);
+    let mut mirror: [&mut [f64]; N] = std::array::from_fn(|_| match runs.next() {
+        Some(col) => &mut col[lo..hi],
+        None => &mut [],
+    });
+    let (pairs, odd) = rest.as_chunks::<2>();
+    let (cols, cols_odd) = right[..len * nv].split_at_mut(2 * pairs.len() * nv);
+    for (t, (fp, two)) in pairs.iter().zip(cols.chunks_exact_mut(2 * nv)).enumerate() {
+        let out = prod2(&fp[0], &fp[1]);
+        for (run, x) in mirror.iter_mut().zip(&out) {
+            run[2 * t..2 * t + 2].copy_from_slice(x);
+        }
+        let (ca, cb) = two.split_at_mut(nv);
+        for (r, x) in out.iter().enumerate() {
+            ca[iv + r] = x[0];
+            cb[iv + r] = x[1];
+        }
+    }
+    if let [fc] = odd {
+        let out = prod(fc);
+        cols_odd[iv..iv + N].copy_from_slice(&out);
+        for (run, x) in mirror.iter_mut().zip(out) {
+            run[len - 1] = x;
+        }
+    }
 }
 
 /// A ball joint's three rows: its world columns are `[p × R_k; R_k]` (R, p its world placement), so
