@@ -258,13 +258,29 @@ fn rows_with<const N: usize>(
     prod: impl Fn(&[f64; 6]) -> [f64; N],
 ) {
     let (diag, rest) = f.split_at(N.min(f.len()));
-    // The diagonal block: rows r <= c of column c and their mirror (exactly symmetric).
-    for (t, fc) in diag.iter().enumerate() {
-        let out = prod(fc);
-        let c = iv + t;
-        for (r, x) in out.iter().enumerate().take(t + 1) {
-            m[c * nv + iv + r] = *x;
-            m[(iv + r) * nv + c] = *x;
+    // The diagonal block: rows r <= c of column c and their mirror (exactly symmetric). Six rows (measured:
+    // fewer instructions this way for six rows, more for three): assembled in a local 6 x 6 block and written
+    // one column of six contiguous entries at a time.
+    if N == 6 && diag.len() == N {
+        let mut block = [[0.0; N]; N];
+        for (t, fc) in diag.iter().enumerate() {
+            let out = prod(fc);
+            for (r, x) in out.iter().enumerate().take(t + 1) {
+                block[t][r] = *x;
+                block[r][t] = *x;
+            }
+        }
+        for (t, col) in block.iter().enumerate() {
+            m[(iv + t) * nv + iv..][..N].copy_from_slice(col);
+        }
+    } else {
+        for (t, fc) in diag.iter().enumerate() {
+            let out = prod(fc);
+            let c = iv + t;
+            for (r, x) in out.iter().enumerate().take(t + 1) {
+                m[c * nv + iv + r] = *x;
+                m[(iv + r) * nv + c] = *x;
+            }
         }
     }
     if N == 3 {
