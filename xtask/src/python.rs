@@ -119,10 +119,11 @@ pub fn bench(root: &Path, quick: bool) -> Result<()> {
             )
             .with_context(|| format!("writing {}", json.display()))?;
             cmd.arg("--cpp-json").arg(&json);
-            // The same program in its serving mode, timed within each paired round.
-            cmd.arg("--cpp-serve")
-                .arg(root.join("target").join("pinocchio-cpp").join("pinocchio_timing"))
-                .arg(dir.join("jvrc1.state"));
+            // The same program (built above; this only finds it) in its serving mode, timed within each
+            // paired round.
+            if let Ok(exe) = crate::bench::build_pinocchio_cpp(root, &root.join("target")) {
+                cmd.arg("--cpp-serve").arg(exe).arg(dir.join("jvrc1.state"));
+            }
         }
         Err(why) => eprintln!("python --bench: no Pinocchio C++ figure ({why})"),
     }

@@ -16,6 +16,7 @@
 //! tick allocates nothing.
 
 use faer::{Mat, MatMut, MatRef};
+use mrqp_tasks::all_finite;
 
 use crate::error::QpError;
 
@@ -624,9 +625,6 @@ pub(crate) fn rows_times(m: &Mat<f64>, x: &[f64], mut each: impl FnMut(usize, f6
         r0 += len;
     }
 }
-
-// Whether every entry of a slice is finite: eight partial sums of `0·v_i`, no branch per entry.
-use mrqp_tasks::all_finite;
 
 /// Checks every entry of `m`, or with `rows` (tracked writes) only each column's written rows: the others
 /// are zero.
