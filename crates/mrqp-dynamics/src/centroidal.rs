@@ -6,14 +6,14 @@
 //! `shift_c([f; n]) = [f; n - c × f]`. The rate follows from Newton–Euler on each body:
 //! `ḣ_O = Σ_i world_from_i (I_i a_i + v_i ×* I_i v_i)` and `ḣ_G = [ṗ; ṅ_O - c × ṗ]` (since `ċ × p = 0`).
 
-use mrqp_spatial::{Force, Motion};
+use mrqp_spatial::{Force, Motion, Se3, Vec3};
 
 use crate::check;
 use crate::crba::composite_inertias_and_jacobians;
 use crate::data::Data;
 use crate::error::DynamicsError;
+use crate::kinematics::joint_placement;
 use crate::model::Model;
-use crate::rnea::rnea_impl;
 
 /// Computes `A_G` into [`Data::centroidal_momentum_matrix`], `h_G = A_G v` into `data.centroidal_momentum`
 /// and the CoM into `data.subtree_com[0]`. `q`: nq, `v`: nv. Also writes the world composite inertias and
@@ -46,30 +46,15 @@ pub fn ccrba(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<(),
     Ok(())
 }
 
-fn momentum_rate(model: &Model, data: &mut Data) -> (Force, Force) {
-    // Sum the bodies' momenta and momentum rates at the world origin, then move them to the CoM.
-    let mut h = Force::ZERO;
-    let mut hdot = Force::ZERO;
-    let mut mc = mrqp_spatial::Vec3::ZERO;
-    let mut m = 0.0;
-    for i in 1..model.njoints {
-        let o = &data.world_from_joint[i];
-        let inertia = &model.inertias[i];
-        h += o.act_force(&inertia.mul_motion(&data.v[i]));
-        hdot += o.act_force(&(inertia.mul_motion(&data.a[i]) + inertia.bias_force(&data.v[i])));
-        mc += o.act_point(inertia.lever) * inertia.mass;
-        m += inertia.mass;
-    }
-    let c = if m > 0.0 {
-        mc * (1.0 / m)
-    } else {
-        mrqp_spatial::Vec3::ZERO
-    };
-    (h.about_point(c), hdot.about_point(c))
-}
-
 /// Computes `h_G` and `ḣ_G` into `data.centroidal_momentum` and `data.centroidal_momentum_rate`, and the drift
-/// `Ȧ_G v` (the rate at `v̇ = 0`) into `data.centroidal_drift`. `q`: nq, `v`, `a`: nv.
+/// `Ȧ_G v` (the rate at `v̇ = 0`) into `data.centroidal_drift` (N, N·m: linear part; angular part about the
+/// CoM; world axes, without gravity). `q`: nq, `v`, `a`: nv.
+///
+/// One forward pass: per body its velocity `v_i`, its acceleration `a_i` (with `a`) and its drift
+/// acceleration `a⁰_i` (the same recursion at `a = 0`), and the three sums `Σ world_from_i (I_i v_i)`,
+/// `Σ world_from_i (I_i a_i + v_i ×* I_i v_i)` and the same with `a⁰_i`, moved to the CoM at the end. Also
+/// writes the joint placements, `data.v` and `data.a` (local frames, without gravity); not `data.tau`,
+/// `data.f` or `data.a_gf`.
 pub fn centroidal_momentum_time_variation(
     model: &Model,
     data: &mut Data,
@@ -80,12 +65,44 @@ pub fn centroidal_momentum_time_variation(
     check::configuration(model, q)?;
     check::vector("v", v, model.nv)?;
     check::vector("a", a, model.nv)?;
-    rnea_impl(model, data, q, Some(v), None, None, false);
-    let (_, drift) = momentum_rate(model, data);
-    rnea_impl(model, data, q, Some(v), Some(a), None, false);
-    let (h, hdot) = momentum_rate(model, data);
-    data.centroidal_momentum = h;
-    data.centroidal_momentum_rate = hdot;
-    data.centroidal_drift = drift;
+    let mut h = Force::ZERO;
+    let mut hdot = Force::ZERO;
+    let mut drift = Force::ZERO;
+    let mut mc = Vec3::ZERO;
+    let mut m = 0.0;
+    let mut o = Se3::IDENTITY;
+    for i in 1..model.njoints {
+        o = joint_placement(model, data, q, i, &o);
+        let (iv, nvi) = (model.idx_v[i], model.nvs[i]);
+        let jt = &model.joints[i];
+        let p = model.parents[i];
+        let vj = jt.motion(&v[iv..iv + nvi]);
+        // `v_i × S q̇`: the acceleration's velocity product, shared by `a_i` and `a⁰_i`.
+        let (vi, ai, a0) = if p == 0 {
+            let c = vj.cross_motion(&vj);
+            (vj, c + jt.motion(&a[iv..iv + nvi]), c)
+        } else {
+            let li = &data.parent_from_joint[i];
+            let vi = li.act_inv_motion(&data.v[p]) + vj;
+            let c = vi.cross_motion(&vj);
+            let ai = li.act_inv_motion(&data.a[p]) + (c + jt.motion(&a[iv..iv + nvi]));
+            let a0 = li.act_inv_motion(&data.drift_acceleration[p]) + c;
+            (vi, ai, a0)
+        };
+        data.v[i] = vi;
+        data.a[i] = ai;
+        data.drift_acceleration[i] = a0;
+        let inertia = &model.inertias[i];
+        let b = inertia.bias_force(&vi);
+        h += o.act_force(&inertia.mul_motion(&vi));
+        hdot += o.act_force(&(inertia.mul_motion(&ai) + b));
+        drift += o.act_force(&(inertia.mul_motion(&a0) + b));
+        mc += o.act_point(inertia.lever) * inertia.mass;
+        m += inertia.mass;
+    }
+    let c = if m > 0.0 { mc * (1.0 / m) } else { Vec3::ZERO };
+    data.centroidal_momentum = h.about_point(c);
+    data.centroidal_momentum_rate = hdot.about_point(c);
+    data.centroidal_drift = drift.about_point(c);
     Ok(())
 }

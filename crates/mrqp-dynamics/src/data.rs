@@ -45,6 +45,9 @@ pub struct Data {
     pub centroidal_momentum_rate: Force,
     /// Centroidal momentum drift `Ȧ_G v` (`ḣ_G` at zero acceleration and zero gravity).
     pub centroidal_drift: Force,
+    /// Each body's spatial acceleration at `v̇ = 0` without gravity, in the joint frame (the drift of
+    /// [`crate::centroidal_momentum_time_variation`]).
+    pub(crate) drift_acceleration: Vec<Motion>,
     // --- centre of mass ---
     /// Mass of each subtree (kg); `subtree_mass[0]` is the total mass.
     pub subtree_mass: Vec<f64>,
@@ -88,6 +91,7 @@ impl Data {
             centroidal_momentum: Force::ZERO,
             centroidal_momentum_rate: Force::ZERO,
             centroidal_drift: Force::ZERO,
+            drift_acceleration: vec![Motion::ZERO; nj],
             subtree_mass: vec![0.0; nj],
             subtree_com: vec![Vec3::ZERO; nj],
             com_velocity: Vec3::ZERO,
