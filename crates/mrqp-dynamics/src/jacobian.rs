@@ -6,7 +6,7 @@
 //! `v_f = J_f v`, in the [`ReferenceFrame`] asked for.
 
 use faer::MatMut;
-use mrqp_spatial::{Motion, Se3};
+use mrqp_spatial::{Motion, Se3, Vec3};
 
 use crate::check;
 use crate::data::Data;
@@ -47,11 +47,38 @@ pub(crate) fn write_world_columns(model: &Model, data: &mut Data, i: usize, o: &
     }
 }
 
-fn express(rf: ReferenceFrame, world_from_frame: &Se3, m: &Motion) -> Motion {
-    match rf {
-        ReferenceFrame::World => *m,
-        ReferenceFrame::Local => world_from_frame.act_inv_motion(m),
-        ReferenceFrame::LocalWorldAligned => m.at_point(world_from_frame.translation),
+/// What a reference frame needs of the frame's placement: nothing (WORLD), the whole placement (LOCAL) or
+/// its origin in world coordinates (LOCAL_WORLD_ALIGNED).
+#[derive(Clone, Copy)]
+enum Expressed {
+    World,
+    Local(Se3),
+    Aligned(Vec3),
+}
+
+impl Expressed {
+    /// `world_from_frame` (joint `joint`'s placement times `joint_from_frame`), computed as far as `rf` needs.
+    #[inline(always)]
+    fn new(rf: ReferenceFrame, world_from_joint: &Se3, joint_from_frame: &Se3) -> Expressed {
+        match rf {
+            ReferenceFrame::World => Expressed::World,
+            ReferenceFrame::Local => Expressed::Local(*world_from_joint * *joint_from_frame),
+            // The translation of `world_from_joint * joint_from_frame`, the same operations without the
+            // rotation product.
+            ReferenceFrame::LocalWorldAligned => Expressed::Aligned(
+                world_from_joint.rotation * joint_from_frame.translation + world_from_joint.translation,
+            ),
+        }
+    }
+
+    /// A world column (world axes, world origin) in this frame.
+    #[inline(always)]
+    fn column(&self, col: &[f64; 6]) -> [f64; 6] {
+        match self {
+            Expressed::World => *col,
+            Expressed::Local(x) => x.act_inv_motion(&Motion::from_slice(col)).to_array(),
+            Expressed::Aligned(p) => Motion::from_slice(col).at_point(*p).to_array(),
+        }
     }
 }
 
@@ -59,8 +86,7 @@ fn jacobian_of(
     model: &Model,
     data: &Data,
     joint: JointId,
-    world_from_frame: &Se3,
-    rf: ReferenceFrame,
+    e: Expressed,
     mut out: MatMut<'_, f64>,
 ) -> Result<(), DynamicsError> {
     if out.nrows() != 6 || out.ncols() != model.nv {
@@ -70,23 +96,47 @@ fn jacobian_of(
             got: out.nrows() * out.ncols(),
         });
     }
-    out.fill(0.0);
-    if joint == 0 {
-        return Ok(());
+    // The supporting columns, walked from the joint's last one down through `dof_parent` (decreasing).
+    let first = if joint == 0 {
+        None
+    } else {
+        Some(model.idx_v[joint] + model.nvs[joint] - 1)
+    };
+    let (world, _) = data.jacobian_world.as_chunks::<6>();
+    if out.row_stride() == 1 {
+        if let Some(out) = out.as_mut().try_as_col_major_mut() {
+            // Each column written once, from the last: the next supporting column expressed, any other zero.
+            let mut next = first;
+            for (j, col) in out.col_iter_mut().enumerate().rev() {
+                let Some(col) = col.as_slice_mut().first_chunk_mut::<6>() else {
+                    continue;
+                };
+                if next == Some(j) {
+                    *col = world.get(j).map_or([0.0; 6], |w| e.column(w));
+                    next = model.dof_parent[j];
+                } else {
+                    *col = [0.0; 6];
+                }
+            }
+            return Ok(());
+        }
     }
-    let mut k = Some(model.idx_v[joint] + model.nvs[joint] - 1);
+    out.fill(0.0);
+    let mut k = first;
     while let Some(c) = k {
-        let m = Motion::from_slice(&data.jacobian_world[6 * c..6 * c + 6]);
-        let col = express(rf, world_from_frame, &m).to_array();
-        for r in 0..6 {
-            out[(r, c)] = col[r];
+        if let Some(w) = world.get(c) {
+            let col = e.column(w);
+            for r in 0..6 {
+                out[(r, c)] = col[r];
+            }
         }
         k = model.dof_parent[c];
     }
     Ok(())
 }
 
-/// The Jacobian `J_f` (6 × nv) of frame `frame` in reference frame `rf`, written into `out`.
+/// The Jacobian `J_f` (6 × nv) of frame `frame` in reference frame `rf`, written into `out`: `v_f = J_f v`,
+/// rows `[linear; angular]` (m/s and rad/s per unit of velocity coordinate).
 ///
 /// Requires a fresh [`compute_joint_jacobians`]. Columns of joints that do not support the frame are zero.
 pub fn frame_jacobian(
@@ -98,8 +148,8 @@ pub fn frame_jacobian(
 ) -> Result<(), DynamicsError> {
     check::frame(model, frame)?;
     let f = &model.frames[frame];
-    let world_from_frame = data.world_from_joint[f.parent_joint] * f.joint_from_frame;
-    jacobian_of(model, data, f.parent_joint, &world_from_frame, rf, out)
+    let e = Expressed::new(rf, &data.world_from_joint[f.parent_joint], &f.joint_from_frame);
+    jacobian_of(model, data, f.parent_joint, e, out)
 }
 
 /// The Jacobian (6 × nv) of joint `joint`'s frame in reference frame `rf`, written into `out`.
@@ -113,7 +163,12 @@ pub fn joint_jacobian(
 ) -> Result<(), DynamicsError> {
     check::joint(model, joint)?;
     let o = data.world_from_joint[joint];
-    jacobian_of(model, data, joint, &o, rf, out)
+    let e = match rf {
+        ReferenceFrame::World => Expressed::World,
+        ReferenceFrame::Local => Expressed::Local(o),
+        ReferenceFrame::LocalWorldAligned => Expressed::Aligned(o.translation),
+    };
+    jacobian_of(model, data, joint, e, out)
 }
 
 fn frame_motion(

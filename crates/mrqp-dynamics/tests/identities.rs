@@ -176,6 +176,44 @@ fn jacobians_map_v_to_frame_velocities() {
 }
 
 #[test]
+fn frame_jacobian_overwrites_every_entry_of_any_view() {
+    // `frame_jacobian` writes a column-major view column by column (each column once: expressed or zero) and
+    // any other view entry by entry: both give the same bits, and no entry of what was there before survives
+    // (the outputs start as NaN). Negative control: without the zero write for the columns that do not
+    // support the frame, the NaNs stay and the comparison fails.
+    let mut rng = SplitMix64::new(41);
+    for model in models() {
+        let mut data = Data::new(&model);
+        let s = random_state(&model, &mut rng);
+        compute_joint_jacobians(&model, &mut data, &s.q).unwrap();
+        let mut plain = Mat::<f64>::zeros(6, model.nv);
+        let mut strided = Mat::<f64>::zeros(model.nv, 6);
+        for f in 0..model.frames.len() {
+            for rf in [
+                ReferenceFrame::World,
+                ReferenceFrame::Local,
+                ReferenceFrame::LocalWorldAligned,
+            ] {
+                plain.fill(f64::NAN);
+                strided.fill(f64::NAN);
+                frame_jacobian(&model, &data, f, rf, plain.as_mut()).unwrap();
+                frame_jacobian(&model, &data, f, rf, strided.as_mut().transpose_mut()).unwrap();
+                for c in 0..model.nv {
+                    for r in 0..6 {
+                        let (a, b) = (plain[(r, c)], strided[(c, r)]);
+                        assert!(
+                            a.to_bits() == b.to_bits() && a.is_finite(),
+                            "{} frame {f} {rf:?} ({r}, {c}): {a} vs {b}",
+                            model.name
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
 fn frame_velocity_and_drift_match_finite_differences() {
     let mut rng = SplitMix64::new(5);
     let h = 1e-5;
