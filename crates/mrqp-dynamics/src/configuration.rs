@@ -6,7 +6,7 @@
 //! exponential `exp6([v; ω])` (velocity in the local frame), as Pinocchio. `difference` is the inverse:
 //! `integrate(q₀, difference(q₀, q₁)) = q₁`.
 
-use mrqp_spatial::{Motion, Quat, Se3, Vec3, exp6, log3, log6};
+use mrqp_spatial::{Mat3, Quat, Se3, Vec3, log3, log6};
 
 use crate::check;
 use crate::error::DynamicsError;
@@ -18,6 +18,24 @@ fn quat_exp(w: Vec3) -> Quat {
     let (s, c) = (0.5 * t).sin_cos();
     let k = if t < 1e-6 { 0.5 - t * t / 48.0 } else { s / t };
     Quat::new(w.x * k, w.y * k, w.z * k, c)
+}
+
+/// The left Jacobian of SO(3), `V(ω) = I + (1 - cos t)/t² [ω]× + (t - sin t)/t³ [ω]×²` (`t = |ω|`): the
+/// translation of the SE(3) exponential is `V(ω) v`. The same operations as `mrqp_spatial::exp6`'s, without
+/// the rotation `exp3(ω)` that `integrate` does not read (it takes the rotation from `quat_exp`).
+fn so3_left_jacobian(w: Vec3) -> Mat3 {
+    let t2 = w.norm_squared();
+    let t = t2.sqrt();
+    let (b, c) = if t < 1e-4 {
+        (
+            0.5 - t2 / 24.0 + t2 * t2 / 720.0,
+            1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0,
+        )
+    } else {
+        ((1.0 - t.cos()) / t2, (t - t.sin()) / (t2 * t))
+    };
+    let s = Mat3::skew(w);
+    Mat3::IDENTITY + s * b + (s * s) * c
 }
 
 fn check_out(what: &'static str, out: &[f64], n: usize) -> Result<(), DynamicsError> {
@@ -53,14 +71,22 @@ pub fn integrate(model: &Model, q: &[f64], v: &[f64], out: &mut [f64]) -> Result
     check::configuration(model, q)?;
     check::vector("v", v, model.nv)?;
     check_out("out", out, model.nq)?;
-    for j in 1..model.njoints {
-        let (iq, iv) = (model.idx_q[j], model.idx_v[j]);
-        let (qj, vj) = (&q[iq..iq + model.nqs[j]], &v[iv..iv + model.nvs[j]]);
-        let o = &mut out[iq..iq + model.nqs[j]];
-        match model.joints[j] {
-            JointType::Revolute(_) | JointType::Prismatic(_) => o[0] = qj[0] + vj[0],
+    // Each joint's slices as fixed-size chunks (one length check per slice instead of one per entry; the
+    // sizes are the joint type's, which the model's indices follow). The arithmetic is unchanged.
+    let joints = model.joints.iter().zip(model.idx_q.iter().zip(&model.idx_v));
+    for (jt, (&iq, &iv)) in joints.skip(1) {
+        match jt {
+            JointType::Revolute(_) | JointType::Prismatic(_) => {
+                if let (Some(o), Some(qj), Some(vj)) = (out.get_mut(iq), q.get(iq), v.get(iv)) {
+                    *o = qj + vj;
+                }
+            }
             JointType::RevoluteUnbounded(_) => {
-                let (s, c) = vj[0].sin_cos();
+                let (Some(o), Some(qj), Some(&vj)) = (chunk_mut::<2>(out, iq), chunk::<2>(q, iq), v.get(iv))
+                else {
+                    continue;
+                };
+                let (s, c) = vj.sin_cos();
                 let (c0, s0) = (qj[0], qj[1]);
                 let (c1, s1) = (c0 * c - s0 * s, s0 * c + c0 * s);
                 let n = (c1 * c1 + s1 * s1).sqrt();
@@ -68,21 +94,44 @@ pub fn integrate(model: &Model, q: &[f64], v: &[f64], out: &mut [f64]) -> Result
                 o[1] = s1 / n;
             }
             JointType::Spherical => {
+                let (Some(o), Some(qj), Some(vj)) =
+                    (chunk_mut::<4>(out, iq), chunk::<4>(q, iq), chunk::<3>(v, iv))
+                else {
+                    continue;
+                };
                 let q1 = (Quat::from_xyzw(qj) * quat_exp(Vec3::from_slice(vj))).normalized();
                 q1.write_xyzw(o);
             }
             JointType::FreeFlyer => {
+                let (Some(o), Some(qj), Some(vj)) =
+                    (chunk_mut::<7>(out, iq), chunk::<7>(q, iq), chunk::<6>(v, iv))
+                else {
+                    continue;
+                };
                 let q0 = Quat::from_xyzw(&qj[3..7]);
                 let m0 = Se3::new(q0.to_rotation(), Vec3::from_slice(&qj[0..3]));
-                let dm = exp6(&Motion::from_slice(vj));
-                let p1 = m0.act_point(dm.translation);
-                let q1 = (q0 * quat_exp(Vec3::from_slice(&vj[3..6]))).normalized();
+                let w = Vec3::from_slice(&vj[3..6]);
+                let dt = so3_left_jacobian(w) * Vec3::from_slice(&vj[0..3]);
+                let p1 = m0.act_point(dt);
+                let q1 = (q0 * quat_exp(w)).normalized();
                 p1.write_to(&mut o[0..3]);
                 q1.write_xyzw(&mut o[3..7]);
             }
         }
     }
     Ok(())
+}
+
+/// `x[i..i + N]` as an array (`None` past the end).
+#[inline(always)]
+fn chunk<const N: usize>(x: &[f64], i: usize) -> Option<&[f64; N]> {
+    x.get(i..).and_then(|s| s.first_chunk::<N>())
+}
+
+/// `x[i..i + N]` as a mutable array (`None` past the end).
+#[inline(always)]
+fn chunk_mut<const N: usize>(x: &mut [f64], i: usize) -> Option<&mut [f64; N]> {
+    x.get_mut(i..).and_then(|s| s.first_chunk_mut::<N>())
 }
 
 /// `out = q1 ⊖ q0` (nv): the velocity that takes `q0` to `q1` in unit time. `q0`, `q1`: nq.
@@ -194,4 +243,37 @@ pub fn random_configuration(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mrqp_spatial::{Motion, exp6};
+
+    #[test]
+    fn left_jacobian_gives_exp6s_translation_bit_for_bit() {
+        // `integrate` takes the free flyer's translation from `so3_left_jacobian`, the same operations as
+        // `exp6`'s. Checked on both branches (t below and above 1e-4). Negative control: with 1/6 changed
+        // to 1/5 in the Taylor branch, or `t - t.sin()` to `t + t.sin()`, this fails.
+        let cases = [
+            (Vec3::new(0.3, -1.2, 0.7), Vec3::new(1e-5, 2e-5, -3e-5)),
+            (Vec3::new(-0.4, 0.9, 2.0), Vec3::new(0.8, -0.5, 0.3)),
+            (Vec3::new(1.0, 0.0, -1.0), Vec3::new(-1.7, 2.2, 0.9)),
+            (Vec3::new(0.5, 0.5, 0.5), Vec3::ZERO),
+        ];
+        for (v, w) in cases {
+            let expect = exp6(&Motion::new(v, w)).translation;
+            let got = so3_left_jacobian(w) * v;
+            assert_eq!(got.to_array_bits(), expect.to_array_bits(), "v {v:?} w {w:?}");
+        }
+    }
+
+    trait Bits {
+        fn to_array_bits(self) -> [u64; 3];
+    }
+    impl Bits for Vec3 {
+        fn to_array_bits(self) -> [u64; 3] {
+            [self.x.to_bits(), self.y.to_bits(), self.z.to_bits()]
+        }
+    }
 }
