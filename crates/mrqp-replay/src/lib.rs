@@ -31,7 +31,16 @@
 //!
 //! **The page's JavaScript interface** (`window.mrqpReplay`, for tests and scripts): `ready` (a promise),
 //! `seek(t)`, `play()`, `pause()`, `setSpeed(x)`, `setView(name)`, `setRunVisible(i, on)`,
-//! `drawnPoses()`, `drawnArrows()`, `measureFps(seconds, mode)` (mode `full`, or the baselines `shadow-kept`, `empty`, `no-webgl`); see `web/replay.js`.
+//! `drawnPoses()`, `drawnArrows()`, `quality()`, `setQuality(mode)` (`auto`, `full`, `fast`),
+//! `measureFps(seconds, mode, opts)` (mode `full`, or the baselines `shadow-kept`, `empty`, `no-webgl`; opts
+//! the quality, a resolution scale, shadow-map size and detail, parts of the scene left out); see
+//! `web/replay.js`.
+//!
+//! **Drawing quality.** The page starts in `auto`: while frames take longer than the display's period it
+//! lowers the resolution (a smaller pixel ratio, the canvas stretched), then the shadow map, then the human's
+//! and the pole's tessellation, and raises them
+//! again when frames keep the display's rate; `full` and `fast` fix the best and the lowest level (side
+//! panel, or `#quality=full` in the address). `?antialias=0` makes the renderer without multisampling.
 
 mod assets;
 mod collision;

@@ -77,8 +77,13 @@ function lerp(ch, b) {
 
 THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
 const host = $('canvas-host');
-const renderer = new THREE.WebGLRenderer({ antialias: true });
-renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+// `?antialias=0` in the address makes the renderer without multisampling: a measurement of what MSAA costs
+// (a WebGL context's antialiasing is fixed when it is made, so it is not one of the quality levels below).
+const ANTIALIAS = new URLSearchParams(location.search).get('antialias') !== '0';
+const renderer = new THREE.WebGLRenderer({ antialias: ANTIALIAS });
+// The pixel ratio of full quality: the display's, at most 2 (a quality level multiplies it by its scale).
+const BASE_PIXEL_RATIO = Math.min(window.devicePixelRatio || 1, 2);
+renderer.setPixelRatio(BASE_PIXEL_RATIO);
 renderer.shadowMap.enabled = true;
 renderer.shadowMap.type = THREE.PCFShadowMap;
 host.appendChild(renderer.domElement);
@@ -123,7 +128,8 @@ function floorGrid(half, step) {
   }
   return g;
 }
-scene.add(floorGrid(6, 0.25));
+const grid = floorGrid(6, 0.25);
+scene.add(grid);
 
 // ---------------------------------------------------------------------------------------------------------
 // Models
@@ -277,6 +283,10 @@ async function urdfTemplate(model) {
 }
 
 const unitSphere = new THREE.SphereGeometry(1, 32, 20);
+// The coarse copies of the shapes' geometries (the 'low' detail of the quality levels: a 12 × 8 sphere has 168
+// triangles instead of 1 216), and the way back.
+const COARSE = new Map([[unitSphere, new THREE.SphereGeometry(1, 12, 8)]]);
+const FINE = new Map([[COARSE.get(unitSphere), unitSphere]]);
 function shapesTemplate(model, material) {
   const links = new Map(model.links.map((n) => [n, new THREE.Group()]));
   for (const s of model.shapes || []) {
@@ -287,7 +297,11 @@ function shapesTemplate(model, material) {
       m = new THREE.Mesh(unitSphere, material);
       m.scale.set(...s.size);
     } else {
-      m = new THREE.Mesh(new THREE.CylinderGeometry(s.size[0], s.size[0], s.size[1], 32), material);
+      const fine = new THREE.CylinderGeometry(s.size[0], s.size[0], s.size[1], 32);
+      const coarse = new THREE.CylinderGeometry(s.size[0], s.size[0], s.size[1], 12);
+      COARSE.set(fine, coarse);
+      FINE.set(coarse, fine);
+      m = new THREE.Mesh(fine, material);
     }
     m.position.set(...s.centre);
     m.quaternion.set(...s.rotation);
@@ -517,7 +531,7 @@ function placeRun(run, t) {
 // ---------------------------------------------------------------------------------------------------------
 // Time, camera, panel
 
-const state = { t: 0, playing: false, speed: 1, view: 'paper', dirty: true, lastWall: null };
+const state = { t: 0, playing: false, speed: 1, view: 'paper', dirty: true, lastWall: null, loop: false };
 let t0 = 0, t1 = 0;
 let mainRun = null;
 
@@ -804,15 +818,163 @@ function placeAll() {
   }
 }
 
+// ---------------------------------------------------------------------------------------------------------
+// Quality
+
+// The levels the page draws at, best first. `scale` multiplies the full pixel ratio: the canvas keeps its CSS
+// size and is drawn with scale² of its pixels, then stretched; `shadow` is the side (texels) of the sun's
+// shadow map, 0 for no shadows; `detail` 'low' draws the human's and the pole's shapes from coarse
+// geometries (a sixth of the triangles). 'full' is level 0, 'fast' the last level. Resolution goes first
+// (what a GPU's frame costs most), then the shadows (a second pass over the scene), then the triangles (what a
+// software renderer's frame costs most: ADR 0015's table).
+const LEVELS = [
+  { scale: 1, shadow: 2048, detail: 'high' },
+  { scale: 0.75, shadow: 2048, detail: 'high' },
+  { scale: 0.5, shadow: 2048, detail: 'high' },
+  { scale: 0.5, shadow: 1024, detail: 'high' },
+  { scale: 0.5, shadow: 0, detail: 'high' },
+  { scale: 0.5, shadow: 0, detail: 'low' },
+  { scale: 0.35, shadow: 0, detail: 'low' },
+];
+// 'auto': over windows of at least 1 s (and 2 frames) of frames drawn one after the other, the mean interval
+// between frames is compared with the display's period (the shortest interval between two animation frames
+// seen, at least 4 ms): above 1.2 periods the level steps down (two levels above 3 periods); at most 1.1
+// periods for `upWait` ms, it steps up one level. A level stepped up to and found slow within 3 s waits twice
+// as long (at most 60 s) before it is tried again.
+const AUTO = { window_ms: 1000, slow: 1.2, fast: 1.1, jump: 3, up_wait_ms: 2000, up_wait_max_ms: 60000, retry_ms: 3000 };
+const quality = {
+  mode: 'auto', level: 0, changes: 0, period: 1000 / 60, fps: NaN,
+  prevNow: null, prevDrew: false, winStart: null, winFrames: 0, fastSince: null, skip: 0,
+  upWait: LEVELS.map(() => AUTO.up_wait_ms), lastUp: { level: -1, at: -Infinity },
+};
+
+let detail = 'high';
+function applyLevel({ scale, shadow, detail: d = 'high' }) {
+  if (d !== detail) {
+    const swap = d === 'low' ? COARSE : FINE;
+    scene.traverse((o) => { if (o.isMesh && swap.has(o.geometry)) o.geometry = swap.get(o.geometry); });
+    detail = d;
+  }
+  const pr = BASE_PIXEL_RATIO * scale;
+  if (renderer.getPixelRatio() !== pr) renderer.setPixelRatio(pr);
+  sun.castShadow = shadow > 0;
+  if (shadow > 0 && sun.shadow.mapSize.x !== shadow) {
+    sun.shadow.mapSize.set(shadow, shadow);
+    // Made again at the new size by the next render.
+    if (sun.shadow.map) { sun.shadow.map.dispose(); sun.shadow.map = null; }
+  }
+  state.dirty = true;
+}
+function setLevel(i) {
+  const q = quality;
+  const k = Math.max(0, Math.min(LEVELS.length - 1, i));
+  if (k !== q.level) q.changes++;
+  q.level = k;
+  applyLevel(LEVELS[k]);
+  // The two frames after a change (programs compiled again, a new shadow map) are not measured.
+  q.winStart = null;
+  q.skip = 2;
+  q.fastSince = null;
+  showQuality();
+}
+// 'auto', 'full' or 'fast'.
+function setQuality(mode) {
+  if (!['auto', 'full', 'fast'].includes(mode)) throw new Error(`unknown quality ${mode}; one of auto, full, fast`);
+  quality.mode = mode;
+  if (quality.select) quality.select.value = mode;
+  quality.upWait = LEVELS.map(() => AUTO.up_wait_ms);
+  quality.lastUp = { level: -1, at: -Infinity };
+  setLevel(mode === 'fast' ? LEVELS.length - 1 : 0);
+}
+function levelText() {
+  const L = LEVELS[quality.level];
+  const res = L.scale === 1 ? 'full resolution' : `${Math.round(L.scale * 100)} % resolution`;
+  return `${res}, ${L.shadow > 0 ? `shadows ${L.shadow}²` : 'no shadows'}${L.detail === 'low' ? ', coarse human' : ''}`;
+}
+function showQuality() {
+  const st = $('quality-state');
+  if (st) st.textContent = levelText() + (Number.isFinite(quality.fps) ? ` · ${quality.fps.toFixed(0)} frames/s` : '');
+  const badge = $('quality-badge');
+  if (badge) {
+    badge.hidden = quality.level === 0;
+    badge.textContent = `reduced quality: ${levelText()}`;
+  }
+}
+
+// Called once per animation frame: `now` its time (ms), `drew` whether the page drew in it.
+function qualityTick(now, drew) {
+  const q = quality;
+  if (q.prevNow !== null && now - q.prevNow >= 4) q.period = Math.min(q.period, now - q.prevNow);
+  // A gap of over 5 s (a hidden tab, a debugger) is no frame time.
+  const consecutive = drew && q.prevDrew && now - q.prevNow < 5000;
+  q.prevNow = now;
+  q.prevDrew = drew;
+  if (q.skip > 0) { q.skip--; q.winStart = null; return; }
+  if (!consecutive || q.winStart === null) {
+    q.winStart = drew ? now : null;
+    q.winFrames = 0;
+    return;
+  }
+  q.winFrames++;
+  const span = now - q.winStart;
+  if (span < AUTO.window_ms || q.winFrames < 2) return;
+  const mean = span / q.winFrames;
+  q.fps = 1000 / mean;
+  q.winStart = now;
+  q.winFrames = 0;
+  if (q.mode === 'auto') {
+    if (mean > AUTO.slow * q.period) {
+      q.fastSince = null;
+      if (q.lastUp.level === q.level && now - q.lastUp.at < AUTO.retry_ms) {
+        q.upWait[q.level] = Math.min(AUTO.up_wait_max_ms, 2 * q.upWait[q.level]);
+      }
+      if (q.level < LEVELS.length - 1) { setLevel(q.level + (mean > AUTO.jump * q.period ? 2 : 1)); return; }
+    } else if (mean <= AUTO.fast * q.period) {
+      if (q.fastSince === null) q.fastSince = now - span;
+      if (q.level > 0 && now - q.fastSince >= q.upWait[q.level - 1]) {
+        q.lastUp = { level: q.level - 1, at: now };
+        setLevel(q.level - 1);
+        return;
+      }
+    } else {
+      q.fastSince = null;
+    }
+  }
+  showQuality();
+}
+
 // Time spent per drawn frame (ms): placing the objects and the panel, and submitting the 3D render.
 const timing = { frames: 0, update: 0, render: 0 };
 // The frame-rate baselines of `measureFps`: 'full' (the page as shown), 'shadow-kept' (the shadow map not
-// redrawn: the 2048² depth pass left out, the main pass drawn), 'empty' (the 3D scene hidden: the canvas
+// redrawn: the depth pass left out, the main pass drawn), 'empty' (the 3D scene hidden: the canvas
 // cleared and presented, the script run) and 'no-webgl' (the script run, nothing drawn to the canvas).
 let drawMode = 'full';
+// Measurement only: parts of the scene left out ('robot': the URDF entities, 'human': the human and its
+// ghost, 'rest': floor, grid, pole, arrows, supports, CoM markers), and a busy wait added to each frame (ms).
+const hidden = new Set();
+let frameDelayMs = 0;
+function hideParts() {
+  const rest = !hidden.has('rest');
+  floor.visible = rest;
+  grid.visible = rest;
+  for (const run of runs) {
+    for (const e of run.entities) {
+      const look = (meta.models.find((m) => m.name === e.meta.model) || {}).look;
+      const part = look === 'urdf' ? 'robot' : look === 'human' ? 'human' : 'rest';
+      if (hidden.has(part)) for (const g of e.groups) g.visible = false;
+      if (e.com && !rest) e.com.group.visible = false;
+    }
+    if (!rest) {
+      for (const { arrow } of run.arrows) arrow.group.visible = false;
+      run.supports.visible = false;
+    }
+  }
+}
 function render() {
+  if (frameDelayMs > 0) { const end = performance.now() + frameDelayMs; while (performance.now() < end); }
   const a = performance.now();
   placeAll();
+  if (hidden.size) hideParts();
   updateHud();
   drawPlots();
   const b = performance.now();
@@ -839,14 +1001,19 @@ function loop(now) {
   if (state.playing) {
     if (state.lastWall !== null) {
       state.t += ((now - state.lastWall) / 1000) * state.speed;
-      if (state.t >= t1) { state.t = t1; state.playing = false; }
+      if (state.t >= t1) {
+        if (state.loop) state.t = t0 + ((state.t - t1) % Math.max(1e-9, t1 - t0));
+        else { state.t = t1; state.playing = false; }
+      }
     }
     state.lastWall = now;
     state.dirty = true;
   } else {
     state.lastWall = null;
   }
-  if (state.dirty) { render(); frameCount++; }
+  const drew = state.dirty;
+  if (drew) { render(); frameCount++; }
+  qualityTick(now, drew);
 }
 
 function clampT(t) { return Math.min(t1, Math.max(t0, Number(t))); }
@@ -868,6 +1035,9 @@ function wireControls() {
   $('speed').addEventListener('change', (e) => { state.speed = Number(e.target.value); });
   for (const b of document.querySelectorAll('#views button')) b.addEventListener('click', () => setView(b.dataset.view));
   controls.addEventListener('change', () => { state.dirty = true; });
+  quality.select = $('quality');
+  if (quality.select) quality.select.addEventListener('change', (e) => { setQuality(e.target.value); });
+  showQuality();
   window.addEventListener('keydown', (e) => {
     if (e.target && (e.target.tagName === 'INPUT' || e.target.tagName === 'SELECT')) return;
     if (e.code === 'Space') { e.preventDefault(); state.playing ? pause() : play(); }
@@ -877,9 +1047,10 @@ function wireControls() {
   new ResizeObserver(resize).observe(host);
 }
 
-// Options in the address's fragment: #t=2.5&view=side&runs=0,2&play=1&speed=0.5
+// Options in the address's fragment: #t=2.5&view=side&runs=0,2&play=1&speed=0.5&quality=full
 function readHash() {
   const h = new URLSearchParams(location.hash.slice(1));
+  if (h.has('quality')) setQuality(h.get('quality'));
   if (h.has('view')) setView(h.get('view'));
   if (h.has('runs')) {
     const on = new Set(h.get('runs').split(',').map(Number));
@@ -900,6 +1071,18 @@ function setLayer(k, on) {
   if (layerBoxes[k]) layerBoxes[k].checked = on;
   if (k === 'collision') for (const r of runs) for (const e of r.entities) for (const c of e.collision) c.mesh.visible = on;
   state.dirty = true;
+}
+
+function qualityState() {
+  const L = LEVELS[quality.level];
+  const cv = renderer.domElement;
+  return {
+    quality: quality.mode, level: quality.level, scale: renderer.getPixelRatio() / BASE_PIXEL_RATIO,
+    shadow: sun.castShadow ? sun.shadow.mapSize.x : 0, detail, levels: LEVELS.length,
+    level_scale: L.scale, level_shadow: L.shadow, level_detail: L.detail,
+    pixel_ratio: renderer.getPixelRatio(), canvas: [cv.width, cv.height], css: [cv.clientWidth, cv.clientHeight],
+    antialias: ANTIALIAS, period_ms: quality.period, measured_fps: quality.fps,
+  };
 }
 
 function poseOf(obj) {
@@ -986,17 +1169,48 @@ Object.assign(api, {
       return [m.contact, { visible: arrow.group.visible, start: arrow.group.position.toArray(), force: f.toArray(), m_per_n: k }];
     })),
   })),
-  // Plays for `seconds` of wall time: the frames drawn per second and the mean time (ms) a frame spends in
-  // this script (placing objects, the panel) and in submitting the 3D render. `mode`: 'full' (the page as
-  // shown), or a baseline of the same browser in the same run: 'shadow-kept' (the shadow map not redrawn),
-  // 'empty' (the 3D scene hidden: the canvas only cleared and presented) or 'no-webgl' (nothing drawn to the
-  // canvas); the script's work is the same in all.
-  measureFps: async (seconds = 2, mode = 'full') => {
+  // The drawing quality: mode ('auto', 'full', 'fast'), level (0: full; `levels` of them), its resolution
+  // scale, shadow-map side (texels, 0: none) and shapes' detail ('high', 'low'), the renderer's pixel ratio,
+  // the canvas's drawing buffer and CSS size (px), whether it multisamples, the display period seen (ms) and
+  // the last measured rate (frames/s).
+  quality: () => qualityState(),
+  // Sets the quality mode ('auto', 'full', 'fast'), draws, and returns the state.
+  setQuality: (mode) => { setQuality(mode); render(); return qualityState(); },
+  // Plays for `seconds` of wall time (looping at the end): the frames drawn per second and the mean time (ms)
+  // a frame spends in this script (placing objects, the panel) and in submitting the 3D render. `mode`: 'full'
+  // (the page as shown), or a baseline of the same browser in the same run: 'shadow-kept' (the shadow map not
+  // redrawn), 'empty' (the 3D scene hidden: the canvas only cleared and presented) or 'no-webgl' (nothing
+  // drawn to the canvas); the script's work is the same in all. `opts`: `quality` ('full' unless given:
+  // 'auto', 'fast'), `settle_s` (seconds played before the measurement, for 'auto' to settle), `scale`,
+  // `shadow` and `detail` (a level of its own: resolution scale, shadow-map side in texels, 0 none, 'high' or
+  // 'low'), `start_level` (auto's
+  // first level), `hide` (parts left out: 'robot', 'human', 'rest'), `delay_ms` (a busy wait added to each
+  // frame). The quality and its level are as before afterwards.
+  measureFps: async (seconds = 2, mode = 'full', opts = {}) => {
     if (!['full', 'shadow-kept', 'empty', 'no-webgl'].includes(mode)) throw new Error(`measureFps: unknown mode ${mode}`);
-    drawMode = mode;
+    const parts = opts.hide || [];
+    for (const p of parts) if (!['robot', 'human', 'rest'].includes(p)) throw new Error(`measureFps: unknown part ${p}`);
+    const before = { mode: quality.mode, level: quality.level };
     const wasPlaying = state.playing;
+    if (opts.scale !== undefined || opts.shadow !== undefined || opts.detail !== undefined) {
+      setQuality('full');
+      quality.mode = 'fixed';
+      applyLevel({
+        scale: opts.scale === undefined ? 1 : Number(opts.scale),
+        shadow: opts.shadow === undefined ? 2048 : Number(opts.shadow),
+        detail: opts.detail === 'low' ? 'low' : 'high',
+      });
+    } else {
+      setQuality(opts.quality || 'full');
+      if (opts.start_level !== undefined) setLevel(Number(opts.start_level));
+    }
+    drawMode = mode;
+    for (const p of parts) hidden.add(p);
+    frameDelayMs = Number(opts.delay_ms) || 0;
+    state.loop = true;
     state.t = t0; play();
-    const start = performance.now(), c0 = frameCount;
+    if (opts.settle_s > 0) await new Promise((r) => setTimeout(r, opts.settle_s * 1000));
+    const start = performance.now(), c0 = frameCount, changes0 = quality.changes;
     const t0s = { ...timing };
     await new Promise((r) => setTimeout(r, seconds * 1000));
     const n = Math.max(1, timing.frames - t0s.frames);
@@ -1007,9 +1221,21 @@ Object.assign(api, {
       triangles: renderer.info.render.triangles,
       draw_calls: renderer.info.render.calls,
       mode,
+      hide: parts,
+      delay_ms: frameDelayMs,
+      // The quality drawn at the end of the measurement, and how often auto changed it during it.
+      ...qualityState(),
+      level_changes: quality.changes - changes0,
     };
     drawMode = 'full';
+    hidden.clear();
+    frameDelayMs = 0;
+    state.loop = false;
     if (!wasPlaying) pause();
+    quality.mode = before.mode;
+    setLevel(before.level);
+    if (quality.select) quality.select.value = quality.mode;
+    render();
     return out;
   },
 });
