@@ -48,6 +48,30 @@ const VIEWPORT: (u32, u32) = (1400, 860);
 /// check's 1400 × 860 on each side).
 const FPS_VIEWPORTS: [(u32, u32); 2] = [(700, 430), (350, 215)];
 
+/// What costs the frames: the page's frame rate at the check's viewport with one thing changed each
+/// (`measureFps`'s options): the resolution scale, the shadow map's side (0: no shadows), the shapes'
+/// coarse geometry, parts of the scene left out.
+const FPS_COSTS: [(&str, &str); 11] = [
+    ("scale 0.75", "{scale: 0.75}"),
+    ("scale 0.5", "{scale: 0.5}"),
+    ("scale 0.25", "{scale: 0.25}"),
+    ("shadow map 1024", "{shadow: 1024}"),
+    ("no shadows", "{shadow: 0}"),
+    ("coarse human", "{detail: 'low'}"),
+    (
+        "scale 0.35, no shadows, coarse human",
+        "{scale: 0.35, shadow: 0, detail: 'low'}",
+    ),
+    ("no robot", "{hide: ['robot']}"),
+    ("no human", "{hide: ['human']}"),
+    ("no floor, pole, arrows, markers", "{hide: ['rest']}"),
+    ("robot only", "{hide: ['human', 'rest']}"),
+];
+
+/// Seconds the page plays with auto quality before its frame rate is measured (its first windows step
+/// down from full quality; then it tries the level above now and then).
+const AUTO_SETTLE_S: f64 = 12.0;
+
 /// Options of the check.
 #[derive(Clone, Debug)]
 pub struct Options {
@@ -93,6 +117,18 @@ pub struct Report {
     /// The same browser's frame rate in the same run with the shadow map not redrawn (`shadow-kept`), the 3D
     /// scene hidden (`empty`) and nothing drawn to the canvas (`no-webgl`), frames/s.
     pub fps_baselines: Vec<(String, f64)>,
+    /// The frame rate with one thing changed each ([`FPS_COSTS`]), frames/s.
+    pub fps_costs: Vec<(String, f64)>,
+    /// The frame rate without multisampling (the page reloaded with `?antialias=0`), frames/s.
+    pub fps_no_msaa: f64,
+    /// The frame rate with auto quality, after [`AUTO_SETTLE_S`] of playing, frames/s.
+    pub fps_auto: f64,
+    /// The resolution scale auto quality drew at at the end of its measurement (1: full).
+    pub auto_scale: f64,
+    /// The shadow map's side (texels) auto quality drew with at the end (0: no shadows).
+    pub auto_shadow: f64,
+    /// How often auto quality changed its level during its measurement.
+    pub auto_level_changes: u64,
     /// Largest position error of a drawn link (m), rotation error (rad), force error (N).
     pub max_position_error_m: f64,
     /// Largest rotation error (rad).
@@ -111,6 +147,35 @@ pub struct Report {
     pub page_bytes: u64,
     /// Wall time of the whole check (s).
     pub wall_s: f64,
+}
+
+/// `None` when the page's quality state (`mrqpReplay.quality()`) is full quality: level 0, resolution scale
+/// 1, the full shadow map (2048 texels), the shapes' fine geometry, and a drawing buffer of the canvas's CSS
+/// size (px) times the pixel ratio (within a pixel); else what differs, in words. Screenshots are taken at
+/// full quality only.
+pub fn not_full_quality(q: &Value) -> Option<String> {
+    let num = |k: &str| q[k].as_f64().unwrap_or(f64::NAN);
+    let pair = |k: &str| {
+        let v = as_f64s(&q[k]).unwrap_or_default();
+        (
+            v.first().copied().unwrap_or(f64::NAN),
+            v.get(1).copied().unwrap_or(f64::NAN),
+        )
+    };
+    let (cw, ch) = pair("canvas");
+    let (sw, sh) = pair("css");
+    let pr = num("pixel_ratio");
+    let buffer_ok = (cw - (sw * pr).floor()).abs() <= 1.0 && (ch - (sh * pr).floor()).abs() <= 1.0;
+    let fine = q["detail"] == "high";
+    if num("level") == 0.0 && num("scale") == 1.0 && num("shadow") == 2048.0 && fine && buffer_ok {
+        None
+    } else {
+        Some(format!(
+            "the page is not at full quality: level {}, resolution scale {}, shadow map {}, detail {}, \
+             drawing buffer {cw} x {ch} px for a canvas of {sw} x {sh} px at pixel ratio {pr}",
+            q["level"], q["scale"], q["shadow"], q["detail"]
+        ))
+    }
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -319,6 +384,13 @@ impl Browser {
         let t = self.timeout;
         self.wait_for(|v| v["method"] == "Page.loadEventFired", "page load", t)?;
         Ok(())
+    }
+
+    /// Sets the page to full quality (`mrqpReplay.setQuality('full')`) and returns a failure, in words, when
+    /// it does not then draw at it ([`not_full_quality`]).
+    fn full_quality(&mut self) -> Result<Option<String>> {
+        let q = self.eval_json("mrqpReplay.setQuality('full')")?;
+        Ok(not_full_quality(&q))
     }
 
     fn screenshot(&mut self) -> Result<Vec<u8>> {
@@ -1174,6 +1246,10 @@ pub fn check(opts: &Options) -> Result<Report> {
         );
     }
     report.load_s = start.elapsed().as_secs_f64();
+    // The page starts in auto quality; the check looks at it at full quality.
+    if let Some(f) = b.full_quality()? {
+        report.failures.push(f);
+    }
 
     // The times: the grasp, the human's largest lean (smallest CoM margin), the end, and three between.
     let times = as_f64s(&b.eval_json("mrqpReplay.frameTimes(0)")?).unwrap_or_default();
@@ -1230,6 +1306,9 @@ pub fn check(opts: &Options) -> Result<Report> {
     let rect = (r[0] as u32, r[1] as u32, r[2] as u32, r[3] as u32);
     b.eval("mrqpReplay.setView('paper')")?;
     for (name, t) in [("grasp", snap(grasp)), ("lean", snap(lean)), ("end", t1)] {
+        if let Some(f) = b.full_quality()? {
+            report.failures.push(format!("screenshot at the {name}: {f}"));
+        }
         b.eval(&format!("mrqpReplay.seek({t})"))?;
         let png = b.screenshot()?;
         let path = out.join(format!("replay-{name}.png"));
@@ -1255,6 +1334,9 @@ pub fn check(opts: &Options) -> Result<Report> {
         > 0
     {
         let t = snap(lean);
+        if let Some(f) = b.full_quality()? {
+            report.failures.push(format!("collision screenshot: {f}"));
+        }
         b.eval(&format!(
             "mrqpReplay.setLayer('collision', true); mrqpReplay.seek({t})"
         ))?;
@@ -1267,6 +1349,9 @@ pub fn check(opts: &Options) -> Result<Report> {
     let mut fps = Value::Null;
     let mut fps_by_viewport = Vec::new();
     let mut fps_baselines = Vec::new();
+    let mut fps_costs = Vec::new();
+    let mut fps_auto = Value::Null;
+    let mut fps_no_msaa = Value::Null;
     if opts.fps_seconds > 0.0 {
         fps = b.eval_json(&format!("mrqpReplay.measureFps({})", opts.fps_seconds))?;
         report.fps = fps["fps"].as_f64().unwrap_or(f64::NAN);
@@ -1299,6 +1384,32 @@ pub fn check(opts: &Options) -> Result<Report> {
                 .push((mode.to_string(), m["fps"].as_f64().unwrap_or(f64::NAN)));
             fps_baselines.push(m);
         }
+        for (label, o) in FPS_COSTS {
+            let mut m = b.eval_json(&format!(
+                "mrqpReplay.measureFps({}, 'full', {o})",
+                opts.fps_seconds
+            ))?;
+            report
+                .fps_costs
+                .push((label.to_string(), m["fps"].as_f64().unwrap_or(f64::NAN)));
+            m["label"] = json!(label);
+            fps_costs.push(m);
+        }
+        // Auto quality, as a user gets the page, once it has settled.
+        fps_auto = b.eval_json(&format!(
+            "mrqpReplay.measureFps({}, 'full', {{quality: 'auto', settle_s: {AUTO_SETTLE_S}}})",
+            opts.fps_seconds
+        ))?;
+        report.fps_auto = fps_auto["fps"].as_f64().unwrap_or(f64::NAN);
+        report.auto_scale = fps_auto["scale"].as_f64().unwrap_or(f64::NAN);
+        report.auto_shadow = fps_auto["shadow"].as_f64().unwrap_or(f64::NAN);
+        report.auto_level_changes = fps_auto["level_changes"].as_u64().unwrap_or(0);
+        // Multisampling is fixed when a WebGL context is made: the same page reloaded without it, in a tab
+        // of its own.
+        b.open(&format!("{url}?antialias=0"), VIEWPORT.0, VIEWPORT.1)?;
+        b.eval("mrqpReplay.ready.then(() => true)")?;
+        fps_no_msaa = b.eval_json(&format!("mrqpReplay.measureFps({})", opts.fps_seconds))?;
+        report.fps_no_msaa = fps_no_msaa["fps"].as_f64().unwrap_or(f64::NAN);
     }
     let (errors, warnings) = b.console();
     for e in errors {
@@ -1317,6 +1428,9 @@ pub fn check(opts: &Options) -> Result<Report> {
         "playback_headless_software_gl": fps,
         "playback_headless_software_gl_by_viewport": fps_by_viewport,
         "playback_headless_software_gl_baselines": fps_baselines,
+        "playback_headless_software_gl_costs": fps_costs,
+        "playback_headless_software_gl_no_msaa": fps_no_msaa,
+        "playback_headless_software_gl_auto_quality": fps_auto,
         "poses_checked": report.poses_checked,
         "collision_checked": report.collision_checked,
         "meshes_checked": report.meshes_checked,
@@ -1340,8 +1454,8 @@ pub fn run(opts: &Options) -> Result<()> {
         "replay-check {}: {} poses and {} collision meshes compared (worst {:.1e} m, {:.1e} rad, forces {:.1e} N); \
          ready in {:.1} s; \
          {:.1} frames/s (headless, software rendering; {:.2} ms a frame in the page's script; same browser \
-         {}); page {:.2} MB; \
-         {} console warnings; {:.1} s",
+         {}); with auto quality {:.1} frames/s at resolution scale {:.2}, {} ({} level changes while \
+         measured); without MSAA {:.1} frames/s; page {:.2} MB; {} console warnings; {:.1} s",
         opts.dir.display(),
         r.poses_checked,
         r.collision_checked,
@@ -1356,9 +1470,26 @@ pub fn run(opts: &Options) -> Result<()> {
             .map(|(m, f)| format!("{m} {f:.1} frames/s"))
             .collect::<Vec<_>>()
             .join(", "),
+        r.fps_auto,
+        r.auto_scale,
+        if r.auto_shadow > 0.0 {
+            format!("shadow map {}", r.auto_shadow)
+        } else {
+            "no shadows".to_string()
+        },
+        r.auto_level_changes,
+        r.fps_no_msaa,
         r.page_bytes as f64 / 1e6,
         r.warnings.len(),
         r.wall_s
+    );
+    println!(
+        "  frames/s with one thing changed: {}",
+        r.fps_costs
+            .iter()
+            .map(|(m, f)| format!("{m} {f:.1}"))
+            .collect::<Vec<_>>()
+            .join(", ")
     );
     for s in &r.screenshots {
         println!("  screenshot {}", s.display());
@@ -1577,6 +1708,113 @@ mod tests {
                     .all(|f| f.contains("collision shape") && f.contains("right_palm")),
             "{:#?}",
             r.failures
+        );
+    }
+
+    #[test]
+    fn full_quality_is_told_from_a_reduced_one() {
+        let full = json!({"level": 0, "scale": 1.0, "shadow": 2048, "detail": "high", "pixel_ratio": 1.0,
+            "canvas": [1060, 790], "css": [1060, 790]});
+        assert_eq!(not_full_quality(&full), None);
+        // Negative controls: each way of drawing below full quality is told.
+        for (k, v) in [
+            ("level", json!(1)),
+            ("scale", json!(0.5)),
+            ("shadow", json!(0)),
+            ("shadow", json!(1024)),
+            ("detail", json!("low")),
+            ("canvas", json!([530, 395])),
+        ] {
+            let mut q = full.clone();
+            q[k] = v;
+            assert!(not_full_quality(&q).is_some(), "{q}");
+        }
+    }
+
+    /// Auto quality in the real page. The frames are the 3D scene hidden (`empty`, the display's rate in
+    /// this browser whatever the machine) with or without a busy wait, so that slow and fast frames do not
+    /// depend on the software rasteriser's speed. What breaking it shows: an auto quality that never steps
+    /// down (or steps down on fast frames, or never steps back up) fails the first three asserts; a
+    /// `setQuality('full')` that leaves the drawing buffer small, or the shadows off, fails the last ones.
+    #[test]
+    #[ignore = "needs Chromium and `cargo xtask models` (three.js); CI runs it: cargo test -p xtask -- --ignored"]
+    fn auto_quality_steps_down_on_slow_frames_and_full_quality_is_restored_for_screenshots() {
+        let dir = tempfile::tempdir().unwrap();
+        let run = dir.path().join("run");
+        run_scenario(&options(1.0), &run).unwrap();
+        let mut b = Browser::launch(&find_chromium(None).unwrap(), Duration::from_secs(120)).unwrap();
+        let url = format!("file://{}", run.join("replay.html").display());
+        b.open(&url, VIEWPORT.0, VIEWPORT.1).unwrap();
+        b.eval("mrqpReplay.ready.then(() => true)").unwrap();
+        let q = b.eval_json("mrqpReplay.quality()").unwrap();
+        assert_eq!(q["quality"], "auto", "{q}");
+        // Fast frames: auto stays at full quality.
+        let m = b
+            .eval_json("mrqpReplay.measureFps(3, 'empty', {quality: 'auto'})")
+            .unwrap();
+        assert_eq!(
+            (m["level"].as_u64(), m["level_changes"].as_u64()),
+            (Some(0), Some(0)),
+            "{m}"
+        );
+        // Slow frames (a 50 ms busy wait in each, three display periods): auto steps down.
+        let m = b
+            .eval_json("mrqpReplay.measureFps(1, 'empty', {quality: 'auto', delay_ms: 50, settle_s: 4})")
+            .unwrap();
+        assert!(
+            m["level"].as_u64().unwrap() > 0 && m["scale"].as_f64().unwrap() < 1.0,
+            "{m}"
+        );
+        // Fast frames again from the lowest level: it steps back up.
+        let lowest = m["levels"].as_u64().unwrap() - 1;
+        let m = b
+            .eval_json(&format!(
+                "mrqpReplay.measureFps(1, 'empty', {{quality: 'auto', start_level: {lowest}, settle_s: 8}})"
+            ))
+            .unwrap();
+        assert!(m["level"].as_u64().unwrap() < lowest, "{m}");
+        // Afterwards the page is back in the mode it had (auto), at the level it had.
+        let q = b.eval_json("mrqpReplay.quality()").unwrap();
+        assert_eq!(
+            (q["quality"].as_str(), q["level"].as_u64()),
+            (Some("auto"), Some(0)),
+            "{q}"
+        );
+        // Reduced quality is told; the check's `full_quality` restores it before a screenshot.
+        let q = b.eval_json("mrqpReplay.setQuality('fast')").unwrap();
+        assert!(not_full_quality(&q).is_some(), "{q}");
+        assert_eq!(
+            (q["shadow"].as_u64(), q["detail"].as_str()),
+            (Some(0), Some("low")),
+            "{q}"
+        );
+        assert_eq!(b.full_quality().unwrap(), None);
+        let q = b.eval_json("mrqpReplay.quality()").unwrap();
+        assert_eq!(
+            (
+                q["canvas"][0].as_f64(),
+                q["shadow"].as_u64(),
+                q["detail"].as_str()
+            ),
+            (q["css"][0].as_f64(), Some(2048), Some("high")),
+            "{q}"
+        );
+        let rect = b
+            .eval_json("(() => { const r = document.getElementById('view').getBoundingClientRect(); return [r.x, r.y, r.width, r.height]; })()")
+            .unwrap();
+        let r = as_f64s(&rect).unwrap();
+        b.eval("mrqpReplay.seek(mrqpReplay.t1)").unwrap();
+        let png = b.screenshot().unwrap();
+        let (share, colours, _) =
+            pixel_stats(&png, (r[0] as u32, r[1] as u32, r[2] as u32, r[3] as u32)).unwrap();
+        assert!(share > 0.02 && colours >= 64, "{share} {colours}");
+        let badge = b
+            .eval_json("document.getElementById('quality-badge').hidden")
+            .unwrap();
+        assert_eq!(
+            badge,
+            json!(true),
+            "the reduced-quality badge shows at full quality"
         );
     }
 
