@@ -38,9 +38,9 @@
 //!
 //! **Drawing quality.** The page starts in `auto`: while frames take longer than the display's period it
 //! lowers the resolution (a smaller pixel ratio, the canvas stretched), then the shadow map, then the human's
-//! and the pole's tessellation, and raises them
-//! again when frames keep the display's rate; `full` and `fast` fix the best and the lowest level (side
-//! panel, or `#quality=full` in the address). `?antialias=0` makes the renderer without multisampling.
+//! and the pole's tessellation, and raises them again when frames keep the display's rate; `full` and `fast`
+//! fix the best and the lowest level (side panel, or `#quality=full` in the address). `?antialias=0` makes
+//! the renderer without multisampling.
 
 mod assets;
 mod collision;
