@@ -6,7 +6,7 @@
 //! `v_f = J_f v`, in the [`ReferenceFrame`] asked for.
 
 use faer::MatMut;
-use mrqp_spatial::{Motion, Se3, Vec3};
+use mrqp_spatial::{Motion, Se3};
 
 use crate::check;
 use crate::data::Data;
@@ -47,47 +47,17 @@ pub(crate) fn write_world_columns(model: &Model, data: &mut Data, i: usize, o: &
     }
 }
 
-/// What a reference frame needs of the frame's placement: nothing (WORLD), the whole placement (LOCAL) or
-/// its origin in world coordinates (LOCAL_WORLD_ALIGNED).
-#[derive(Clone, Copy)]
-enum Expressed {
-    World,
-    Local(Se3),
-    Aligned(Vec3),
-}
-
-impl Expressed {
-    /// `world_from_frame` (joint `joint`'s placement times `joint_from_frame`), computed as far as `rf` needs.
-    #[inline(always)]
-    fn new(rf: ReferenceFrame, world_from_joint: &Se3, joint_from_frame: &Se3) -> Expressed {
-        match rf {
-            ReferenceFrame::World => Expressed::World,
-            ReferenceFrame::Local => Expressed::Local(*world_from_joint * *joint_from_frame),
-            // The translation of `world_from_joint * joint_from_frame`, the same operations without the
-            // rotation product.
-            ReferenceFrame::LocalWorldAligned => Expressed::Aligned(
-                world_from_joint.rotation * joint_from_frame.translation + world_from_joint.translation,
-            ),
-        }
-    }
-
-    /// A world column (world axes, world origin) in this frame.
-    #[inline(always)]
-    fn column(&self, col: &[f64; 6]) -> [f64; 6] {
-        match self {
-            Expressed::World => *col,
-            Expressed::Local(x) => x.act_inv_motion(&Motion::from_slice(col)).to_array(),
-            Expressed::Aligned(p) => Motion::from_slice(col).at_point(*p).to_array(),
-        }
-    }
-}
-
-fn jacobian_of(
+/// Writes the Jacobian (6 × nv) of a frame on the body of joint `joint` into `out`: for each column of a joint
+/// supporting `joint`, `column` of the world column (world axes, world origin), every other column zero.
+/// Generic over `column` so that each reference frame gets its own loop (no per-column branch on the frame,
+/// the placement kept in registers).
+#[inline(always)]
+fn jacobian_of<F: Fn(&[f64; 6]) -> [f64; 6]>(
     model: &Model,
     data: &Data,
     joint: JointId,
-    e: Expressed,
     mut out: MatMut<'_, f64>,
+    column: F,
 ) -> Result<(), DynamicsError> {
     if out.nrows() != 6 || out.ncols() != model.nv {
         return Err(DynamicsError::WrongLength {
@@ -103,29 +73,29 @@ fn jacobian_of(
         Some(model.idx_v[joint] + model.nvs[joint] - 1)
     };
     let (world, _) = data.jacobian_world.as_chunks::<6>();
-    if out.row_stride() == 1 {
-        if let Some(out) = out.as_mut().try_as_col_major_mut() {
-            // Each column written once, from the last: the next supporting column expressed, any other zero.
-            let mut next = first;
-            for (j, col) in out.col_iter_mut().enumerate().rev() {
-                let Some(col) = col.as_slice_mut().first_chunk_mut::<6>() else {
-                    continue;
-                };
-                if next == Some(j) {
-                    *col = world.get(j).map_or([0.0; 6], |w| e.column(w));
-                    next = model.dof_parent[j];
-                } else {
-                    *col = [0.0; 6];
-                }
+    if out.row_stride() == 1
+        && let Some(out) = out.as_mut().try_as_col_major_mut()
+    {
+        // Each column written once, from the last: the next supporting column expressed, any other zero.
+        let mut next = first;
+        for (j, col) in out.col_iter_mut().enumerate().rev() {
+            let Some(col) = col.as_slice_mut().first_chunk_mut::<6>() else {
+                continue;
+            };
+            if next == Some(j) {
+                *col = world.get(j).map_or([0.0; 6], &column);
+                next = model.dof_parent[j];
+            } else {
+                *col = [0.0; 6];
             }
-            return Ok(());
         }
+        return Ok(());
     }
     out.fill(0.0);
     let mut k = first;
     while let Some(c) = k {
         if let Some(w) = world.get(c) {
-            let col = e.column(w);
+            let col = column(w);
             for r in 0..6 {
                 out[(r, c)] = col[r];
             }
@@ -133,6 +103,42 @@ fn jacobian_of(
         k = model.dof_parent[c];
     }
     Ok(())
+}
+
+/// The Jacobian of a frame placed at `world_from_joint * joint_from_frame` on the body of joint `joint`, in
+/// `rf`. LOCAL_WORLD_ALIGNED needs only the frame's origin: the translation of that product, the same
+/// operations without the rotation product.
+#[inline(always)]
+fn placed_jacobian(
+    model: &Model,
+    data: &Data,
+    joint: JointId,
+    world_from_joint: &Se3,
+    joint_from_frame: Option<&Se3>,
+    rf: ReferenceFrame,
+    out: MatMut<'_, f64>,
+) -> Result<(), DynamicsError> {
+    match rf {
+        ReferenceFrame::World => jacobian_of(model, data, joint, out, |c| *c),
+        ReferenceFrame::Local => {
+            let x = match joint_from_frame {
+                Some(f) => *world_from_joint * *f,
+                None => *world_from_joint,
+            };
+            jacobian_of(model, data, joint, out, |c| {
+                x.act_inv_motion(&Motion::from_slice(c)).to_array()
+            })
+        }
+        ReferenceFrame::LocalWorldAligned => {
+            let p = match joint_from_frame {
+                Some(f) => world_from_joint.rotation * f.translation + world_from_joint.translation,
+                None => world_from_joint.translation,
+            };
+            jacobian_of(model, data, joint, out, |c| {
+                Motion::from_slice(c).at_point(p).to_array()
+            })
+        }
+    }
 }
 
 /// The Jacobian `J_f` (6 × nv) of frame `frame` in reference frame `rf`, written into `out`: `v_f = J_f v`,
@@ -148,8 +154,8 @@ pub fn frame_jacobian(
 ) -> Result<(), DynamicsError> {
     check::frame(model, frame)?;
     let f = &model.frames[frame];
-    let e = Expressed::new(rf, &data.world_from_joint[f.parent_joint], &f.joint_from_frame);
-    jacobian_of(model, data, f.parent_joint, e, out)
+    let o = &data.world_from_joint[f.parent_joint];
+    placed_jacobian(model, data, f.parent_joint, o, Some(&f.joint_from_frame), rf, out)
 }
 
 /// The Jacobian (6 × nv) of joint `joint`'s frame in reference frame `rf`, written into `out`.
@@ -162,13 +168,8 @@ pub fn joint_jacobian(
     out: MatMut<'_, f64>,
 ) -> Result<(), DynamicsError> {
     check::joint(model, joint)?;
-    let o = data.world_from_joint[joint];
-    let e = match rf {
-        ReferenceFrame::World => Expressed::World,
-        ReferenceFrame::Local => Expressed::Local(o),
-        ReferenceFrame::LocalWorldAligned => Expressed::Aligned(o.translation),
-    };
-    jacobian_of(model, data, joint, e, out)
+    let o = &data.world_from_joint[joint];
+    placed_jacobian(model, data, joint, o, None, rf, out)
 }
 
 fn frame_motion(
