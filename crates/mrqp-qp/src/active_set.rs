@@ -433,27 +433,8 @@ impl Workspace {
             // An assembled problem: each row is zero outside its written columns, so only those are copied
             // and scanned. The entries of `at` outside a row's range are not written (they may hold an
             // earlier solve's values): every reader of `at` stays within the row's nonzero range.
-            for (i, &(s, e)) in eq_rows.iter().chain(in_rows).enumerate().take(n_gen) {
-                let (src, r) = if i < n_eq {
-                    (problem.eq_mat(), i)
-                } else {
-                    (problem.ineq_mat(), i - n_eq)
-                };
-                let (s, e) = (s.min(n), e.min(n));
-                if s >= e {
-                    self.raw_range[i] = (n, n);
-                    continue;
-                }
-                self.at
-                    .as_mut()
-                    .col_mut(i)
-                    .subrows_mut(s, e - s)
-                    .copy_from(src.as_ref().row(r).subcols(s, e - s).transpose());
-                let a = &self.at.col_as_slice(i)[s..e];
-                self.raw_range[i] = match first_nonzero(a) {
-                    Some(f) => (s + f, s + last_nonzero(a).map_or(f, |p| p) + 1),
-                    None => (n, n),
-                };
+            for (i, &span) in eq_rows.iter().chain(in_rows).enumerate().take(n_gen) {
+                self.load_row(problem, i, span);
             }
         } else {
             transpose_into(problem.eq_mat(), &mut self.at, 0);
@@ -466,6 +447,32 @@ impl Workspace {
             }
         }
         self.col_ready.fill(false);
+    }
+
+    /// Copies general row `i` (an equality for `i < n_eq`, else inequality row `i − n_eq`) of `problem`,
+    /// within its columns `span` (outside them the row is zero), into `at`, and sets its nonzero range.
+    fn load_row(&mut self, problem: &QpProblem, i: usize, (s, e): (usize, usize)) {
+        let n = self.n;
+        let (src, r) = if i < self.n_eq {
+            (problem.eq_mat(), i)
+        } else {
+            (problem.ineq_mat(), i - self.n_eq)
+        };
+        let (s, e) = (s.min(n), e.min(n));
+        if s >= e {
+            self.raw_range[i] = (n, n);
+            return;
+        }
+        self.at
+            .as_mut()
+            .col_mut(i)
+            .subrows_mut(s, e - s)
+            .copy_from(src.as_ref().row(r).subcols(s, e - s).transpose());
+        let a = &self.at.col_as_slice(i)[s..e];
+        self.raw_range[i] = match first_nonzero(a) {
+            Some(f) => (s + f, s + last_nonzero(a).map_or(f, |p| p) + 1),
+            None => (n, n),
+        };
     }
 
     /// Forms `m_i = L⁻¹ a_i` of general row `i` (`L⁻¹` is block diagonal: a forward substitution over the
@@ -1222,6 +1229,9 @@ pub struct ActiveSetBackend {
     multipliers: Multipliers,
     scratch: Vec<f64>,
     has_saved: bool,
+    /// The last solve ended optimal on a positive definite `H` (no proximal passes), and its factorisations,
+    /// working set and multipliers are still in the workspace: [`QpBackend::resolve`] may continue from them.
+    resumable: bool,
 }
 
 impl ActiveSetBackend {
@@ -1235,6 +1245,7 @@ impl ActiveSetBackend {
             multipliers: Multipliers::default(),
             scratch: Vec::new(),
             has_saved: false,
+            resumable: false,
         })
     }
 
@@ -1286,6 +1297,7 @@ impl ActiveSetBackend {
         };
         let deadline = settings.time_limit.map(|t| start + t);
         ws.formed = false;
+        self.resumable = false;
         if deadline.is_some_and(|d| Instant::now() >= d) {
             // Nothing done: the warm start of the previous solve stays as it was.
             self.multipliers.clear();
@@ -1329,10 +1341,96 @@ impl ActiveSetBackend {
         ws.start_working_set(settings);
 
         let mut iterations = 0u32;
+        let status = ws.passes(problem, settings, &mut iterations, deadline, proximal);
+        self.has_saved = ws.store_results(&mut self.multipliers, status);
+        self.resumable = status == SolveStatus::Solved;
+        (status, iterations)
+    }
+
+    /// Continues the last solve on `problem`, which differs from the last solve's problem only in the
+    /// inequality rows `changed` (their coefficients and sides): the Hessian's factorisation, the columns
+    /// of the other rows, the working set and its factor and multipliers are kept; a changed row in the
+    /// working set leaves it, and the dual iterations (and proximal passes, centred at the last answer) go
+    /// on from there. `None` when the last solve cannot be continued (not optimal, a row index out of
+    /// range): then a whole solve is due.
+    fn resume(
+        &mut self,
+        problem: &QpProblem,
+        changed: &[usize],
+        start: Instant,
+    ) -> Option<(SolveStatus, u32)> {
+        let settings = &self.settings;
+        let ws = self.ws.as_mut()?;
+        if !self.resumable || !ws.formed || changed.iter().any(|&k| k >= ws.n_gen - ws.n_eq) {
+            return None;
+        }
+        self.resumable = false;
+        let deadline = settings.time_limit.map(|t| start + t);
+        if deadline.is_some_and(|d| Instant::now() >= d) {
+            self.multipliers.clear();
+            return Some((SolveStatus::MaxTime, 0));
+        }
+        let mut removed = false;
+        for &k in changed {
+            let i = ws.n_eq + k;
+            ws.lo[i] = problem.ineq_lower()[k];
+            ws.hi[i] = problem.ineq_upper()[k];
+            let span = problem.row_ranges().map_or((0, ws.n), |(_, in_rows)| in_rows[k]);
+            ws.load_row(problem, i, span);
+            ws.col_ready[i] = false;
+            if ws.in_w[i]
+                && let Some(p) = ws.w_idx.iter().position(|&w| w == i)
+            {
+                ws.remove(p);
+                removed = true;
+            }
+        }
+        let proximal = ws.reg.iter().any(|&r| r != 0.0);
+        if proximal {
+            // The proximal passes go on from the last answer: centred there, the steps' history cleared.
+            for k in 0..ws.n {
+                ws.step_prev[k] = 0.0;
+                ws.x_center[k] = ws.x[k];
+                ws.g_eff[k] = problem.gradient()[k] - ws.reg[k] * ws.x[k];
+            }
+            ws.unconstrained();
+            ws.primal();
+        } else if removed {
+            ws.primal();
+        }
+        let mut iterations = 0u32;
+        let status = ws.passes(problem, settings, &mut iterations, deadline, proximal);
+        if matches!(
+            status,
+            SolveStatus::MaxIterations | SolveStatus::NumericalError | SolveStatus::DualInfeasible
+        ) {
+            // The continued working set went wrong (cycling on nearly dependent rows, seen with cuts that
+            // are not the cone's tangents): a whole solve, warm-started by the last solve's working set
+            // (still kept), decides, as it would have without the continuation.
+            let (status, more) = self.run(problem, start);
+            return Some((status, iterations + more));
+        }
+        self.has_saved = ws.store_results(&mut self.multipliers, status);
+        self.resumable = status == SolveStatus::Solved;
+        Some((status, iterations))
+    }
+}
+
+impl Workspace {
+    /// The dual active-set loop, then (`proximal`: some Hessian block regularised) proximal passes, each
+    /// from the last one's point, until the proximal term's defect is within tolerance (module docs).
+    fn passes(
+        &mut self,
+        problem: &QpProblem,
+        settings: &ActiveSetSettings,
+        iterations: &mut u32,
+        deadline: Option<Instant>,
+        proximal: bool,
+    ) -> SolveStatus {
         let mut status;
         let mut pass = 0u32;
         loop {
-            status = match ws.inner(problem, settings, &mut iterations, deadline) {
+            status = match self.inner(problem, settings, iterations, deadline) {
                 Inner::Optimal => SolveStatus::Solved,
                 Inner::Infeasible => SolveStatus::PrimalInfeasible,
                 Inner::Uncertified => SolveStatus::NumericalError,
@@ -1347,22 +1445,22 @@ impl ActiveSetBackend {
             let mut step_norm: f64 = 0.0;
             let mut defect: f64 = 0.0;
             let mut change: f64 = 0.0;
-            for k in 0..ws.n {
-                let step = ws.x[k] - ws.x_center[k];
+            for k in 0..self.n {
+                let step = self.x[k] - self.x_center[k];
                 step_norm = step_norm.max(step.abs());
-                defect = defect.max((ws.reg[k] * step).abs());
-                change = change.max((step - ws.step_prev[k]).abs());
-                ws.dir[k] = step;
+                defect = defect.max((self.reg[k] * step).abs());
+                change = change.max((step - self.step_prev[k]).abs());
+                self.dir[k] = step;
             }
             let g_norm = problem.gradient().iter().fold(0.0f64, |m, v| m.max(v.abs()));
             if defect <= settings.proximal_tolerance * (1.0 + g_norm) {
                 break;
             }
             if pass > 2 && change <= 1e-6 * step_norm {
-                for d in ws.dir.iter_mut() {
+                for d in self.dir.iter_mut() {
                     *d /= step_norm;
                 }
-                if ws.is_unbounded_direction(problem) {
+                if self.is_unbounded_direction(problem) {
                     status = SolveStatus::DualInfeasible;
                     break;
                 }
@@ -1371,23 +1469,29 @@ impl ActiveSetBackend {
                 status = SolveStatus::MaxIterations;
                 break;
             }
-            for k in 0..ws.n {
-                ws.step_prev[k] = ws.x[k] - ws.x_center[k];
-                ws.x_center[k] = ws.x[k];
-                ws.g_eff[k] = problem.gradient()[k] - ws.reg[k] * ws.x[k];
+            for k in 0..self.n {
+                self.step_prev[k] = self.x[k] - self.x_center[k];
+                self.x_center[k] = self.x[k];
+                self.g_eff[k] = problem.gradient()[k] - self.reg[k] * self.x[k];
             }
-            ws.unconstrained();
-            iterations += 1;
+            self.unconstrained();
+            *iterations += 1;
         }
 
-        // Multipliers in the problem's convention, and the warm start for next time.
-        let n_eq = ws.n_eq;
-        let n_gen = ws.n_gen;
-        self.multipliers.clear();
-        let (y, z, w) = self.multipliers.parts_mut();
-        for p in 0..ws.q() {
-            let i = ws.w_idx[p];
-            let lam = ws.lam[p];
+        status
+    }
+
+    /// Writes the working set's multipliers into `multipliers` (the problem's convention) and keeps the
+    /// working set for the next warm start; returns whether one is kept. A solve stopped at its time limit
+    /// keeps its working set too: every working set of the dual method is dual feasible, so the next solve
+    /// continues from where this one stopped instead of starting cold.
+    fn store_results(&mut self, multipliers: &mut Multipliers, status: SolveStatus) -> bool {
+        let (n_eq, n_gen) = (self.n_eq, self.n_gen);
+        multipliers.clear();
+        let (y, z, w) = multipliers.parts_mut();
+        for p in 0..self.q() {
+            let i = self.w_idx[p];
+            let lam = self.lam[p];
             if i < n_eq {
                 y[i] = lam;
             } else if i < n_gen {
@@ -1396,26 +1500,22 @@ impl ActiveSetBackend {
                 w[i - n_gen] = lam;
             }
         }
-        ws.saved.clear();
-        // A solve stopped at its time limit keeps its working set too: every working set of the dual method is
-        // dual feasible, so the next solve continues from where this one stopped instead of starting cold.
-        if matches!(
+        self.saved.clear();
+        if !matches!(
             status,
             SolveStatus::Solved | SolveStatus::PrimalInfeasible | SolveStatus::MaxTime
         ) {
-            for p in 0..ws.q() {
-                if ws.w_side[p] != ActiveSide::Equal {
-                    ws.saved.push(ActiveConstraint {
-                        index: ws.w_idx[p],
-                        side: ws.w_side[p],
-                    });
-                }
-            }
-            self.has_saved = true;
-        } else {
-            self.has_saved = false;
+            return false;
         }
-        (status, iterations)
+        for p in 0..self.q() {
+            if self.w_side[p] != ActiveSide::Equal {
+                self.saved.push(ActiveConstraint {
+                    index: self.w_idx[p],
+                    side: self.w_side[p],
+                });
+            }
+        }
+        true
     }
 }
 
@@ -1433,15 +1533,57 @@ impl QpBackend for ActiveSetBackend {
         self.multipliers = Multipliers::new(dims);
         self.scratch = vec![0.0; dims.n];
         self.has_saved = false;
+        self.resumable = false;
         Ok(())
     }
 
     fn solve(&mut self, problem: &QpProblem, x: &mut [f64]) -> SolveReport {
         let start = Instant::now();
         if let Err(e) = check_problem(self.dims, problem, x) {
+            self.resumable = false;
             return SolveReport::invalid(e, start.elapsed());
         }
         let (status, iterations) = self.run(problem, start);
+        self.report(problem, x, status, iterations, start)
+    }
+
+    /// Continues from the last solve's factorisations and working set ([`ActiveSetBackend`]'s `resume`):
+    /// the Hessian is not factorised again and the rows that did not change keep their columns, so a solve
+    /// after a few changed rows costs the working-set changes they cause. A whole solve when the last one
+    /// did not end optimal on a positive definite Hessian.
+    fn resolve(&mut self, problem: &QpProblem, changed_inequalities: &[usize], x: &mut [f64]) -> SolveReport {
+        let start = Instant::now();
+        if let Err(e) = check_problem(self.dims, problem, x) {
+            self.resumable = false;
+            return SolveReport::invalid(e, start.elapsed());
+        }
+        let (status, iterations) = match self.resume(problem, changed_inequalities, start) {
+            Some(done) => done,
+            None => self.run(problem, start),
+        };
+        self.report(problem, x, status, iterations, start)
+    }
+
+    fn multipliers(&self) -> &Multipliers {
+        &self.multipliers
+    }
+
+    fn reset_warm_start(&mut self) {
+        self.has_saved = false;
+        self.resumable = false;
+    }
+}
+
+impl ActiveSetBackend {
+    /// The solve's answer into `x` and its report (objective and residuals on the original data).
+    fn report(
+        &mut self,
+        problem: &QpProblem,
+        x: &mut [f64],
+        status: SolveStatus,
+        iterations: u32,
+        start: Instant,
+    ) -> SolveReport {
         if let Some(ws) = self.ws.as_ref()
             && status != SolveStatus::NumericalError
         {
@@ -1476,13 +1618,5 @@ impl QpBackend for ActiveSetBackend {
             dual_residual,
             error: None,
         }
-    }
-
-    fn multipliers(&self) -> &Multipliers {
-        &self.multipliers
-    }
-
-    fn reset_warm_start(&mut self) {
-        self.has_saved = false;
     }
 }

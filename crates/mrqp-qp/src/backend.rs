@@ -161,6 +161,16 @@ pub trait QpBackend: std::any::Any + Send + Sync {
     /// [`SolveStatus::InvalidInput`]). Invalid input is a status, never a panic.
     fn solve(&mut self, problem: &QpProblem, x: &mut [f64]) -> SolveReport;
 
+    /// Solves `problem` after a solve of the same problem but for the inequality rows
+    /// `changed_inequalities` (indices into `C`; their coefficients and sides may differ, nothing else
+    /// does): for refinements that add or move a few rows, e.g. the exact friction cones' cuts. A backend
+    /// may continue from its last solve (the active set keeps its factorisations and working set); the
+    /// default solves anew. The answer is that of [`solve`](Self::solve) on `problem` up to rounding.
+    fn resolve(&mut self, problem: &QpProblem, changed_inequalities: &[usize], x: &mut [f64]) -> SolveReport {
+        let _ = changed_inequalities;
+        self.solve(problem, x)
+    }
+
     /// Multipliers of the last solve (see [`Multipliers`] for the sign convention).
     fn multipliers(&self) -> &Multipliers;
 
