@@ -343,6 +343,28 @@ impl QpAssembler {
         Ok(())
     }
 
+    /// Writes `rows` again over the inequality rows `first .. first + k` (`k = rows.nrows()`) written this
+    /// tick by an [`add_inequality`](Self::add_inequality) of rows with the same blocks (their columns are
+    /// overwritten; the rows' other columns stay zero). For a refinement that changes a few rows of the
+    /// assembled problem between two solves of one tick (the exact friction cones' cuts), without
+    /// assembling it again. Error: rows past those written this tick.
+    pub fn rewrite_inequality(&mut self, first: usize, rows: &ConstraintRows) -> Result<(), AssemblyError> {
+        self.check_constraint(rows)?;
+        let k = rows.nrows();
+        if first + k > self.n_in_used {
+            return Err(AssemblyError::CapacityExceeded {
+                what: "rewritten inequality",
+                requested: first + k,
+                capacity: self.n_in_used,
+            });
+        }
+        let (out, written) = self.problem.ineq_tracked();
+        copy_rows(&rows.jacobian, out, first, written);
+        self.problem.ineq_lower_mut()[first..first + k].copy_from_slice(&rows.lower);
+        self.problem.ineq_upper_mut()[first..first + k].copy_from_slice(&rows.upper);
+        Ok(())
+    }
+
     /// Writes the next cone (in the order given to [`with_cones`](Self::with_cones)): its rows of `D` are
     /// `jacobian` (k × n, pieces over its blocks) and its part of `e` is `offset` (k), so that the constraint
     /// is `J x + e ∈ K_k`, i.e. `‖(J x + e)_{1..}‖ ≤ (J x + e)_0`.

@@ -394,3 +394,45 @@ fn validate_finds_a_non_finite_entry_the_assembler_wrote() {
     );
     assert_eq!(fill(&mut asm, &task, &ineq), Ok(()));
 }
+
+#[test]
+fn rewritten_inequality_rows_equal_a_whole_assembly_with_them() {
+    let l = layout();
+    let mut rng = Lcg(11);
+    let acc_a = VariableBlock::Acceleration(l.entity_id("a").unwrap());
+    let f1 = VariableBlock::Force(l.contact_id("c1").unwrap());
+    let task = random_task(&l, 3, &[acc_a, f1], &mut rng);
+    let eq = random_constraint(&l, 2, &[acc_a], true, &mut rng);
+    let first = random_constraint(&l, 2, &[acc_a], false, &mut rng);
+    let cuts = random_constraint(&l, 3, &[f1], false, &mut rng);
+    let moved = random_constraint(&l, 3, &[f1], false, &mut rng);
+    let assemble = |asm: &mut QpAssembler, cuts: &ConstraintRows| {
+        asm.clear();
+        asm.add_task(&task).unwrap();
+        asm.add_equality(&eq).unwrap();
+        asm.add_inequality(&first).unwrap();
+        asm.add_inequality(cuts).unwrap();
+    };
+    // Assembled with the first cuts, then the cuts rewritten in place: the problem of an assembly with the
+    // moved cuts, entry for entry (sides included).
+    let mut asm = QpAssembler::new(&l, 2, 6);
+    assemble(&mut asm, &cuts);
+    asm.rewrite_inequality(2, &moved).unwrap();
+    let mut whole = QpAssembler::new(&l, 2, 6);
+    assemble(&mut whole, &moved);
+    let (a, b) = (asm.finish().unwrap(), whole.finish().unwrap());
+    assert_eq!(max_diff(a.ineq_matrix(), b.ineq_matrix()), 0.0);
+    assert_eq!(a.ineq_lower(), b.ineq_lower());
+    assert_eq!(a.ineq_upper(), b.ineq_upper());
+    assert_eq!(a.validate(), Ok(()));
+    // The control: the same rows rewritten one row too low differ from the whole assembly.
+    let mut shifted = QpAssembler::new(&l, 2, 6);
+    assemble(&mut shifted, &cuts);
+    shifted.rewrite_inequality(1, &moved).unwrap();
+    assert!(max_diff(shifted.problem().ineq_matrix(), b.ineq_matrix()) > 0.0);
+    // Rows past those written this tick are refused.
+    assert!(matches!(
+        asm.rewrite_inequality(3, &moved),
+        Err(AssemblyError::CapacityExceeded { .. })
+    ));
+}

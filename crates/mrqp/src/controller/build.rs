@@ -12,7 +12,7 @@ use mrqp_tasks::{
     BoundRows, ComBoundDamper, DynamicsRows, EntityScratch, JointLimitDamper, VariableBlock, VariableLayout,
 };
 
-use super::cones::ExactConeSettings;
+use super::cones::{ExactConeSettings, REFINABLE_CUTS};
 use super::contacts::{self, ContactRt, MAX_CONTACTS_PER_ENTITY};
 use super::resolve::{Resolver, index_of};
 use super::tasks::build_task;
@@ -236,6 +236,11 @@ fn build(b: &ControllerBuilder) -> Result<Controller, ControllerError> {
         .map(|cuts| cuts.rows.nrows())
         .sum::<usize>();
     let has_cuts = contacts.iter().any(|c| c.cuts.is_some());
+    let cut_slots = contacts
+        .iter()
+        .filter(|c| c.cuts.is_some())
+        .map(|c| c.contact.n_points() * REFINABLE_CUTS)
+        .sum();
     let assembler = QpAssembler::with_cones(&layout, n_eq, n_in, &cone_sizes);
     let mut backend: Box<dyn QpBackend> = match &b.backend {
         BackendChoice::ActiveSet(s) => Box::new(ActiveSetBackend::new(s.clone())?),
@@ -269,6 +274,7 @@ fn build(b: &ControllerBuilder) -> Result<Controller, ControllerError> {
         cone_settings: ExactConeSettings::default(),
         cone_clock: 0,
         cone_x: vec![0.0; n],
+        cone_rows: Vec::with_capacity(cut_slots),
     })
 }
 

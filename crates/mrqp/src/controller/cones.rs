@@ -112,6 +112,8 @@ pub(super) struct ConeCuts {
     /// Per point: the direction (rad, contact frame) of the last step's tangential force if it was
     /// saturated, else NaN.
     last_angle: Vec<f64>,
+    /// Rows (of `rows`) written by [`refine`](Self::refine) since the last [`take_changed`](Self::take_changed).
+    changed: Vec<usize>,
 }
 
 impl ConeCuts {
@@ -138,6 +140,7 @@ impl ConeCuts {
             stamp: vec![0; n_points * REFINABLE_CUTS],
             first_row: 0,
             last_angle: vec![f64::NAN; n_points],
+            changed: Vec::with_capacity(n_points * REFINABLE_CUTS),
         })
     }
 
@@ -166,11 +169,27 @@ impl ConeCuts {
         let mut added = 0;
         for p in 0..self.n_points {
             let (tx, ty, tz) = (lam[3 * p], lam[3 * p + 1], lam[3 * p + 2]);
-            if tx.hypot(ty) - self.mu * tz > tolerance {
-                added += usize::from(self.add_cut(p, [tx, ty], clock, wrong));
+            if tx.hypot(ty) - self.mu * tz > tolerance
+                && let Some(r) = self.add_cut(p, [tx, ty], clock, wrong)
+            {
+                if !self.changed.contains(&r) && self.changed.len() < self.changed.capacity() {
+                    self.changed.push(r);
+                }
+                added += 1;
             }
         }
         added
+    }
+
+    /// The rows written by [`refine`](Self::refine) since the last call, as the QP's inequality rows
+    /// (`first_row` on), appended to `out`; forgets them.
+    pub(super) fn take_changed(&mut self, out: &mut Vec<usize>) {
+        for &r in &self.changed {
+            if out.len() < out.capacity() {
+                out.push(self.first_row + r);
+            }
+        }
+        self.changed.clear();
     }
 
     /// Before a step: at every point where the last step's force was within `band` (N) of the cone's
@@ -204,11 +223,11 @@ impl ConeCuts {
 
     /// Writes the cut along the tangential force `t` of point `p` into an unused slot, else into the least
     /// recently active one; nothing if `t` is zero or a cut of the point already has its direction (to
-    /// [`SAME_CUT`]). Returns whether a cut was written.
-    fn add_cut(&mut self, p: usize, t: [f64; 2], clock: u64, wrong: WrongCut) -> bool {
+    /// [`SAME_CUT`]). Returns the row written, if one was.
+    fn add_cut(&mut self, p: usize, t: [f64; 2], clock: u64, wrong: WrongCut) -> Option<usize> {
         let norm = t[0].hypot(t[1]);
         if norm == 0.0 || !norm.is_finite() {
-            return false;
+            return None;
         }
         let mut a = [t[0] / norm, t[1] / norm];
         match wrong {
@@ -227,7 +246,7 @@ impl ConeCuts {
                 && (piece[(r, 3 * p)] * a[0] + piece[(r, 3 * p + 1)] * a[1]) / CUT_SCALE >= SAME_CUT.cos()
         });
         if same {
-            return false;
+            return None;
         }
         let slot = (0..REFINABLE_CUTS)
             .find(|&s| !self.used[base + s])
@@ -238,8 +257,9 @@ impl ConeCuts {
             });
         self.used[base + slot] = true;
         self.stamp[base + slot] = clock;
-        write_cut(&mut self.rows, p * CONE_CUTS_PER_POINT + 4 + slot, p, a, self.mu);
-        true
+        let r = p * CONE_CUTS_PER_POINT + 4 + slot;
+        write_cut(&mut self.rows, r, p, a, self.mu);
+        Some(r)
     }
 
     /// Forgets the refinement's cuts (the square facets stay).
@@ -257,6 +277,7 @@ impl ConeCuts {
             }
             self.last_angle[p] = f64::NAN;
         }
+        self.changed.clear();
     }
 
     /// Refinement cuts in use (all points).

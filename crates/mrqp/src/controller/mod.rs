@@ -145,6 +145,8 @@ pub struct Controller {
     cone_clock: u64,
     /// The answer before a refinement round (n), kept if that round's solve fails.
     cone_x: Vec<f64>,
+    /// The inequality rows a refinement round rewrote (capacity: every refinable cut slot).
+    cone_rows: Vec<usize>,
 }
 
 impl Controller {

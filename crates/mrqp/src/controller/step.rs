@@ -188,7 +188,7 @@ impl Controller {
                 } else {
                     None
                 };
-                let mut solved = self.solve_once(t0)?;
+                let mut solved = self.solve_once(t0, false)?;
                 if refined {
                     self.round_iteration_limit(limit);
                 }
@@ -199,7 +199,7 @@ impl Controller {
                     self.reset_exact_cone_cuts();
                     self.output.cone_rounds += 1;
                     self.assemble()?;
-                    solved = self.solve_once(t0)?;
+                    solved = self.solve_once(t0, false)?;
                     iterations += self.output.iterations;
                 }
                 while solved && self.has_cuts && self.refine_cones()? {
@@ -211,9 +211,9 @@ impl Controller {
                         self.output.primal_residual,
                     );
                     self.output.cone_rounds += 1;
-                    self.assemble()?;
+                    self.rewrite_cuts()?;
                     let limit = self.round_iteration_limit(Some(self.cone_settings.max_round_changes));
-                    solved = self.solve_once(t0)?;
+                    solved = self.solve_once(t0, true)?;
                     self.round_iteration_limit(limit);
                     iterations += self.output.iterations;
                     if !solved {
@@ -372,13 +372,34 @@ impl Controller {
         Some(before)
     }
 
+    /// A refinement round's new cuts written over their rows of the assembled problem (the rest of it is
+    /// this tick's, unchanged), their row indices in `cone_rows`.
+    fn rewrite_cuts(&mut self) -> Result<(), ControllerError> {
+        self.cone_rows.clear();
+        for c in &mut self.contacts {
+            if let Some(cuts) = &mut c.cuts {
+                let before = self.cone_rows.len();
+                cuts.take_changed(&mut self.cone_rows);
+                if self.cone_rows.len() > before {
+                    self.assembler.rewrite_inequality(cuts.first_row, &cuts.rows)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// One solve of the assembled problem into the output (status, iterations, objective, residual; the
-    /// fallback when it fails). Returns whether it solved.
-    fn solve_once(&mut self, t0: Instant) -> Result<bool, ControllerError> {
+    /// fallback when it fails). Returns whether it solved. `round`: a refinement round, whose problem is
+    /// the last solve's but for the rows in `cone_rows` (the backend may continue from its last solve).
+    fn solve_once(&mut self, t0: Instant, round: bool) -> Result<bool, ControllerError> {
         arm_time_limit(self.backend.as_mut(), self.tick_limit, self.backend_limit, t0);
         let problem = self.assembler.finish()?;
         let out = &mut self.output;
-        let report = self.backend.solve(problem, &mut out.x);
+        let report = if round {
+            self.backend.resolve(problem, &self.cone_rows, &mut out.x)
+        } else {
+            self.backend.solve(problem, &mut out.x)
+        };
         if report.status.is_solved() && out.x.iter().all(|v| v.is_finite()) {
             out.status = report.status;
             out.iterations = report.iterations;
