@@ -121,6 +121,36 @@ fn bench_scenario(c: &mut Criterion, scenario: &str, sets: &[String], id: &str) 
          p99 {p99:.1} us, max {max:.1} us",
         steps.len()
     );
+    // The slowest ticks, each with its place in the run: the same ticks again in a second run are the
+    // problem's own work (working-set changes, cone rounds), other ticks each time are the machine's.
+    let mut slow: Vec<&StepRecord> = steps.iter().collect();
+    slow.sort_by(|a, b| b.step.cmp(&a.step));
+    for r in slow.iter().take(5) {
+        println!(
+            "step/{id} slow tick {} (t {:.3} s): {:.1} us (solve {:.1} us), {} working-set changes, {} cone rounds, {:?}",
+            r.tick,
+            r.t,
+            r.step.as_secs_f64() * 1e6,
+            r.timings.solve.as_secs_f64() * 1e6,
+            r.iterations,
+            r.cone_rounds,
+            r.status
+        );
+    }
+    // The ticks of the most working-set changes (or cone rounds): the problem's own worst case.
+    let mut busy: Vec<&StepRecord> = steps.iter().collect();
+    busy.sort_by_key(|r| std::cmp::Reverse((r.iterations, r.cone_rounds)));
+    for r in busy.iter().take(3) {
+        println!(
+            "step/{id} busiest tick {} (t {:.3} s): {:.1} us (solve {:.1} us), {} working-set changes, {} cone rounds",
+            r.tick,
+            r.t,
+            r.step.as_secs_f64() * 1e6,
+            r.timings.solve.as_secs_f64() * 1e6,
+            r.iterations,
+            r.cone_rounds,
+        );
+    }
     type Stage = fn(&mrqp::StepTimings) -> Duration;
     let stages: [(&str, Stage); 6] = [
         ("first_stage", |t| t.first_stage),
