@@ -66,11 +66,24 @@
 //! \qquad \varepsilon = \texttt{infeasibility\_tolerance} , $$
 //!
 //! the right-hand side being `1/ε` times the size of `x` at which the rows of the certificate reach their
-//! bounds. A certificate that fails the check is reported as [`SolveStatus::NumericalError`]. The check
-//! costs one pass over the rows of `W`, once. Reaching the certificate takes the working-set changes that
-//! build it (about 160 from a cold start for the 228-variable whole-body QP of the cascade squat test in `mrqp`,
-//! whose contact forces would have to pull, against one for a feasible tick), so an infeasible solve costs
-//! several feasible ones; [`ActiveSetSettings::time_limit`] bounds it.
+//! bounds. The check costs one pass over the rows of `W`, once. Reaching the certificate takes the
+//! working-set changes that build it (about 160 from a cold start for the 228-variable whole-body QP of the
+//! cascade squat test in `mrqp`, whose contact forces would have to pull, against one for a feasible tick),
+//! so an infeasible solve costs several feasible ones; [`ActiveSetSettings::time_limit`] bounds it.
+//!
+//! # Redundant rows
+//!
+//! Rows that are linear combinations of others are common in multi-robot QPs: an object held by two hands,
+//! each grasp three points of three rows each, has more equality rows than its six coordinates. Such a row
+//! is skipped when the working set is built (it is dependent), and its value at the solution is that of the
+//! combination it depends on, up to rounding, which can exceed the primal tolerance on its own (measured:
+//! 1.3e-8 on a grasp row of norm 100 of the three-entity QP, against a tolerance of 1e-9). The dependent step
+//! then finds no blocking multiplier, and the check above cannot certify an infeasibility that is not
+//! there. When the certificate's margin is within the rows' own scale times the primal tolerance,
+//! `−bᵀy ≤ primal_tolerance · Σ_i |y_i|(1 + |b_i|)`, the row is consistent with the working set and is left
+//! out of the violation test for the rest of the solve (`b` then holds to rounding, which the reported
+//! primal residual shows). A certificate that is neither accepted nor within that margin is reported as
+//! [`SolveStatus::NumericalError`].
 //!
 //! # Allocation
 //!
@@ -206,6 +219,18 @@ pub struct ActiveConstraint {
     pub side: ActiveSide,
 }
 
+/// What the Farkas check makes of a dependent step that no multiplier blocks.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+enum Certificate {
+    /// The rows are inconsistent: the problem is infeasible.
+    Infeasible,
+    /// The violated row is the working-set combination it depends on, to the primal tolerance: a redundant
+    /// row that rounding left slightly violated (see the module docs, *Redundant rows*).
+    Redundant,
+    /// Neither shown infeasible nor consistent.
+    Uncertified,
+}
+
 /// Why an inner loop stopped.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 enum Inner {
@@ -259,6 +284,9 @@ struct Workspace {
     w_side: Vec<ActiveSide>,
     lam: Vec<f64>,
     in_w: Vec<bool>,
+    /// Rows found redundant in this solve (dependent on the working set and consistent with it): left out
+    /// of the violation test until the next solve.
+    redundant: Vec<bool>,
     /// Cholesky factor of `S = M_W M_Wᵀ`, column-major with leading dimension `n` (leading q × q used).
     ls: Vec<f64>,
     /// Unit-`∞`-norm direction for the unboundedness test.
@@ -306,6 +334,7 @@ impl Workspace {
             w_side: Vec::with_capacity(n),
             lam: Vec::with_capacity(n),
             in_w: vec![false; n_tot],
+            redundant: vec![false; n_tot],
             ls: vec![0.0; n * n],
             dir: vec![0.0; n],
             lam_star: vec![0.0; n],
@@ -900,11 +929,15 @@ impl Workspace {
                     }
                 }
                 let Some((k, t)) = best else {
-                    return if self.farkas_certified(problem, j, sigma, settings) {
-                        Inner::Infeasible
-                    } else {
-                        Inner::Uncertified
-                    };
+                    match self.farkas_certified(problem, j, sigma, settings) {
+                        Certificate::Infeasible => return Inner::Infeasible,
+                        Certificate::Uncertified => return Inner::Uncertified,
+                        Certificate::Redundant => {
+                            self.redundant[j] = true;
+                            pending = None;
+                            continue;
+                        }
+                    }
                 };
                 for p in 0..q {
                     self.lam[p] -= sigma * t * self.r[p];
@@ -948,7 +981,7 @@ impl Workspace {
             let mut worst: Option<(usize, ActiveSide, f64, f64)> = None;
             let mut worst_ratio = 1.0;
             for i in 0..self.n_tot {
-                if self.in_w[i] {
+                if self.in_w[i] || self.redundant[i] {
                     continue;
                 }
                 let (lo, hi) = (self.lo[i], self.hi[i]);
@@ -1010,7 +1043,7 @@ impl Workspace {
         j: usize,
         sigma: f64,
         settings: &ActiveSetSettings,
-    ) -> bool {
+    ) -> Certificate {
         let q = self.q();
         let (n, n_eq, n_gen) = (self.n, self.n_eq, self.n_gen);
         // bᵀy and its scale Σ |y_i| (1 + |b_i|), with b_i the side each multiplier belongs to.
@@ -1029,8 +1062,19 @@ impl Workspace {
             margin += y * b;
             margin_scale += y.abs() * (1.0 + b.abs());
         }
-        if margin.is_nan() || margin >= 0.0 {
-            return false;
+        // The violated row's value at the current point is the combination `c` of the working set's rows
+        // (bᵀy = −σ (a_jᵀx − b_j) at it): an inconsistency within the primal tolerance of the rows' scale
+        // is rounding, and the row is redundant.
+        let redundant = -margin <= settings.primal_tolerance * margin_scale;
+        if margin.is_nan() {
+            return Certificate::Uncertified;
+        }
+        if margin >= 0.0 {
+            return if redundant {
+                Certificate::Redundant
+            } else {
+                Certificate::Uncertified
+            };
         }
         // ‖Aᵀy‖∞ and its scale max_k Σ_i |y_i a_ik|.
         let a_eq = problem.eq_matrix();
@@ -1062,7 +1106,13 @@ impl Workspace {
         }
         // Every feasible x has ‖x‖₁ ≥ −bᵀy / ‖Aᵀy‖∞; accept when that exceeds the certificate's own scale
         // (Σ |y_i|(1 + |b_i|)) / (max_k Σ_i |y_i a_ik|) by the factor 1 / infeasibility_tolerance.
-        res_norm * margin_scale <= settings.infeasibility_tolerance * (-margin) * res_scale
+        if res_norm * margin_scale <= settings.infeasibility_tolerance * (-margin) * res_scale {
+            Certificate::Infeasible
+        } else if redundant {
+            Certificate::Redundant
+        } else {
+            Certificate::Uncertified
+        }
     }
 
     /// Tests whether `d` (in `self.dir`, normalised to `‖d‖∞ = 1`) certifies an unbounded problem.
@@ -1304,6 +1354,7 @@ impl ActiveSetBackend {
             return (SolveStatus::MaxTime, 0);
         }
         ws.load_sides(problem);
+        ws.redundant.fill(false);
         if !ws.factor_hessian(problem, settings) {
             self.has_saved = false;
             return (SolveStatus::NumericalError, 0);
@@ -1370,6 +1421,8 @@ impl ActiveSetBackend {
             self.multipliers.clear();
             return Some((SolveStatus::MaxTime, 0));
         }
+        // Redundancy was judged against the last working set: found again if it still holds.
+        ws.redundant.fill(false);
         let mut removed = false;
         for &k in changed {
             let i = ws.n_eq + k;
