@@ -219,7 +219,48 @@ fn selected(id: &str) -> bool {
     })
 }
 
+/// The machine's own stalls, beside the ticks': a fixed arithmetic workload of about `work_us` µs, timed
+/// `count` times on a thread of its own as the runner's steps are. Its p99 and max above its median are what
+/// the machine (preemption, the hypervisor) adds to any work of that length, whatever the code.
+fn machine_baseline(count: usize, work_us: f64) {
+    let handle = std::thread::spawn(move || {
+        // Calibrate the workload's length once.
+        let work = |n: u64| {
+            let mut x = 1.0f64;
+            for i in 0..n {
+                x = x.mul_add(0.999_999_9, (i & 7) as f64 * 1e-9);
+            }
+            std::hint::black_box(x)
+        };
+        let mut n = 1000u64;
+        loop {
+            let t = std::time::Instant::now();
+            work(n);
+            let us = t.elapsed().as_secs_f64() * 1e6;
+            if us > work_us {
+                n = (n as f64 * work_us / us) as u64;
+                break;
+            }
+            n *= 2;
+        }
+        let mut times: Vec<f64> = (0..count)
+            .map(|_| {
+                let t = std::time::Instant::now();
+                work(n);
+                t.elapsed().as_secs_f64() * 1e6
+            })
+            .collect();
+        stats(&mut times)
+    });
+    let (med, p99, max) = handle.join().expect("the baseline's thread");
+    println!(
+        "machine baseline: a fixed {work_us:.0} us workload {count} times: median {med:.1} us, p99 {p99:.1} us, \
+         max {max:.1} us (the machine's own stalls)"
+    );
+}
+
 fn scenario_steps(c: &mut Criterion) {
+    machine_baseline(10_000, 450.0);
     let exact = ["contacts.friction=\"exact\"".to_string()];
     for (scenario, sets, id) in [
         ("balance-assist", &[][..], "scenario_balance_assist"),
