@@ -124,7 +124,7 @@ fn bench_scenario(c: &mut Criterion, scenario: &str, sets: &[String], id: &str) 
     // The slowest ticks, each with its place in the run: the same ticks again in a second run are the
     // problem's own work (working-set changes, cone rounds), other ticks each time are the machine's.
     let mut slow: Vec<&StepRecord> = steps.iter().collect();
-    slow.sort_by(|a, b| b.step.cmp(&a.step));
+    slow.sort_by_key(|r| std::cmp::Reverse(r.step));
     for r in slow.iter().take(5) {
         println!(
             "step/{id} slow tick {} (t {:.3} s): {:.1} us (solve {:.1} us), {} working-set changes, {} cone rounds, {:?}",

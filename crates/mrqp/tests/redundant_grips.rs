@@ -16,9 +16,12 @@ use mrqp::{
 
 const DT: f64 = 0.005;
 
+/// Each entity's configuration and velocity.
+type States = [(Vec<f64>, Vec<f64>); 3];
+
 /// The three entities of `examples/three_entities.rs`, every grasp made from the start (the robot's hands
 /// where they stand, away from the pole: each grasp holds the relative pose it starts with).
-fn three_entities() -> (mrqp::Controller, [(Vec<f64>, Vec<f64>); 3], [Model; 3]) {
+fn three_entities() -> (mrqp::Controller, States, [Model; 3]) {
     let robot = mrqp::load_robot("jvrc1").unwrap();
     let (person, human) = mrqp::human_model(&HumanParams::new(1.75, 70.0, Sex::Male)).unwrap();
     let body = InertialSpec::solid_cylinder_y(5.0, 0.015, 1.0);
