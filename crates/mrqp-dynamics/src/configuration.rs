@@ -6,7 +6,7 @@
 //! exponential `exp6([v; ω])` (velocity in the local frame), as Pinocchio. `difference` is the inverse:
 //! `integrate(q₀, difference(q₀, q₁)) = q₁`.
 
-use mrqp_spatial::{Mat3, Quat, Se3, Vec3, log3, log6};
+use mrqp_spatial::{Quat, Se3, Vec3, log3, log6, so3_left_jacobian};
 
 use crate::check;
 use crate::error::DynamicsError;
@@ -18,24 +18,6 @@ fn quat_exp(w: Vec3) -> Quat {
     let (s, c) = (0.5 * t).sin_cos();
     let k = if t < 1e-6 { 0.5 - t * t / 48.0 } else { s / t };
     Quat::new(w.x * k, w.y * k, w.z * k, c)
-}
-
-/// The left Jacobian of SO(3), `V(ω) = I + (1 - cos t)/t² [ω]× + (t - sin t)/t³ [ω]×²` (`t = |ω|`): the
-/// translation of the SE(3) exponential is `V(ω) v`. The same operations as `mrqp_spatial::exp6`'s, without
-/// the rotation `exp3(ω)` that `integrate` does not read (it takes the rotation from `quat_exp`).
-fn so3_left_jacobian(w: Vec3) -> Mat3 {
-    let t2 = w.norm_squared();
-    let t = t2.sqrt();
-    let (b, c) = if t < 1e-4 {
-        (
-            0.5 - t2 / 24.0 + t2 * t2 / 720.0,
-            1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0,
-        )
-    } else {
-        ((1.0 - t.cos()) / t2, (t - t.sin()) / (t2 * t))
-    };
-    let s = Mat3::skew(w);
-    Mat3::IDENTITY + s * b + (s * s) * c
 }
 
 fn check_out(what: &'static str, out: &[f64], n: usize) -> Result<(), DynamicsError> {
@@ -243,37 +225,4 @@ pub fn random_configuration(
         }
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use mrqp_spatial::{Motion, exp6};
-
-    #[test]
-    fn left_jacobian_gives_exp6s_translation_bit_for_bit() {
-        // `integrate` takes the free flyer's translation from `so3_left_jacobian`, the same operations as
-        // `exp6`'s. Checked on both branches (t below and above 1e-4). Negative control: with 1/6 changed
-        // to 1/5 in the Taylor branch, or `t - t.sin()` to `t + t.sin()`, this fails.
-        let cases = [
-            (Vec3::new(0.3, -1.2, 0.7), Vec3::new(1e-5, 2e-5, -3e-5)),
-            (Vec3::new(-0.4, 0.9, 2.0), Vec3::new(0.8, -0.5, 0.3)),
-            (Vec3::new(1.0, 0.0, -1.0), Vec3::new(-1.7, 2.2, 0.9)),
-            (Vec3::new(0.5, 0.5, 0.5), Vec3::ZERO),
-        ];
-        for (v, w) in cases {
-            let expect = exp6(&Motion::new(v, w)).translation;
-            let got = so3_left_jacobian(w) * v;
-            assert_eq!(got.to_array_bits(), expect.to_array_bits(), "v {v:?} w {w:?}");
-        }
-    }
-
-    trait Bits {
-        fn to_array_bits(self) -> [u64; 3];
-    }
-    impl Bits for Vec3 {
-        fn to_array_bits(self) -> [u64; 3] {
-            [self.x.to_bits(), self.y.to_bits(), self.z.to_bits()]
-        }
-    }
 }

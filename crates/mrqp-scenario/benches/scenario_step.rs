@@ -122,34 +122,26 @@ fn bench_scenario(c: &mut Criterion, scenario: &str, sets: &[String], id: &str) 
         steps.len()
     );
     // The slowest ticks, each with its place in the run: the same ticks again in a second run are the
-    // problem's own work (working-set changes, cone rounds), other ticks each time are the machine's.
+    // problem's own work (working-set changes, cone rounds), other ticks each time are the machine's. Then
+    // the ticks of the most working-set changes (or cone rounds): the problem's own worst case.
     let mut slow: Vec<&StepRecord> = steps.iter().collect();
     slow.sort_by_key(|r| std::cmp::Reverse(r.step));
-    for r in slow.iter().take(5) {
-        println!(
-            "step/{id} slow tick {} (t {:.3} s): {:.1} us (solve {:.1} us), {} working-set changes, {} cone rounds, {:?}",
-            r.tick,
-            r.t,
-            r.step.as_secs_f64() * 1e6,
-            r.timings.solve.as_secs_f64() * 1e6,
-            r.iterations,
-            r.cone_rounds,
-            r.status
-        );
-    }
-    // The ticks of the most working-set changes (or cone rounds): the problem's own worst case.
     let mut busy: Vec<&StepRecord> = steps.iter().collect();
     busy.sort_by_key(|r| std::cmp::Reverse((r.iterations, r.cone_rounds)));
-    for r in busy.iter().take(3) {
-        println!(
-            "step/{id} busiest tick {} (t {:.3} s): {:.1} us (solve {:.1} us), {} working-set changes, {} cone rounds",
-            r.tick,
-            r.t,
-            r.step.as_secs_f64() * 1e6,
-            r.timings.solve.as_secs_f64() * 1e6,
-            r.iterations,
-            r.cone_rounds,
-        );
+    for (what, list, k) in [("slow", &slow, 5), ("busiest", &busy, 3)] {
+        for r in list.iter().take(k) {
+            println!(
+                "step/{id} {what} tick {} (t {:.3} s): {:.1} us (solve {:.1} us), {} working-set changes, \
+                 {} cone rounds, {:?}",
+                r.tick,
+                r.t,
+                r.step.as_secs_f64() * 1e6,
+                r.timings.solve.as_secs_f64() * 1e6,
+                r.iterations,
+                r.cone_rounds,
+                r.status
+            );
+        }
     }
     type Stage = fn(&mrqp::StepTimings) -> Duration;
     let stages: [(&str, Stage); 6] = [

@@ -31,8 +31,10 @@ pub fn log3(r: &Mat3) -> Vec3 {
     v * factor
 }
 
-/// The left Jacobian `V(ω)` of SO(3), with `exp6([v; ω]).translation = V(ω) v`.
-fn so3_left_jacobian(w: Vec3) -> Mat3 {
+/// The left Jacobian of SO(3), `V(ω) = I + (1 − cos t)/t² [ω]× + (t − sin t)/t³ [ω]×²` (`t = |ω|`, rad;
+/// Taylor terms below `t = 1e-4`), with `exp6([v; ω]).translation = V(ω) v`: the translation of the SE(3)
+/// exponential without its rotation.
+pub fn so3_left_jacobian(w: Vec3) -> Mat3 {
     let t2 = w.norm_squared();
     let t = t2.sqrt();
     let (b, c) = if t < 1e-4 {

@@ -41,7 +41,7 @@ mod quat;
 mod se3;
 mod vec3;
 
-pub use explog::{exp3, exp6, log3, log6};
+pub use explog::{exp3, exp6, log3, log6, so3_left_jacobian};
 pub use force::Force;
 pub use inertia::{Inertia, OriginInertia};
 pub use mat3::Mat3;
