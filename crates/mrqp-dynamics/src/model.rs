@@ -115,12 +115,23 @@ fn inertia_from_spec(link: &str, i: &InertialSpec) -> Result<Inertia, ModelError
         return Err(bad(format!("tensor is not symmetric (asymmetry {asym:e})")));
     }
     let ev = i.inertia.symmetric_eigenvalues();
+    if !ev.iter().all(|e| e.is_finite()) {
+        return Err(bad(format!(
+            "tensor entries too large: its eigenvalues overflow (largest entry {scale:e})"
+        )));
+    }
     if ev[0] < -1e-12 * scale.max(1.0) {
         return Err(bad(format!(
             "tensor is not positive semi-definite (eigenvalues {ev:?})"
         )));
     }
-    Ok(Inertia::from_parts(i.mass, i.com, i.inertia.symmetric_part()))
+    let inertia = Inertia::from_parts(i.mass, i.com, i.inertia.symmetric_part());
+    if !inertia.is_finite() {
+        return Err(bad(
+            "mass, centre of mass and tensor too large: the spatial inertia overflows".into(),
+        ));
+    }
+    Ok(inertia)
 }
 
 fn unit_axis(joint: &str, a: Vec3) -> Result<Axis, ModelError> {
@@ -409,6 +420,18 @@ impl Model {
             .collect();
         if let Some(l) = spec.links.iter().find(|l| !reached.contains(l.name.as_str())) {
             return Err(ModelError::Cycle { link: l.name.clone() });
+        }
+        // Each link's inertia is finite, but moving fixed children into their parent body can overflow.
+        if let Some(j) = (1..m.njoints).find(|&j| !m.inertias[j].is_finite()) {
+            let link = m
+                .frames
+                .iter()
+                .find(|f| f.kind == FrameKind::Body && f.parent_joint == j)
+                .map_or_else(|| m.names[j].clone(), |f| f.name.clone());
+            return Err(ModelError::InvalidInertia {
+                link,
+                reason: "the inertia of the link and its fixed children overflows (values too large)".into(),
+            });
         }
         // Operational frames.
         for fs in &spec.frames {

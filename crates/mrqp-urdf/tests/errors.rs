@@ -516,6 +516,46 @@ fn invalid_inertias_name_the_link() {
     }
 }
 
+/// Found by the `urdf` fuzz target (`cargo xtask fuzz`): finite but huge tensor entries (an off-diagonal
+/// 1e308) passed the checks and compiled into a non-finite spatial inertia. The exact input, then the same
+/// entry in the test robot.
+#[test]
+fn overflowing_inertias_are_refused_naming_the_link() {
+    let found = r#"<robot name="arm">
+  <link name="base"/>
+  <link name="upper">
+    <inertial><mass value="2"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="01e308" izz="0.01"/></inertial>
+  </link>
+  <joint name="shoulder" type="revolute">
+    <origin xyz="0 0 0.5" rpy="0 0 1.57"/>
+    <parent link="base"/><child link="upper"/>
+    <axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="50" velocity="3"/>
+  </joint>
+</robot>
+"#;
+    let (e, l, msg) = model_err(found);
+    assert!(
+        matches!(&e, ModelError::InvalidInertia { link, .. } if link == "upper"),
+        "{e:?}"
+    );
+    assert_eq!(l, 4);
+    assert!(msg.contains("'upper'") && msg.contains("too large"), "{msg}");
+    let heavy = robot(
+        "  <link name=\"heavy\">\n    <inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"1e308\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial>\n  </link>\n  <joint name=\"j\" type=\"fixed\"><parent link=\"a\"/><child link=\"heavy\"/></joint>\n  <joint name=\"k\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint>",
+    );
+    let (e, _, msg) = model_err(&heavy);
+    assert!(
+        matches!(&e, ModelError::InvalidInertia { link, .. } if link == "heavy"),
+        "{e:?}"
+    );
+    assert!(msg.contains("too large"), "{msg}");
+    // A large but representable tensor still compiles (the check is on overflow, not on size).
+    let large = robot(
+        "  <link name=\"heavy\">\n    <inertial><mass value=\"1\"/><inertia ixx=\"1e150\" ixy=\"0\" ixz=\"0\" iyy=\"1e150\" iyz=\"0\" izz=\"1e150\"/></inertial>\n  </link>\n  <joint name=\"j\" type=\"fixed\"><parent link=\"a\"/><child link=\"heavy\"/></joint>\n  <joint name=\"k\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint>",
+    );
+    assert!(parse_str(&large, RootJoint::FreeFlyer).is_ok());
+}
+
 #[test]
 fn invalid_joints_name_the_joint() {
     let (e, l, msg) = model_err(&joint("revolute", &format!("<axis xyz=\"0 0 0\"/>{LIMIT}")));
