@@ -1279,8 +1279,8 @@ pub struct ActiveSetBackend {
     multipliers: Multipliers,
     scratch: Vec<f64>,
     has_saved: bool,
-    /// The last solve ended optimal on a positive definite `H` (no proximal passes), and its factorisations,
-    /// working set and multipliers are still in the workspace: [`QpBackend::resolve`] may continue from them.
+    /// The last solve ended optimal, and its factorisations, working set and multipliers are still in the
+    /// workspace: [`QpBackend::resolve`] may continue from them.
     resumable: bool,
 }
 
@@ -1602,8 +1602,8 @@ impl QpBackend for ActiveSetBackend {
 
     /// Continues from the last solve's factorisations and working set ([`ActiveSetBackend`]'s `resume`):
     /// the Hessian is not factorised again and the rows that did not change keep their columns, so a solve
-    /// after a few changed rows costs the working-set changes they cause. A whole solve when the last one
-    /// did not end optimal on a positive definite Hessian.
+    /// after a few changed rows costs the working-set changes they cause (and, on a regularised Hessian,
+    /// the proximal passes from the last answer). A whole solve when the last one did not end optimal.
     fn resolve(&mut self, problem: &QpProblem, changed_inequalities: &[usize], x: &mut [f64]) -> SolveReport {
         let start = Instant::now();
         if let Err(e) = check_problem(self.dims, problem, x) {

@@ -12,7 +12,7 @@ use mrqp_tasks::{
     BoundRows, ComBoundDamper, DynamicsRows, EntityScratch, JointLimitDamper, VariableBlock, VariableLayout,
 };
 
-use super::cones::{ExactConeSettings, REFINABLE_CUTS};
+use super::cones::ExactConeSettings;
 use super::contacts::{self, ContactRt, MAX_CONTACTS_PER_ENTITY};
 use super::resolve::{Resolver, index_of};
 use super::tasks::build_task;
@@ -238,8 +238,8 @@ fn build(b: &ControllerBuilder) -> Result<Controller, ControllerError> {
     let has_cuts = contacts.iter().any(|c| c.cuts.is_some());
     let cut_slots = contacts
         .iter()
-        .filter(|c| c.cuts.is_some())
-        .map(|c| c.contact.n_points() * REFINABLE_CUTS)
+        .filter_map(|c| c.cuts.as_ref())
+        .map(|cuts| cuts.slots())
         .sum();
     let assembler = QpAssembler::with_cones(&layout, n_eq, n_in, &cone_sizes);
     let mut backend: Box<dyn QpBackend> = match &b.backend {

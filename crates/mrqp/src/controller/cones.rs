@@ -112,7 +112,8 @@ pub(super) struct ConeCuts {
     /// Per point: the direction (rad, contact frame) of the last step's tangential force if it was
     /// saturated, else NaN.
     last_angle: Vec<f64>,
-    /// Rows (of `rows`) written by [`refine`](Self::refine) since the last [`take_changed`](Self::take_changed).
+    /// Rows (of `rows`) written by [`refine`](Self::refine) since the last [`take_changed`](Self::take_changed),
+    /// each once, in the order written: at most one per refinable slot, so within its capacity.
     changed: Vec<usize>,
 }
 
@@ -172,7 +173,7 @@ impl ConeCuts {
             if tx.hypot(ty) - self.mu * tz > tolerance
                 && let Some(r) = self.add_cut(p, [tx, ty], clock, wrong)
             {
-                if !self.changed.contains(&r) && self.changed.len() < self.changed.capacity() {
+                if !self.changed.contains(&r) {
                     self.changed.push(r);
                 }
                 added += 1;
@@ -182,14 +183,15 @@ impl ConeCuts {
     }
 
     /// The rows written by [`refine`](Self::refine) since the last call, as the QP's inequality rows
-    /// (`first_row` on), appended to `out`; forgets them.
+    /// (`first_row` on), appended to `out` (at most [`slots`](Self::slots) of them); forgets them.
     pub(super) fn take_changed(&mut self, out: &mut Vec<usize>) {
-        for &r in &self.changed {
-            if out.len() < out.capacity() {
-                out.push(self.first_row + r);
-            }
-        }
+        out.extend(self.changed.iter().map(|&r| self.first_row + r));
         self.changed.clear();
+    }
+
+    /// Refinable cut slots (all points).
+    pub(super) fn slots(&self) -> usize {
+        self.used.len()
     }
 
     /// Before a step: at every point where the last step's force was within `band` (N) of the cone's
