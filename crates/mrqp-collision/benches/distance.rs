@@ -33,7 +33,7 @@ fn bench(c: &mut Criterion) {
     let forearm_near_torso = |p: Vec3| world_from_torso * Se3::new(Mat3::from_rpy(0.3, -0.2, 0.9), p);
     let upper_arm_near_forearm = |p: Vec3| world_from_forearm * Se3::new(Mat3::rot_y(0.4), p);
     // (name, A, world_from_A, B, world_from_B); the box cases penetrate with the capsule's axis inside the box
-    // (the EPA path).
+    // (the separating-axis path).
     let cases = [
         (
             "capsule_capsule/apart",

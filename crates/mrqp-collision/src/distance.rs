@@ -38,8 +38,8 @@ impl Default for Proximity {
     }
 }
 
-/// Preallocated state of the distance queries (the GJK simplex and the EPA polytope of the penetration
-/// depth). [`distance_with`] reuses it: after the first penetrating query of a given complexity, queries do not
+/// Preallocated state of the distance queries (the GJK simplex, and the EPA polytope used only for two large
+/// hulls). [`distance_with`] reuses it: after the first penetrating query of a given complexity, queries do not
 /// allocate.
 #[derive(Debug)]
 pub struct DistanceWorkspace {
@@ -65,8 +65,8 @@ impl Default for DistanceWorkspace {
 /// `world_from_b` (link placements in the world; each geometry's own `link_from_geometry` is applied here).
 ///
 /// Sphere and capsule pairs have closed forms (exact to rounding); pairs involving a box or a convex hull use
-/// GJK (apart) and EPA (penetrating) on the convex cores, then inflate by the radii. This convenience creates a
-/// workspace per call; the per-tick path should use [`distance_with`].
+/// GJK (apart) and the separating-axis theorem (penetrating) on the convex cores, then inflate by the radii.
+/// This convenience creates a workspace per call; the per-tick path should use [`distance_with`].
 ///
 /// Errors: [`CollisionError::NonFinite`], [`CollisionError::OutOfRange`] and [`CollisionError::InvalidPlacement`]
 /// for bad placements; [`CollisionError::QueryFailed`] if the penetration depth cannot be computed.

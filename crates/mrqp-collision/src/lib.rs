@@ -15,9 +15,10 @@
 //! Shapes ([`Shape`]): spheres, capsules, boxes ([`Geometry::cuboid`]) and convex hulls, each with a placement in
 //! its link frame. Every shape is a convex core (point, segment, box, polyhedron) inflated by a radius, and
 //! `d(A ⊕ r_a, B ⊕ r_b) = d(A, B) − r_a − r_b` for convex cores, apart or penetrating. Sphere and capsule pairs
-//! use a closed-form segment–segment distance; pairs with a box or a hull use GJK and EPA from parry3d-f64 on
-//! the cores. parry's types never appear in this crate's API: the conversions from and to `mrqp-spatial` live
-//! in one private module.
+//! use a closed-form segment–segment distance; pairs with a box or a hull use GJK from parry3d-f64 on the
+//! cores when apart, and the separating-axis theorem when they overlap (exact for polytope cores: the faces'
+//! normals and the edges' cross products; ADR 0025 says why not EPA). parry's types never appear in this
+//! crate's API: the conversions from and to `mrqp-spatial` live in one private module.
 //!
 //! For the controller: one [`CollisionModel`] per entity (geometries per link, built at setup) and one
 //! [`CollisionData`] holding the pairs to evaluate (robot vs human links), their preallocated results and the

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{RngExt, box_sdf, close, sdf};
+use common::{RngExt, box_sdf, close, sdf, support};
 use mrqp_collision::{CollisionError, Geometry, MAX_COORDINATE, Proximity, Shape, distance};
 use mrqp_spatial::{Mat3, Se3, Vec3};
 use mrqp_test_support::SplitMix64;
@@ -319,7 +319,7 @@ fn agrees_with_parry_when_penetrating() {
             continue;
         }
         // EPA on parry's curved capsules stops at a tolerance (seen up to ~4e-8 m here); ours is exact for
-        // rounded segments and EPA on polytope cores.
+        // rounded segments and the separating axes of polytope cores.
         let curved = parry_distance(&a, &xa, &b, &xb, false);
         assert!(
             (ours - curved).abs() < 1e-6,
@@ -328,6 +328,126 @@ fn agrees_with_parry_when_penetrating() {
             b.shape()
         );
         compared += 1;
+    }
+}
+
+/// Checks that the proximity of a penetrating pair is the least translation that separates, against the
+/// geometries' support functions: the overlap `h_A(u) + h_B(−u)` along the returned normal is the depth, moving
+/// B by it (plus 1 µm) leaves a 1 µm gap (so the true depth is not larger), and no direction of a dense sphere,
+/// refined by descent, overlaps less (so it is not smaller). Returns false for a pair that is not penetrating.
+fn check_least_penetration(a: &Geometry, xa: &Se3, b: &Geometry, xb: &Se3, label: &str) -> bool {
+    let overlap = |u: Vec3| {
+        let u = u.normalized();
+        support(a, xa, u) + support(b, xb, -u)
+    };
+    let p = distance(a, xa, b, xb).unwrap();
+    if p.distance >= -1e-4 {
+        return false;
+    }
+    let depth = -p.distance;
+    let along = overlap(p.normal);
+    assert!(
+        (along - depth).abs() < 1e-9,
+        "{label}: overlap {along} along n, depth {depth}"
+    );
+    let mut moved = *xb;
+    moved.translation += p.normal * (depth + 1e-6);
+    let gap = distance(a, xa, b, &moved).unwrap().distance;
+    assert!(
+        (gap - 1e-6).abs() < 1e-9,
+        "{label}: moved by the depth, the gap is {gap}"
+    );
+    // Least over directions: a Fibonacci sphere, then coordinate descent from its best direction.
+    let count = 20_000;
+    let mut best = (f64::INFINITY, Vec3::Z);
+    for i in 0..count {
+        let z = 1.0 - 2.0 * (i as f64 + 0.5) / count as f64;
+        let phi = i as f64 * core::f64::consts::PI * (3.0 - 5.0_f64.sqrt());
+        let r = (1.0 - z * z).sqrt();
+        let u = Vec3::new(r * phi.cos(), r * phi.sin(), z);
+        let o = overlap(u);
+        if o < best.0 {
+            best = (o, u);
+        }
+    }
+    let mut step = 0.02;
+    while step > 1e-9 {
+        let mut improved = false;
+        for e in [Vec3::X, Vec3::Y, Vec3::Z, -Vec3::X, -Vec3::Y, -Vec3::Z] {
+            let u = (best.1 + e * step).normalized();
+            let o = overlap(u);
+            if o < best.0 {
+                best = (o, u);
+                improved = true;
+            }
+        }
+        if !improved {
+            step *= 0.5;
+        }
+    }
+    // (The descent may stop above the least overlap at a kink; along n the overlap is the depth already.)
+    assert!(
+        best.0 >= depth - 1e-9,
+        "{label}: a direction overlaps by {}, less than the depth {depth}",
+        best.0
+    );
+    true
+}
+
+/// The penetration depth of spheres, capsules and boxes is the least separating translation
+/// ([`check_least_penetration`]). The first pair is the capsule in a box on which EPA reported 0.096 m for a
+/// depth of 0.148 m, in some placements only.
+#[test]
+fn penetration_depth_is_the_least_separating_translation() {
+    let mut seeds = vec![17_202_986_483_489_723_049_u64];
+    let mut rng = SplitMix64::new(11);
+    seeds.extend((0..3000).map(|_| rng.next_u64()));
+    let mut compared = 0;
+    for seed in seeds {
+        let mut rng = SplitMix64::new(seed);
+        let (a, b) = (rng.geometry(), rng.geometry());
+        let (xa, xb) = (rng.placement(0.5), rng.placement(0.5));
+        compared += usize::from(check_least_penetration(&a, &xa, &b, &xb, &format!("seed {seed}")));
+    }
+    assert!(compared > 100, "only {compared} penetrating pairs drawn");
+}
+
+/// The same for convex hulls, against each other and against boxes and capsules: small hulls (every edge pair
+/// an axis) and large ones (over `MAX_EDGE_PAIRS` edge pairs between two of them).
+#[test]
+fn penetration_depth_of_hulls_is_the_least_separating_translation() {
+    let mut rng = SplitMix64::new(12);
+    let hull = |rng: &mut SplitMix64, points: usize| {
+        let scale = Vec3::new(
+            rng.range(0.05, 0.25),
+            rng.range(0.05, 0.25),
+            rng.range(0.05, 0.25),
+        );
+        let pts: Vec<Vec3> = (0..points)
+            .map(|_| {
+                let u = rng.unit();
+                Vec3::new(u.x * scale.x, u.y * scale.y, u.z * scale.z)
+            })
+            .collect();
+        Geometry::convex_hull(&pts, rng.placement(0.1)).unwrap()
+    };
+    for points in [12, 150] {
+        let mut compared = 0;
+        for trial in 0..500 {
+            let a = hull(&mut rng, points);
+            let b = if trial % 2 == 0 {
+                hull(&mut rng, points)
+            } else {
+                rng.geometry()
+            };
+            let (xa, xb) = (rng.placement(0.2), rng.placement(0.2));
+            let label = format!("{points}-point hulls, trial {trial}");
+            compared += usize::from(check_least_penetration(&a, &xa, &b, &xb, &label));
+        }
+        assert!(
+            compared > 100,
+            "{points}-point hulls: only {compared} penetrating pairs drawn"
+        );
     }
 }
 

@@ -95,3 +95,23 @@ pub fn box_sdf(q: Vec3, h: Vec3) -> f64 {
 pub fn close(a: Vec3, b: Vec3, tol: f64) -> bool {
     (a - b).max_abs() <= tol
 }
+
+/// The support function `h(u) = max_{x ∈ G} u·x` of a geometry placed at `world_from_link`, for a
+/// world direction `u` (m when `u` is unit): the analytic oracle of the penetration depth.
+pub fn support(g: &Geometry, world_from_link: &Se3, u: Vec3) -> f64 {
+    let x = *world_from_link * *g.link_from_geometry();
+    let local = x.rotation.transpose_mul_vec(u);
+    let offset = u.dot(x.translation);
+    offset
+        + match g.shape() {
+            Shape::Sphere { radius } => radius * u.norm(),
+            Shape::Capsule { a, b, radius } => local.dot(*a).max(local.dot(*b)) + radius * u.norm(),
+            Shape::Cuboid { half_extents: h } => {
+                local.x.abs() * h.x + local.y.abs() * h.y + local.z.abs() * h.z
+            }
+            Shape::ConvexHull { vertices } => vertices
+                .iter()
+                .map(|v| local.dot(*v))
+                .fold(f64::NEG_INFINITY, f64::max),
+        }
+}
