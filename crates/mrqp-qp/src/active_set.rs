@@ -85,6 +85,18 @@
 //! primal residual shows). A certificate that is neither accepted nor within that margin is reported as
 //! [`SolveStatus::NumericalError`].
 //!
+//! # Cycling
+//!
+//! Rows nearly dependent on the working set, below [`ActiveSetSettings::dependency_tolerance`] but not in
+//! exact arithmetic, can make the method cycle. Exact-cone cuts about 1e-3 rad apart at one contact point are
+//! such rows: three cut normals `(a_i, −μ)` at angles `δ` apart leave the third a squared distance of about
+//! `μ² δ⁴` from the plane of the other two, 1e-12 of its norm at `δ = 1e-3`. The measured case: row `j` is
+//! violated, dependent, and its dependent step removes row `k`; `j` then enters; `k` is then violated,
+//! dependent, and its step removes `j`; and so on without end. The inner loop stops at the third reversal
+//! of such a swap in a row and the solve reports [`SolveStatus::NumericalError`], instead of running to
+//! [`ActiveSetSettings::max_iterations`]. The caller decides what to do (the controller's exact cones start
+//! again from their squares).
+//!
 //! # Allocation
 //!
 //! [`setup`](QpBackend::setup) allocates every workspace; [`solve`](QpBackend::solve) allocates nothing
@@ -238,9 +250,17 @@ enum Inner {
     Infeasible,
     /// A dependent step that no multiplier blocks, whose Farkas certificate did not pass the check.
     Uncertified,
+    /// Two rows that are nearly dependent on the working set replaced each other by dependent steps
+    /// [`CYCLE_REVERSALS`] times in a row (see the module docs, *Cycling*).
+    Cycling,
     MaxIterations,
     MaxTime,
 }
+
+/// Consecutive exact reversals of one dependent swap (row `j` in for `k`, then `k` in for `j`) after which an
+/// inner loop stops as cycling. In exact arithmetic the dual objective grows at every such step and no
+/// reversal repeats; one reversal can be legitimate, three in a row were only seen as an endless 2-cycle.
+const CYCLE_REVERSALS: u32 = 3;
 
 /// All per-solve storage, allocated by `setup`.
 struct Workspace {
@@ -900,6 +920,9 @@ impl Workspace {
         deadline: Option<Instant>,
     ) -> Inner {
         let mut pending: Option<(usize, ActiveSide, f64, f64)> = None;
+        // The last dependent swap (row added, row removed) and how many times in a row it was reversed.
+        let mut last_swap: Option<(usize, usize)> = None;
+        let mut reversals = 0u32;
         loop {
             if *iterations >= settings.max_iterations {
                 return Inner::MaxIterations;
@@ -939,6 +962,16 @@ impl Workspace {
                         }
                     }
                 };
+                let removed = self.w_idx[k];
+                if last_swap == Some((removed, j)) {
+                    reversals += 1;
+                    if reversals >= CYCLE_REVERSALS {
+                        return Inner::Cycling;
+                    }
+                } else {
+                    reversals = 0;
+                }
+                last_swap = Some((j, removed));
                 for p in 0..q {
                     self.lam[p] -= sigma * t * self.r[p];
                 }
@@ -1486,7 +1519,7 @@ impl Workspace {
             status = match self.inner(problem, settings, iterations, deadline) {
                 Inner::Optimal => SolveStatus::Solved,
                 Inner::Infeasible => SolveStatus::PrimalInfeasible,
-                Inner::Uncertified => SolveStatus::NumericalError,
+                Inner::Uncertified | Inner::Cycling => SolveStatus::NumericalError,
                 Inner::MaxIterations => SolveStatus::MaxIterations,
                 Inner::MaxTime => SolveStatus::MaxTime,
             };
