@@ -6,10 +6,12 @@
 //! and solves again (warm-started by the working set), up to [`ExactConeSettings::max_rounds`] times. The
 //! cuts stay from one step to the next, and before each step a cut goes along every last saturated force
 //! and its extrapolated direction, so that a cone that stays saturated in a slowly turning direction needs
-//! no extra round. A round's solve is bounded ([`ExactConeSettings::max_round_changes`]) and a failed round
-//! leaves the step the last round's answer; a warm first solve with refinement cuts is bounded the same
-//! way, and if it fails the step starts again from the circumscribed squares (refinement cuts can make the
-//! working set degenerate).
+//! no extra round. A round's solve is bounded ([`ExactConeSettings::max_round_changes`]); a warm first solve
+//! with refinement cuts is bounded the same way. Refinement cuts can make the working set degenerate: cuts
+//! about 1e-3 rad apart at one point are nearly dependent three by three, and the active set then stops as
+//! cycling (`mrqp-qp`'s module docs, *Cycling*). So a failed first solve or a failed round starts the step
+//! again from the circumscribed squares, once per step, and the refinement continues from there; if that
+//! fails as well, the step keeps the last round's answer.
 
 use mrqp_tasks::{ConstraintRows, VariableBlock, VariableLayout};
 
@@ -59,9 +61,10 @@ pub struct ExactConeSettings {
     /// Largest number of solves after the first in one step (0: the cuts in place only, no refinement).
     pub max_rounds: u32,
     /// Largest number of working-set changes of one refinement round's solve (the active set's
-    /// `max_iterations` for that solve): a round that reaches it leaves the step the last round's answer.
-    /// Default 300: measured rounds take 3-60 (the cold first tick's first solve, not a round, about 100);
-    /// a degenerate one was seen to run into the backend's 10 000 (38 ms).
+    /// `max_iterations` for that solve): a round that reaches it restarts the step from the squares once,
+    /// then leaves it the last round's answer. Default 300: measured rounds take 3-60 (the cold first tick's
+    /// first solve, not a round, about 100); a degenerate one was seen to run into the backend's 10 000
+    /// (38 ms) before the backend stopped cycling working sets early.
     pub max_round_changes: u32,
     #[doc(hidden)]
     pub wrong_cut: WrongCut,

@@ -202,6 +202,8 @@ impl Controller {
                     solved = self.solve_once(t0, false)?;
                     iterations += self.output.iterations;
                 }
+                // At most one restart from the squares per step (the first solve's counts as one round).
+                let mut restarted = self.output.cone_rounds > 0;
                 while solved && self.has_cuts && self.refine_cones()? {
                     // The last answer, feasible for the cuts in place, stays the step's if this round fails.
                     self.cone_x.copy_from_slice(&self.output.x);
@@ -216,6 +218,17 @@ impl Controller {
                     solved = self.solve_once(t0, true)?;
                     self.round_iteration_limit(limit);
                     iterations += self.output.iterations;
+                    if !solved && !restarted && self.output.status != SolveStatus::MaxTime {
+                        // Cuts a few 1e-3 rad apart at one point are nearly dependent three by three
+                        // and can make a round's working set cycle: once per step, the squares again
+                        // and the refinement from them, as for a failed first solve.
+                        restarted = true;
+                        self.output.cone_rounds += 1;
+                        self.reset_exact_cone_cuts();
+                        self.assemble()?;
+                        solved = self.solve_once(t0, false)?;
+                        iterations += self.output.iterations;
+                    }
                     if !solved {
                         self.output.x.copy_from_slice(&self.cone_x);
                         (
