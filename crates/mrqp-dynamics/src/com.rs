@@ -102,7 +102,7 @@ pub fn jacobian_center_of_mass(model: &Model, data: &mut Data, q: &[f64]) -> Res
         let w = data.subtree_mass[i] * inv;
         let c = data.subtree_com[i];
         for k in 0..model.nvs[i] {
-            let col = jt.world_subspace_column(&o, k);
+            let col = jt.world_subspace_column_on(model.joint_axes[i], &o, k);
             col.write_to(&mut data.jacobian_world[6 * (iv + k)..6 * (iv + k) + 6]);
             let jc = (col.linear + col.angular.cross(c)) * w;
             jc.write_to(&mut data.com_jacobian[3 * (iv + k)..3 * (iv + k) + 3]);

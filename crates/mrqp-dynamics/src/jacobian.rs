@@ -39,11 +39,11 @@ pub fn compute_joint_jacobians(model: &Model, data: &mut Data, q: &[f64]) -> Res
 /// Writes the columns of joint `i` of the joint Jacobians (`world_from_joint · S`) from its world placement `o`.
 #[inline(always)]
 pub(crate) fn write_world_columns(model: &Model, data: &mut Data, i: usize, o: &Se3) {
-    let jt = model.joints[i];
+    let (jt, axis) = (model.joints[i], model.joint_axes[i]);
     let (iv, nvi) = (model.idx_v[i], model.nvs[i]);
     let (cols, _) = data.jacobian_world[6 * iv..6 * (iv + nvi)].as_chunks_mut::<6>();
     for (k, c) in cols.iter_mut().enumerate() {
-        *c = jt.world_subspace_column(o, k).to_array();
+        *c = jt.world_subspace_column_on(axis, o, k).to_array();
     }
 }
 

@@ -165,13 +165,35 @@ impl JointType {
     /// general motion transform.
     #[inline(always)]
     pub fn world_subspace_column(&self, o: &Se3, k: usize) -> Motion {
+        self.world_subspace_column_on(self.unit_axis(), o, k)
+    }
+
+    /// The unit axis of a revolute or prismatic joint; zero for a free-flyer or ball joint.
+    #[inline(always)]
+    pub(crate) fn unit_axis(&self) -> Vec3 {
+        match self {
+            JointType::Revolute(ax) | JointType::RevoluteUnbounded(ax) | JointType::Prismatic(ax) => {
+                ax.vector()
+            }
+            JointType::FreeFlyer | JointType::Spherical => Vec3::ZERO,
+        }
+    }
+
+    /// [`JointType::world_subspace_column`] with the joint's unit axis given apart (`Model::joint_axes`), so
+    /// that no float of the enum's payload is read. The payload of a variant without an axis (and the vector
+    /// of `Axis::X`) is not initialised memory: measured, it held the allocator's free-list pointers, which
+    /// read as f64 are subnormal, and the compiler computes `R a` before branching on the variant. On the
+    /// Intel machine every such multiplication took a microcode assist: the CoM Jacobian of the 22-ball-joint
+    /// human took 4.7 µs instead of 0.75 µs (ADR 0021).
+    #[inline(always)]
+    pub(crate) fn world_subspace_column_on(&self, axis: Vec3, o: &Se3, k: usize) -> Motion {
         let r = &o.rotation;
         let angular = |w: Vec3| Motion::new(o.translation.cross(w), w);
         let axis_col = |ax: &Axis| match ax {
             Axis::X => r.col(0),
             Axis::Y => r.col(1),
             Axis::Z => r.col(2),
-            Axis::Unaligned(a) => *r * *a,
+            Axis::Unaligned(_) => *r * axis,
         };
         match self {
             JointType::FreeFlyer => {

@@ -94,6 +94,9 @@ pub struct Model {
     pub effort_limit: Vec<f64>,
     /// Gravity as a spatial acceleration in the world frame, `[g; 0]`.
     pub gravity: Motion,
+    /// Each joint's unit axis (zero for free-flyer and ball joints): the axis of `joints` as initialised
+    /// floats, for the loops that must not read the enum's payload (`JointType::world_subspace_column_on`).
+    pub(crate) joint_axes: Vec<Vec3>,
     frame_index: HashMap<String, FrameId>,
     joint_index: HashMap<String, JointId>,
 }
@@ -228,6 +231,7 @@ impl<'s> Builder<'s> {
         let id = m.joints.len();
         m.names.push(name.to_string());
         m.joints.push(jt);
+        m.joint_axes.push(jt.unit_axis());
         m.parents.push(parent);
         m.joint_placements.push(placement);
         m.inertias.push(inertia);
@@ -387,6 +391,7 @@ impl Model {
                 velocity_limit: Vec::new(),
                 effort_limit: Vec::new(),
                 gravity: Motion::new(spec.gravity, Vec3::ZERO),
+                joint_axes: vec![Vec3::ZERO],
                 frame_index: HashMap::new(),
                 joint_index: HashMap::new(),
             },
