@@ -42,8 +42,9 @@
 //!   `I_link = R I Rᵀ` with `R` from the origin's `rpy`. A link without `<inertial>` has `inertial: None`.
 //! - **`<limit>`** (urdfdom's rules): revolute and prismatic joints must have one. Before URDF 1.2, `effort`
 //!   and `velocity` are required and a missing `lower`/`upper` is 0. From 1.2 on, revolute and prismatic
-//!   joints need `lower` and `upper`, a missing effort or velocity is unbounded (`inf`), negative effort or
-//!   velocity is an error. A continuous joint without `<limit>` has unbounded effort and velocity; fixed
+//!   joints need `lower` and `upper`, and a missing effort or velocity is unbounded (`inf`). A negative
+//!   effort or velocity is an error in every version (urdfdom checks it from 1.2 on; before, it would give
+//!   the joint empty bounds). A continuous joint without `<limit>` has unbounded effort and velocity; fixed
 //!   joints have no limits.
 //! - **Numbers** must be finite: NaN and infinities are errors (urdfdom rejects them too).
 //! - **Validation.** The spec is compiled once by [`mrqp_dynamics::Model::compile`]: missing parent or child

@@ -379,7 +379,8 @@ impl Scan {
 
     /// Checks `<limit>` and resolves urdfdom's defaults: before URDF 1.2, `effort` and `velocity` are
     /// required and `lower`, `upper` default to 0; from 1.2 on, revolute and prismatic joints need `lower` and
-    /// `upper`, omitted values mean no limit, and negative effort or velocity limits are errors.
+    /// `upper`, omitted values mean no limit. Negative effort or velocity limits are errors in every version
+    /// (urdfdom: from 1.2 on).
     fn limit(&mut self, l: &Element, owner: &str, bounded: bool) -> Result<JointLimits, UrdfError> {
         let v12 = self.version >= Version(1, 2);
         let mut vals = [0.0; 4];
@@ -387,14 +388,16 @@ impl Scan {
             vals[k] = match l.attr(key) {
                 Some(a) => {
                     let x = number(l, a, owner)?;
-                    if v12 && k >= 2 && x < 0.0 {
+                    // urdfdom checks this from URDF 1.2 on; before, a negative effort or velocity would
+                    // give the joint empty bounds (|τ| ≤ −2), so it is refused in every version.
+                    if k >= 2 && x < 0.0 {
                         return Err(UrdfError::InvalidNumber {
                             at: loc(a.pos),
                             element: "limit".into(),
                             attribute: key.into(),
                             owner: owner.to_string(),
                             value: a.value.clone(),
-                            reason: "a limit cannot be negative".into(),
+                            reason: "an effort or velocity limit cannot be negative".into(),
                         });
                     }
                     x

@@ -354,6 +354,22 @@ fn invalid_numbers() {
         "{e:?}"
     );
     says(&e, &["joint 'j'", "negative"]);
+    // Before 1.2 as well (urdfdom accepts it there): the fuzz target's inputs, a negative effort or velocity
+    // that the writer could not write back. Negative control: with the check on 1.2 only, both parse.
+    for limit in [
+        "<limit lower=\"2\" effort=\"-2\" upper=\"50\" velocity=\"3\"/>",
+        "<limit lower=\"-1\" upper=\"1\" effort=\"73.3\" velocity=\"-0.5\"/>",
+    ] {
+        let xml = joint("revolute", &format!("\n<axis xyz=\"0 1 0\"/>{limit}"))
+            .replace("name=\"r\"", "name=\"r\" version=\"1.0\"");
+        let e = err(&xml);
+        assert!(
+            matches!(&e, UrdfError::InvalidNumber { element, .. } if element == "limit"),
+            "{e:?}\n{xml}"
+        );
+        assert_eq!(line(&e), 5, "{e}");
+        says(&e, &["joint 'j'", "negative"]);
+    }
     let q = joint("fixed", "\n<origin quat_xyzw=\"0 0 0 0\"/>")
         .replace("name=\"r\"", "name=\"r\" version=\"1.1\"");
     let e = err(&q);
