@@ -679,6 +679,22 @@ impl Workspace {
         dot(&self.mt.col_as_slice(a)[s..e], &self.mt.col_as_slice(b)[s..e])
     }
 
+    /// The next proximal pass centred at the current `x`: `g_eff = g − E x` and its `x_u`. `keep_step`: the
+    /// pass's step `x − x_center` is kept as the previous step (the unboundedness test compares the two);
+    /// otherwise the steps' history is cleared.
+    fn recentre(&mut self, problem: &QpProblem, keep_step: bool) {
+        for k in 0..self.n {
+            self.step_prev[k] = if keep_step {
+                self.x[k] - self.x_center[k]
+            } else {
+                0.0
+            };
+            self.x_center[k] = self.x[k];
+            self.g_eff[k] = problem.gradient()[k] - self.reg[k] * self.x[k];
+        }
+        self.unconstrained();
+    }
+
     /// `x_u = −(H + E)⁻¹ g_eff` and `a_iᵀ x_u` for the general rows whose columns are formed (the others get
     /// theirs when formed).
     fn unconstrained(&mut self) {
@@ -1474,12 +1490,7 @@ impl ActiveSetBackend {
         let proximal = ws.reg.iter().any(|&r| r != 0.0);
         if proximal {
             // The proximal passes go on from the last answer: centred there, the steps' history cleared.
-            for k in 0..ws.n {
-                ws.step_prev[k] = 0.0;
-                ws.x_center[k] = ws.x[k];
-                ws.g_eff[k] = problem.gradient()[k] - ws.reg[k] * ws.x[k];
-            }
-            ws.unconstrained();
+            ws.recentre(problem, false);
             ws.primal();
         } else if removed {
             ws.primal();
@@ -1555,12 +1566,7 @@ impl Workspace {
                 status = SolveStatus::MaxIterations;
                 break;
             }
-            for k in 0..self.n {
-                self.step_prev[k] = self.x[k] - self.x_center[k];
-                self.x_center[k] = self.x[k];
-                self.g_eff[k] = problem.gradient()[k] - self.reg[k] * self.x[k];
-            }
-            self.unconstrained();
+            self.recentre(problem, true);
             *iterations += 1;
         }
 

@@ -196,11 +196,7 @@ impl Controller {
                 if !solved && refined && self.output.status != SolveStatus::MaxTime {
                     // Refinement cuts can make the working set degenerate (many rows through one point):
                     // once more from the circumscribed squares, the refinement starting again.
-                    self.reset_exact_cone_cuts();
-                    self.output.cone_rounds += 1;
-                    self.assemble()?;
-                    solved = self.solve_once(t0, false)?;
-                    iterations += self.output.iterations;
+                    solved = self.restart_from_squares(t0, &mut iterations)?;
                 }
                 // At most one restart from the squares per step (the first solve's counts as one round).
                 let mut restarted = self.output.cone_rounds > 0;
@@ -223,11 +219,7 @@ impl Controller {
                         // and can make a round's working set cycle: once per step, the squares again
                         // and the refinement from them, as for a failed first solve.
                         restarted = true;
-                        self.output.cone_rounds += 1;
-                        self.reset_exact_cone_cuts();
-                        self.assemble()?;
-                        solved = self.solve_once(t0, false)?;
-                        iterations += self.output.iterations;
+                        solved = self.restart_from_squares(t0, &mut iterations)?;
                     }
                     if !solved {
                         self.output.x.copy_from_slice(&self.cone_x);
@@ -383,6 +375,17 @@ impl Controller {
             b.set_settings(s).ok()?;
         }
         Some(before)
+    }
+
+    /// The step solved again with its exact cones' refinement cuts dropped (the circumscribed squares only),
+    /// counted as one round; its changes are added to `iterations`. Returns whether it solved.
+    fn restart_from_squares(&mut self, t0: Instant, iterations: &mut u32) -> Result<bool, ControllerError> {
+        self.reset_exact_cone_cuts();
+        self.output.cone_rounds += 1;
+        self.assemble()?;
+        let solved = self.solve_once(t0, false)?;
+        *iterations += self.output.iterations;
+        Ok(solved)
     }
 
     /// A refinement round's new cuts written over their rows of the assembled problem (the rest of it is
