@@ -2,7 +2,6 @@
 //! and unit-norm checks). Cost: O(nq + nv), negligible next to the algorithms.
 
 use crate::error::DynamicsError;
-use crate::joint::JointType;
 use crate::model::Model;
 
 /// Tolerance on the norm of configuration quaternions and `(cos, sin)` pairs.
@@ -31,14 +30,8 @@ pub(crate) fn vector(what: &'static str, x: &[f64], expected: usize) -> Result<(
 
 pub(crate) fn configuration(model: &Model, q: &[f64]) -> Result<(), DynamicsError> {
     vector("q", q, model.nq)?;
-    for j in 1..model.njoints {
-        let iq = model.idx_q[j];
-        let (start, len, quat) = match model.joints[j] {
-            JointType::FreeFlyer => (iq + 3, 4, true),
-            JointType::Spherical => (iq, 4, true),
-            JointType::RevoluteUnbounded(_) => (iq, 2, false),
-            _ => continue,
-        };
+    for &(j, start, len) in &model.unit_norm_slices {
+        let quat = len == 4;
         let n2 = q[start..start + len].iter().map(|x| x * x).sum::<f64>();
         // |‖x‖ - 1| ≤ tol  ⟺  (1 - tol)² ≤ ‖x‖² ≤ (1 + tol)²: no square root on the valid path.
         if (UNIT_NORM_LOW2..=UNIT_NORM_HIGH2).contains(&n2) {

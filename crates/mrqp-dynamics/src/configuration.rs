@@ -6,6 +6,7 @@
 //! exponential `exp6([v; ω])` (velocity in the local frame), as Pinocchio. `difference` is the inverse:
 //! `integrate(q₀, difference(q₀, q₁)) = q₁`.
 
+use mrqp_spatial::trig::sin_cos;
 use mrqp_spatial::{Quat, Se3, Vec3, log3, log6, so3_left_jacobian};
 
 use crate::check;
@@ -13,29 +14,7 @@ use crate::error::DynamicsError;
 use crate::joint::JointType;
 use crate::model::Model;
 
-// The minimax polynomials of `sin x / x` and `cos x` on `|x| ≤ π/4` of FreeBSD's msun `k_sin.c` / `k_cos.c`
-// (relative error of each polynomial at most 2^-58):
-//   Copyright (C) 1993 by Sun Microsystems, Inc. All rights reserved.
-//   Developed at SunSoft, a Sun Microsystems, Inc. business.
-//   Permission to use, copy, modify, and distribute this software is freely granted, provided that this
-//   notice is preserved.
-/// msun's coefficients with their published digits (each literal rounds to the f64 msun uses).
-#[allow(clippy::excessive_precision)]
-mod msun {
-    pub(super) const S1: f64 = -1.666_666_666_666_663_243_48e-1;
-    pub(super) const S2: f64 = 8.333_333_333_322_489_461_24e-3;
-    pub(super) const S3: f64 = -1.984_126_982_985_794_931_34e-4;
-    pub(super) const S4: f64 = 2.755_731_370_707_006_767_89e-6;
-    pub(super) const S5: f64 = -2.505_076_025_340_686_341_95e-8;
-    pub(super) const S6: f64 = 1.589_690_995_211_550_102_21e-10;
-    pub(super) const C1: f64 = 4.166_666_666_666_660_190_37e-2;
-    pub(super) const C2: f64 = -1.388_888_888_887_410_957_49e-3;
-    pub(super) const C3: f64 = 2.480_158_728_947_672_941_78e-5;
-    pub(super) const C4: f64 = -2.755_731_435_139_066_330_35e-7;
-    pub(super) const C5: f64 = 2.087_572_321_298_174_827_90e-9;
-    pub(super) const C6: f64 = -1.135_964_755_778_819_482_65e-11;
-}
-use msun::*;
+use mrqp_spatial::trig::msun::{C1, C2, C3, C4, C5, C6, S1, S2, S3, S4, S5, S6};
 
 /// `|ω|²` up to which `quat_exp` uses the polynomials: the half angle `|ω|/2` at most π/4.
 const QUAT_EXP_POLY_T2: f64 = core::f64::consts::FRAC_PI_2 * core::f64::consts::FRAC_PI_2;
@@ -113,7 +92,7 @@ pub fn integrate(model: &Model, q: &[f64], v: &[f64], out: &mut [f64]) -> Result
                 else {
                     continue;
                 };
-                let (s, c) = vj.sin_cos();
+                let (s, c) = sin_cos(vj);
                 let (c0, s0) = (qj[0], qj[1]);
                 let (c1, s1) = (c0 * c - s0 * s, s0 * c + c0 * s);
                 let n = (c1 * c1 + s1 * s1).sqrt();

@@ -4,6 +4,7 @@
 //! `v_J = S_i q̇_i` is expressed in the child (joint `i`) frame. `S` is constant in that frame for every joint
 //! type here, so there is no bias term `c_J` (Pinocchio's `c` is zero for them too).
 
+use mrqp_spatial::trig::sin_cos;
 use mrqp_spatial::{Force, Mat3, Motion, Quat, Se3, Vec3};
 
 /// A joint axis, specialised when aligned with a coordinate axis (faster transforms, as Pinocchio's RX/RY/RZ).
@@ -107,7 +108,7 @@ impl JointType {
             ),
             JointType::Spherical => Se3::new(Quat::from_xyzw(&q[0..4]).to_rotation(), Vec3::ZERO),
             JointType::Revolute(ax) => {
-                let (s, c) = q[0].sin_cos();
+                let (s, c) = sin_cos(q[0]);
                 Se3::new(ax.rotation(s, c), Vec3::ZERO)
             }
             JointType::RevoluteUnbounded(ax) => Se3::new(ax.rotation(q[1], q[0]), Vec3::ZERO),
@@ -145,7 +146,7 @@ impl JointType {
         }
         match self {
             JointType::Revolute(ax) => {
-                let (s, c) = q[0].sin_cos();
+                let (s, c) = sin_cos(q[0]);
                 rev(placement, ax, s, c)
             }
             JointType::RevoluteUnbounded(ax) => rev(placement, ax, q[1], q[0]),

@@ -97,6 +97,10 @@ pub struct Model {
     /// Each joint's unit axis (zero for free-flyer and ball joints): the axis of `joints` as initialised
     /// floats, for the loops that must not read the enum's payload (`JointType::world_subspace_column_on`).
     pub(crate) joint_axes: Vec<Vec3>,
+    /// The slices of q that must have unit norm, in joint order: `(joint, first index, length)` for each
+    /// free flyer's quaternion (4), ball joint's quaternion (4) and continuous joint's `(cos, sin)` (2). The
+    /// configuration check walks these and not every joint.
+    pub(crate) unit_norm_slices: Vec<(JointId, usize, usize)>,
     frame_index: HashMap<String, FrameId>,
     joint_index: HashMap<String, JointId>,
 }
@@ -232,6 +236,12 @@ impl<'s> Builder<'s> {
         m.names.push(name.to_string());
         m.joints.push(jt);
         m.joint_axes.push(jt.unit_axis());
+        match jt {
+            JointType::FreeFlyer => m.unit_norm_slices.push((id, m.nq + 3, 4)),
+            JointType::Spherical => m.unit_norm_slices.push((id, m.nq, 4)),
+            JointType::RevoluteUnbounded(_) => m.unit_norm_slices.push((id, m.nq, 2)),
+            JointType::Revolute(_) | JointType::Prismatic(_) => {}
+        }
         m.parents.push(parent);
         m.joint_placements.push(placement);
         m.inertias.push(inertia);
@@ -392,6 +402,7 @@ impl Model {
                 effort_limit: Vec::new(),
                 gravity: Motion::new(spec.gravity, Vec3::ZERO),
                 joint_axes: vec![Vec3::ZERO],
+                unit_norm_slices: Vec::new(),
                 frame_index: HashMap::new(),
                 joint_index: HashMap::new(),
             },

@@ -20,6 +20,8 @@
 //! Exponential maps: [`exp3`], [`log3`] on SO(3) and [`exp6`], [`log6`] on SE(3), with the motion ordered
 //! `[v; ω]` as in Pinocchio.
 //!
+//! [`trig::sin_cos`]: the joint angles' sine and cosine without a call into libm.
+//!
 //! This crate has no dependencies, performs no IO and no heap allocation. See `docs/adr/0001-small-math.md`.
 //!
 //! ```
@@ -39,6 +41,7 @@ mod mat6;
 mod motion;
 mod quat;
 mod se3;
+pub mod trig;
 mod vec3;
 
 pub use explog::{exp3, exp6, log3, log6, so3_left_jacobian};
