@@ -11,6 +11,10 @@
 //! first, cold, tick): one criterion iteration is one tick. Before criterion, one whole run is recorded and its
 //! per-tick median, p99 and max (and the stage medians from the step's own timers) are printed.
 //!
+//! With each whole run it prints what the machine took (`machine_share`): per tick the step minus the time its
+//! thread waited on the kernel's run queue ([`StepRecord::run_queue_wait`]), the ticks over 2 ms with and
+//! without that wait, and the hypervisor's steal over the run; and each slow tick's stages and wait.
+//!
 //! `MRQP_BENCH_QUICK=1` shortens criterion's part (50 ms warm-up, 200 ms measurement, 10 samples); the whole
 //! run is always recorded (about 10 s of ticks for balance-assist, 30 s with the runner's own work).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // bench helpers outside #[test] functions
@@ -101,6 +105,7 @@ fn stats(v: &mut [f64]) -> (f64, f64, f64) {
 
 /// One whole run's per-tick figures, printed; then criterion over the ticks of consecutive runs.
 fn bench_scenario(c: &mut Criterion, scenario: &str, sets: &[String], id: &str) {
+    let steal_before = steal_ms();
     let rx = spawn_runner(options(scenario, sets));
     let mut steps = Vec::new();
     loop {
@@ -113,6 +118,7 @@ fn bench_scenario(c: &mut Criterion, scenario: &str, sets: &[String], id: &str) 
             Msg::Failed(why) => panic!("{scenario}: {why}"),
         }
     }
+    let steal = steal_before.zip(steal_ms()).map(|(a, b)| b - a);
     let fallbacks = steps.iter().filter(|r| r.fallback).count();
     let mut total: Vec<f64> = steps.iter().map(|r| r.step.as_secs_f64() * 1e6).collect();
     let (med, p99, max) = stats(&mut total);
@@ -121,6 +127,7 @@ fn bench_scenario(c: &mut Criterion, scenario: &str, sets: &[String], id: &str) 
          p99 {p99:.1} us, max {max:.1} us",
         steps.len()
     );
+    machine_share(id, &steps, steal);
     // The slowest ticks, each with its place in the run: the same ticks again in a second run are the
     // problem's own work (working-set changes, cone rounds), other ticks each time are the machine's. Then
     // the ticks of the most working-set changes (or cone rounds): the problem's own worst case.
@@ -131,12 +138,17 @@ fn bench_scenario(c: &mut Criterion, scenario: &str, sets: &[String], id: &str) 
     for (what, list, k) in [("slow", &slow, 5), ("busiest", &busy, 3)] {
         for r in list.iter().take(k) {
             println!(
-                "step/{id} {what} tick {} (t {:.3} s): {:.1} us (solve {:.1} us), {} working-set changes, \
-                 {} cone rounds, {:?}",
+                "step/{id} {what} tick {} (t {:.3} s): {:.1} us (dynamics {:.1}, rows {:.1}, assembly {:.1}, solve \
+                 {:.1}, output {:.1} us; run-queue wait {:.1} us), {} working-set changes, {} cone rounds, {:?}",
                 r.tick,
                 r.t,
                 r.step.as_secs_f64() * 1e6,
+                r.timings.dynamics.as_secs_f64() * 1e6,
+                r.timings.rows.as_secs_f64() * 1e6,
+                r.timings.assembly.as_secs_f64() * 1e6,
                 r.timings.solve.as_secs_f64() * 1e6,
+                r.timings.output.as_secs_f64() * 1e6,
+                r.run_queue_wait.map_or(f64::NAN, |w| w.as_secs_f64() * 1e6),
                 r.iterations,
                 r.cone_rounds,
                 r.status
@@ -183,6 +195,42 @@ fn bench_scenario(c: &mut Criterion, scenario: &str, sets: &[String], id: &str) 
         })
     });
     g.finish();
+}
+
+/// What the machine took from the whole run: per tick the step minus the time its thread waited on the
+/// run queue (another task on the core), the ticks over 2 ms with and without that wait, and the hypervisor's
+/// steal over the run (all cores, `/proc/stat`), which the thread cannot see.
+fn machine_share(id: &str, steps: &[StepRecord], steal_ms: Option<f64>) {
+    let Some(waits) = steps.iter().map(|r| r.run_queue_wait).collect::<Option<Vec<_>>>() else {
+        println!("step/{id} run-queue wait: not available on this system");
+        return;
+    };
+    let limit = Duration::from_millis(2);
+    let mut on_core: Vec<f64> = steps
+        .iter()
+        .zip(&waits)
+        .map(|(r, w)| r.step.saturating_sub(*w).as_secs_f64() * 1e6)
+        .collect();
+    let over = steps.iter().filter(|r| r.step > limit).count();
+    let over_on_core = on_core.iter().filter(|&&us| us > 2000.0).count();
+    let total_wait: Duration = waits.iter().sum();
+    let (m, p, x) = stats(&mut on_core);
+    println!(
+        "step/{id} on a core (step minus its run-queue wait): median {m:.1} us, p99 {p:.1} us, max {x:.1} us; \
+         ticks over 2 ms: {over} of wall time, {over_on_core} on a core; run-queue wait over the run {:.1} ms; \
+         hypervisor steal over the run {}",
+        total_wait.as_secs_f64() * 1e3,
+        steal_ms.map_or("not available".to_string(), |s| format!("{s:.0} ms (all cores)"))
+    );
+}
+
+/// The hypervisor's steal time so far, all cores (ms): the eighth field of `/proc/stat`'s `cpu` line, in
+/// `USER_HZ` ticks of 10 ms (`None` where it cannot be read).
+fn steal_ms() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/stat").ok()?;
+    let line = stat.lines().next()?;
+    let ticks: f64 = line.split_ascii_whitespace().nth(8)?.parse().ok()?;
+    Some(ticks * 10.0)
 }
 
 /// Whether criterion's filter (the command line's positional argument; `cargo xtask bench --filter` passes a

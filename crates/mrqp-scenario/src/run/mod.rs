@@ -495,6 +495,75 @@ pub struct StepRecord {
     pub cone_residual: f64,
     /// Refinement rounds of the exact cones in this step ([`mrqp::StepOutput::cone_rounds`]).
     pub cone_rounds: u32,
+    /// How long the runner's thread waited on the kernel's run queue during the step: runnable but
+    /// another task on the core (Linux: the second field of `/proc/thread-self/schedstat`, read before and
+    /// after the step; `None` where it cannot be read). `step` minus this is the step's time on a core, short
+    /// of what the hypervisor takes unseen. Read only for an observer, outside the timed step.
+    pub run_queue_wait: Option<std::time::Duration>,
+}
+
+/// The calling thread's cumulative run-queue wait from `/proc/thread-self/schedstat` (`<on-cpu ns>
+/// <run-queue wait ns> <timeslices>`), the file kept open: a read allocates nothing.
+struct RunQueueClock(Option<std::fs::File>);
+
+impl RunQueueClock {
+    /// Opens the calling thread's file (`None` inside where it does not exist: not Linux, no schedstats).
+    fn open() -> Self {
+        RunQueueClock(std::fs::File::open("/proc/thread-self/schedstat").ok())
+    }
+    /// The wait so far (`None` if the file cannot be read or parsed).
+    fn wait(&mut self) -> Option<std::time::Duration> {
+        use std::io::{Read, Seek, SeekFrom};
+        let f = self.0.as_mut()?;
+        f.seek(SeekFrom::Start(0)).ok()?;
+        let mut buf = [0u8; 96];
+        let n = f.read(&mut buf).ok()?;
+        let text = std::str::from_utf8(&buf[..n]).ok()?;
+        let mut fields = text.split_ascii_whitespace().skip(1).map(str::parse::<u64>);
+        let (wait, slices) = (fields.next()?.ok()?, fields.next()?.ok()?);
+        // A kernel without scheduler statistics writes zeros: a thread that is running has had a time slice.
+        (slices > 0).then(|| std::time::Duration::from_nanos(wait))
+    }
+}
+
+#[cfg(all(test, target_os = "linux"))]
+mod run_queue_tests {
+    use super::RunQueueClock;
+    use std::time::{Duration, Instant};
+
+    fn spin(d: Duration) {
+        let t = Instant::now();
+        while t.elapsed() < d {
+            std::hint::spin_loop();
+        }
+    }
+
+    /// With three spinning threads per core beside it, a spinning thread is on a core for about 2/7 of its
+    /// wall time and waits on the run queue the rest: the clock reads more than half the wall time (the
+    /// first field, the time on a core, would read less).
+    #[test]
+    fn the_run_queue_wait_grows_when_the_cores_are_oversubscribed() {
+        let mut clock = RunQueueClock::open();
+        let w0 = clock
+            .wait()
+            .expect("/proc/thread-self/schedstat readable (a kernel with CONFIG_SCHED_INFO)");
+        let n = 3 * std::thread::available_parallelism().map_or(2, |n| n.get());
+        let others: Vec<_> = (0..n)
+            .map(|_| std::thread::spawn(|| spin(Duration::from_millis(400))))
+            .collect();
+        let t = Instant::now();
+        spin(Duration::from_millis(300));
+        let wall = t.elapsed();
+        let w1 = clock.wait().expect("readable once readable");
+        for h in others {
+            h.join().expect("spinning thread");
+        }
+        let waited = w1 - w0;
+        assert!(
+            waited > wall / 2 && waited < wall,
+            "waited {waited:?} of {wall:?} beside {n} spinning threads"
+        );
+    }
 }
 
 /// [`run`] with `observer` called on the run's thread after every controller step, with that step's
@@ -701,6 +770,8 @@ fn run_inner(
     let mut acc: Vec<Vec<f64>> = sim.states().iter().map(|s| vec![0.0; s.v.len()]).collect();
     let mut tau: Vec<Vec<f64>> = acc.clone();
     let mut ctrl_states: Vec<EntityState> = sim_of.iter().map(|&i| sim.states()[i].clone()).collect();
+    // The run-queue wait around each step, for an observer only (benchmarks), opened on this thread.
+    let mut run_queue = observer.is_some().then(RunQueueClock::open);
 
     for k in 0..total {
         let t = k as f64 * dt;
@@ -739,12 +810,14 @@ fn run_inner(
             let s = &ctrl_states[e.min(ctrl_states.len() - 1)];
             EntityInput::new(&s.q, &s.v)
         });
+        let wait_before = run_queue.as_mut().and_then(RunQueueClock::wait);
         let t_step = Instant::now();
         if let Err(e) = c.step(&inputs[..ctrl_states.len()]) {
             stopped = Some(ScenarioError::Controller(e));
             break;
         }
         let step_time = t_step.elapsed();
+        let wait_after = run_queue.as_mut().and_then(RunQueueClock::wait);
         let step_us = step_time.as_secs_f64() * 1e6;
         if let Some(obs) = observer.as_mut() {
             let o = c.output();
@@ -758,6 +831,7 @@ fn run_inner(
                 fallback: o.fallback,
                 cone_residual: o.cone_residual,
                 cone_rounds: o.cone_rounds,
+                run_queue_wait: wait_before.zip(wait_after).map(|(a, b)| b.saturating_sub(a)),
             });
         }
         source.commands_out();
