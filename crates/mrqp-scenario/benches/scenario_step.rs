@@ -107,17 +107,7 @@ fn stats(v: &mut [f64]) -> (f64, f64, f64) {
 fn bench_scenario(c: &mut Criterion, scenario: &str, sets: &[String], id: &str) {
     let steal_before = steal_ms();
     let rx = spawn_runner(options(scenario, sets));
-    let mut steps = Vec::new();
-    loop {
-        match rx.recv().expect("the scenario runner's thread ended") {
-            Msg::Step(r) => steps.push(r),
-            Msg::End(ticks) => {
-                assert_eq!(ticks, steps.len(), "{scenario}: every tick is stepped once");
-                break;
-            }
-            Msg::Failed(why) => panic!("{scenario}: {why}"),
-        }
-    }
+    let steps = record_run(&rx, scenario);
     let steal = steal_before.zip(steal_ms()).map(|(a, b)| b - a);
     let fallbacks = steps.iter().filter(|r| r.fallback).count();
     let mut total: Vec<f64> = steps.iter().map(|r| r.step.as_secs_f64() * 1e6).collect();
@@ -128,6 +118,9 @@ fn bench_scenario(c: &mut Criterion, scenario: &str, sets: &[String], id: &str) 
         steps.len()
     );
     machine_share(id, &steps, steal);
+    // The same run again: a tick slow in both runs is the problem's own work, a tick slow in one the machine's.
+    let again = record_run(&rx, scenario);
+    lesser_of_two_runs(id, &steps, &again);
     // The slowest ticks, each with its place in the run: the same ticks again in a second run are the
     // problem's own work (working-set changes, cone rounds), other ticks each time are the machine's. Then
     // the ticks of the most working-set changes (or cone rounds): the problem's own worst case.
@@ -195,6 +188,58 @@ fn bench_scenario(c: &mut Criterion, scenario: &str, sets: &[String], id: &str) 
         })
     });
     g.finish();
+}
+
+/// One whole run's steps from the runner's thread, in tick order.
+fn record_run(rx: &Receiver<Msg>, scenario: &str) -> Vec<StepRecord> {
+    let mut steps = Vec::new();
+    loop {
+        match rx.recv().expect("the scenario runner's thread ended") {
+            Msg::Step(r) => steps.push(r),
+            Msg::End(ticks) => {
+                assert_eq!(ticks, steps.len(), "{scenario}: every tick is stepped once");
+                return steps;
+            }
+            Msg::Failed(why) => panic!("{scenario}: {why}"),
+        }
+    }
+}
+
+/// Per tick the lesser of its times in two whole runs of the same sequence: the runs are deterministic (the
+/// same working-set changes and cone rounds at every tick, checked), so each tick does the same work twice and
+/// a stall of the machine shows in both only if it hits that tick both times. The largest of these minima is
+/// the run's slowest tick as the code makes it.
+fn lesser_of_two_runs(id: &str, a: &[StepRecord], b: &[StepRecord]) {
+    let differ = a
+        .iter()
+        .zip(b)
+        .filter(|(x, y)| (x.iterations, x.cone_rounds) != (y.iterations, y.cone_rounds))
+        .count();
+    if a.len() != b.len() || differ > 0 {
+        println!(
+            "step/{id} second run: {} ticks, {differ} with other working-set changes: not the same work, no \
+             lesser-of-two figures",
+            b.len()
+        );
+        return;
+    }
+    let mut lesser: Vec<(f64, usize)> = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x.step.min(y.step).as_secs_f64() * 1e6, x.tick))
+        .collect();
+    let over = lesser.iter().filter(|(us, _)| *us > 2000.0).count();
+    let worst = lesser
+        .iter()
+        .copied()
+        .fold((0.0, 0), |w, t| if t.0 > w.0 { t } else { w });
+    let mut us: Vec<f64> = lesser.drain(..).map(|(us, _)| us).collect();
+    let (m, p, x) = stats(&mut us);
+    println!(
+        "step/{id} lesser of two whole runs per tick (the same work twice): median {m:.1} us, p99 {p:.1} us, \
+         max {x:.1} us (tick {}); ticks over 2 ms: {over}",
+        worst.1
+    );
 }
 
 /// What the machine took from the whole run: per tick the step minus the time its thread waited on the
