@@ -123,20 +123,20 @@ fn reduce_medium(x: f64, ix: u32) -> (i32, f64, f64) {
     let j = (ix >> 20) as i32;
     let mut y0 = r - w;
     let lost = |y: f64| j - ((high_word_abs(y) >> 20) & 0x7ff) as i32;
+    // One more step of the reduction with the next 33 bits of π/2 (`part`) and their tail: `r` less
+    // `fnum · part`, exactly, and the new tail `w`.
+    let step = |r: f64, part: f64, tail: f64| {
+        let w = fnum * part;
+        let rr = r - w;
+        let w = fnum * tail - ((r - rr) - w);
+        (rr, w, rr - w)
+    };
     if lost(y0) > 16 {
         // The first step cancelled more than 16 bits: a second, good to 118 bits.
-        let t = r;
-        w = fnum * PIO2_2;
-        r = t - w;
-        w = fnum * PIO2_2T - ((t - r) - w);
-        y0 = r - w;
+        (r, w, y0) = step(r, PIO2_2, PIO2_2T);
         if lost(y0) > 49 {
             // And a third, good to 151 bits, which covers every double below 2²⁰·π/2.
-            let t = r;
-            w = fnum * PIO2_3;
-            r = t - w;
-            w = fnum * PIO2_3T - ((t - r) - w);
-            y0 = r - w;
+            (r, w, y0) = step(r, PIO2_3, PIO2_3T);
         }
     }
     (n, y0, (r - y0) - w)
