@@ -141,7 +141,9 @@ fn inertia_from_spec(link: &str, i: &InertialSpec) -> Result<Inertia, ModelError
     Ok(inertia)
 }
 
-fn unit_axis(joint: &str, a: Vec3) -> Result<Axis, ModelError> {
+/// The joint's axis from the spec's vector `a`: refused when zero or not finite, normalised, and classified
+/// (x, y, z or unaligned, [`Axis::from_unit`]).
+fn checked_axis(joint: &str, a: Vec3) -> Result<Axis, ModelError> {
     let n = a.norm();
     if !n.is_finite() || n < 1e-9 {
         return Err(ModelError::InvalidJoint {
@@ -194,11 +196,11 @@ impl<'s> Builder<'s> {
                 .unwrap_or(Inertia::ZERO);
             let jt = match js.kind {
                 JointKind::Fixed => None,
-                JointKind::Revolute { axis } => Some(JointType::Revolute(unit_axis(&js.name, axis)?)),
+                JointKind::Revolute { axis } => Some(JointType::Revolute(checked_axis(&js.name, axis)?)),
                 JointKind::Continuous { axis } => {
-                    Some(JointType::RevoluteUnbounded(unit_axis(&js.name, axis)?))
+                    Some(JointType::RevoluteUnbounded(checked_axis(&js.name, axis)?))
                 }
-                JointKind::Prismatic { axis } => Some(JointType::Prismatic(unit_axis(&js.name, axis)?)),
+                JointKind::Prismatic { axis } => Some(JointType::Prismatic(checked_axis(&js.name, axis)?)),
                 JointKind::Spherical => Some(JointType::Spherical),
             };
             match jt {
