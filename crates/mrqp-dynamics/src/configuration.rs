@@ -14,7 +14,8 @@ use crate::error::DynamicsError;
 use crate::joint::JointType;
 use crate::model::Model;
 
-use mrqp_spatial::trig::msun::{C1, C2, C3, C4, C5, C6, S1, S2, S3, S4, S5, S6};
+use mrqp_spatial::trig::msun::S1;
+use mrqp_spatial::trig::{cos_of_square, sin_poly};
 
 /// `|ω|²` up to which `quat_exp` uses the polynomials: the half angle `|ω|/2` at most π/4.
 const QUAT_EXP_POLY_T2: f64 = core::f64::consts::FRAC_PI_2 * core::f64::consts::FRAC_PI_2;
@@ -22,20 +23,14 @@ const QUAT_EXP_POLY_T2: f64 = core::f64::consts::FRAC_PI_2 * core::f64::consts::
 /// `exp(ω)` as a unit quaternion `[sin(t/2)/t ω; cos(t/2)]`, `t = |ω|` (rad).
 ///
 /// Up to `t = π/2` (every step of a simulation or a controller tick) from `z = (t/2)² = |ω|²/4` alone:
-/// `sin(t/2)/t = (1 + z (S1 + z r_s(z)))/2` and `cos(t/2)` by the msun kernel, with no square root, no
+/// `sin(t/2)/t = (1 + z (S1 + z r_s(z)))/2` and `cos(t/2)` by the msun kernel (`mrqp_spatial::trig`), with no square root, no
 /// division and no call into libm (each within about one ulp of the libm values). Above, libm's `sin_cos`.
 #[inline(always)]
 fn quat_exp(w: Vec3) -> Quat {
     let t2 = w.norm_squared();
     let (k, c) = if t2 <= QUAT_EXP_POLY_T2 {
         let z = 0.25 * t2;
-        let zz = z * z;
-        let rs = S2 + z * (S3 + z * S4) + z * zz * (S5 + z * S6);
-        let k = 0.5 * (1.0 + z * (S1 + z * rs));
-        let rc = z * (C1 + z * (C2 + z * C3)) + zz * zz * (C4 + z * (C5 + z * C6));
-        let hz = 0.5 * z;
-        let one_minus_hz = 1.0 - hz;
-        (k, one_minus_hz + (((1.0 - one_minus_hz) - hz) + z * rc))
+        (0.5 * (1.0 + z * (S1 + z * sin_poly(z))), cos_of_square(z))
     } else {
         let t = t2.sqrt();
         let (s, c) = (0.5 * t).sin_cos();

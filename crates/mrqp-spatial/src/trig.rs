@@ -75,12 +75,41 @@ use msun::*;
 /// (ties to even) in the default rounding mode.
 const TO_INT: f64 = 6_755_399_441_055_744.0;
 
-/// `sin(x + y)` for `|x + y| ≲ π/4`, `y` the tail of `x` (`|y| ≤ ulp(x)/2`; zero when `x` is exact).
+/// msun's `r_s(z)` (`k_sin.c`), `z = x²`, `|x| ≲ π/4`: `sin x ≈ x + x z (S1 + z r_s(z))`.
+#[inline(always)]
+pub fn sin_poly(z: f64) -> f64 {
+    let w = z * z;
+    S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6)
+}
+
+/// msun's `r_c(z)` (`k_cos.c`), `z = x²`, `|x| ≲ π/4`: `cos x ≈ 1 − z/2 + z r_c(z)`.
+#[inline(always)]
+pub fn cos_poly(z: f64) -> f64 {
+    let w = z * z;
+    z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6))
+}
+
+/// `cos(x + y)` from `z = x²` and `xy = x·y` (`y` the tail of `x`), msun's `k_cos.c`: `1 − z/2` split as
+/// `w + ((1 − w) − z/2)` so that no bit of it is lost.
+#[inline(always)]
+fn cos_with_tail(z: f64, xy: f64) -> f64 {
+    let r = cos_poly(z);
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    w + (((1.0 - w) - hz) + (z * r - xy))
+}
+
+/// `cos x` for `|x| ≲ π/4` from `z = x²` alone (an exact argument).
+#[inline(always)]
+pub fn cos_of_square(z: f64) -> f64 {
+    cos_with_tail(z, 0.0)
+}
+
+/// `sin(x + y)` for `|x + y| ≲ π/4`, `y` the tail of `x` (`|y| ≤ ulp(x)/2`).
 #[inline(always)]
 fn kernel_sin(x: f64, y: f64) -> f64 {
     let z = x * x;
-    let w = z * z;
-    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let r = sin_poly(z);
     let v = z * x;
     x - ((z * (0.5 * y - v * r) - y) - v * S1)
 }
@@ -89,21 +118,9 @@ fn kernel_sin(x: f64, y: f64) -> f64 {
 #[inline(always)]
 fn kernel_sin_exact(x: f64) -> f64 {
     let z = x * x;
-    let w = z * z;
-    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let r = sin_poly(z);
     let v = z * x;
     x + v * (S1 + z * r)
-}
-
-/// `cos(x + y)` for `|x + y| ≲ π/4`, `y` the tail of `x`.
-#[inline(always)]
-fn kernel_cos(x: f64, y: f64) -> f64 {
-    let z = x * x;
-    let w = z * z;
-    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
-    let hz = 0.5 * z;
-    let w = 1.0 - hz;
-    w + (((1.0 - w) - hz) + (z * r - x * y))
 }
 
 /// The high 32 bits of `x`'s representation without the sign bit.
@@ -151,14 +168,18 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
         // |x| ≲ π/4. Below 2⁻²⁶ sin x rounds to x, below about 2⁻²⁷ cos x to 1 (msun's thresholds), and the
         // polynomials would only compute tiny, possibly subnormal, squares.
         let s = if ix < 0x3e50_0000 { x } else { kernel_sin_exact(x) };
-        let c = if ix < 0x3e46_a09e { 1.0 } else { kernel_cos(x, 0.0) };
+        let c = if ix < 0x3e46_a09e {
+            1.0
+        } else {
+            cos_of_square(x * x)
+        };
         return (s, c);
     }
     if ix >= 0x4139_21fb {
         return x.sin_cos();
     }
     let (n, y0, y1) = reduce_medium(x, ix);
-    let (s, c) = (kernel_sin(y0, y1), kernel_cos(y0, y1));
+    let (s, c) = (kernel_sin(y0, y1), cos_with_tail(y0 * y0, y0 * y1));
     match n & 3 {
         0 => (s, c),
         1 => (c, -s),

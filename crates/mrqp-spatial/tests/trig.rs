@@ -6,22 +6,7 @@
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
 use mrqp_spatial::trig::{msun, sin_cos};
-
-/// A 64-bit generator (SplitMix64) for reproducible arguments.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    /// Uniform in `[lo, hi)`.
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * ((self.next() >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
+use mrqp_test_support::SplitMix64;
 
 /// The distance in ulps between `a` and `b` (both finite, or both the same non-finite value).
 fn ulps(a: f64, b: f64) -> u64 {
@@ -71,17 +56,17 @@ fn near_multiples(n: u64, step: u64) -> impl Iterator<Item = f64> {
 
 #[test]
 fn within_one_ulp_of_libm_on_random_arguments() {
-    let mut rng = Rng(17);
+    let mut rng = SplitMix64::new(17);
     for (lo, hi) in [(-FRAC_PI_4, FRAC_PI_4), (-7.0, 7.0), (-1e3, 1e3), (-1.6e6, 1.6e6)] {
-        let xs: Vec<f64> = (0..1_000_000).map(|_| rng.uniform(lo, hi)).collect();
+        let xs: Vec<f64> = (0..1_000_000).map(|_| rng.range(lo, hi)).collect();
         assert_within_one_ulp(&format!("uniform in [{lo}, {hi})"), xs.into_iter());
     }
     // Magnitudes spread over 2⁻⁶⁰..2²², both signs: the tiny-argument branches, the kernels, the reduction
     // and libm's range above 2²⁰·π/2.
     let xs: Vec<f64> = (0..1_000_000)
         .map(|_| {
-            let m = rng.uniform(-60.0, 22.0).exp2();
-            if rng.next() & 1 == 0 { m } else { -m }
+            let m = rng.range(-60.0, 22.0).exp2();
+            if rng.next_u64() & 1 == 0 { m } else { -m }
         })
         .collect();
     assert_within_one_ulp("log-uniform magnitudes", xs.into_iter());
