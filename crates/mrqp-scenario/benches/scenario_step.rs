@@ -29,6 +29,9 @@ use mrqp_scenario::spec::ScenarioSpec;
 /// The control rate of the benchmark (Hz): the project's 1 kHz goal.
 const RATE_HZ: f64 = 1000.0;
 
+/// The issue's bound on the slowest tick (µs): two control periods at 1 kHz.
+const MAX_TICK_US: f64 = 2000.0;
+
 /// What the runner's thread hands over.
 enum Msg {
     Step(StepRecord),
@@ -223,22 +226,21 @@ fn lesser_of_two_runs(id: &str, a: &[StepRecord], b: &[StepRecord]) {
         );
         return;
     }
-    let mut lesser: Vec<(f64, usize)> = a
+    let mut lesser: Vec<f64> = a
         .iter()
         .zip(b)
-        .map(|(x, y)| (x.step.min(y.step).as_secs_f64() * 1e6, x.tick))
+        .map(|(x, y)| x.step.min(y.step).as_secs_f64() * 1e6)
         .collect();
-    let over = lesser.iter().filter(|(us, _)| *us > 2000.0).count();
+    let over = lesser.iter().filter(|&&us| us > MAX_TICK_US).count();
     let worst = lesser
         .iter()
-        .copied()
-        .fold((0.0, 0), |w, t| if t.0 > w.0 { t } else { w });
-    let mut us: Vec<f64> = lesser.drain(..).map(|(us, _)| us).collect();
-    let (m, p, x) = stats(&mut us);
+        .enumerate()
+        .max_by(|p, q| p.1.total_cmp(q.1))
+        .map_or(0, |(i, _)| a[i].tick);
+    let (m, p, x) = stats(&mut lesser);
     println!(
         "step/{id} lesser of two whole runs per tick (the same work twice): median {m:.1} us, p99 {p:.1} us, \
-         max {x:.1} us (tick {}); ticks over 2 ms: {over}",
-        worst.1
+         max {x:.1} us (tick {worst}); ticks over 2 ms: {over}"
     );
 }
 
@@ -250,14 +252,16 @@ fn machine_share(id: &str, steps: &[StepRecord], steal_ms: Option<f64>) {
         println!("step/{id} run-queue wait: not available on this system");
         return;
     };
-    let limit = Duration::from_millis(2);
     let mut on_core: Vec<f64> = steps
         .iter()
         .zip(&waits)
         .map(|(r, w)| r.step.saturating_sub(*w).as_secs_f64() * 1e6)
         .collect();
-    let over = steps.iter().filter(|r| r.step > limit).count();
-    let over_on_core = on_core.iter().filter(|&&us| us > 2000.0).count();
+    let over = steps
+        .iter()
+        .filter(|r| r.step.as_secs_f64() * 1e6 > MAX_TICK_US)
+        .count();
+    let over_on_core = on_core.iter().filter(|&&us| us > MAX_TICK_US).count();
     let total_wait: Duration = waits.iter().sum();
     let (m, p, x) = stats(&mut on_core);
     println!(
