@@ -538,16 +538,18 @@ mod run_queue_tests {
         }
     }
 
-    /// With three spinning threads per core beside it, a spinning thread is on a core for about 2/7 of its
-    /// wall time and waits on the run queue the rest: the clock reads more than half the wall time (the
-    /// first field, the time on a core, would read less).
+    /// With eight spinning threads per core beside it, a spinning thread is on a core for about 1/17 of its
+    /// wall time under a fair scheduler and waits on the run queue the rest: the clock reads more than half
+    /// the wall time (the first field, the time on a core, would read less). Three per core (2/7 on a core)
+    /// read as little as 38 % waiting once, with the test binary's other tests beside it: the scheduler is
+    /// fair only on average, so the margin is wide.
     #[test]
     fn the_run_queue_wait_grows_when_the_cores_are_oversubscribed() {
         let mut clock = RunQueueClock::open();
         let w0 = clock
             .wait()
             .expect("/proc/thread-self/schedstat readable (a kernel with CONFIG_SCHED_INFO)");
-        let n = 3 * std::thread::available_parallelism().map_or(2, |n| n.get());
+        let n = 8 * std::thread::available_parallelism().map_or(2, |n| n.get());
         let others: Vec<_> = (0..n)
             .map(|_| std::thread::spawn(|| spin(Duration::from_millis(400))))
             .collect();
