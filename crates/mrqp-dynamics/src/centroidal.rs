@@ -6,14 +6,25 @@
 //! `shift_c([f; n]) = [f; n - c × f]`. The rate follows from Newton–Euler on each body:
 //! `ḣ_O = Σ_i world_from_i (I_i a_i + v_i ×* I_i v_i)` and `ḣ_G = [ṗ; ṅ_O - c × ṗ]` (since `ċ × p = 0`).
 
-use mrqp_spatial::{Force, Motion, Se3, Vec3};
+use mrqp_spatial::{Force, Motion, OriginInertia, Se3, Vec3};
 
 use crate::check;
-use crate::crba::composite_inertias_and_jacobians;
 use crate::data::Data;
 use crate::error::DynamicsError;
 use crate::kinematics::joint_placement;
 use crate::model::Model;
+
+/// Each joint's world placement, its body's world inertia (origin form) and its world Jacobian columns.
+#[inline(never)]
+fn composite_inertias_and_jacobians(model: &Model, data: &mut Data, q: &[f64]) {
+    let mut o = Se3::IDENTITY;
+    for i in 1..model.njoints {
+        o = joint_placement(model, data, q, i, &o);
+        data.world_composite_inertia[i] = OriginInertia::from_placed(&o, &model.inertias[i]);
+        crate::jacobian::write_world_columns(model, data, i, &o);
+    }
+    data.world_composite_inertia[0] = OriginInertia::ZERO;
+}
 
 /// Computes `A_G` into [`Data::centroidal_momentum_matrix`], `h_G = A_G v` into `data.centroidal_momentum`
 /// and the CoM into `data.subtree_com[0]`. `q`: nq, `v`: nv. Also writes the world composite inertias and

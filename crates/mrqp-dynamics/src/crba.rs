@@ -1,10 +1,15 @@
-//! Composite rigid-body algorithm: the joint-space mass matrix `M(q)` (nv × nv), world-frame variant.
+//! Composite rigid-body algorithm: the joint-space mass matrix `M(q)` (nv × nv), each tree in the frame of its
+//! root joint.
 //!
-//! With `J_k` the world-frame motion axis of coordinate `k` and `Y_i^c` the composite inertia of the subtree of
-//! joint `i` in the world frame, `M[c, r] = J_rᵀ Y^c_{j(c)} J_c` for `r` on the path of `c` to the root. The
-//! backward pass accumulates `Y^c_λ += Y^c_i` and fills, for each joint, its rows over its subtree's columns
-//! (`F_c = Y^c_{j(c)} J_c` kept from the deeper joints) and the mirrored columns; entries between unrelated
-//! branches are structural zeros, never written.
+//! With `J_k` the motion axis of coordinate `k` and `Y_i^c` the composite inertia of the subtree of joint `i`,
+//! both in one frame, `M[c, r] = J_rᵀ Y^c_{j(c)} J_c` for `r` on the path of `c` to the root. The product does
+//! not depend on the frame (`J → X J`, `Y → X⁻ᵀ Y X⁻¹`), and coordinates of different trees never couple, so
+//! each tree (a joint whose parent is the universe and its descendants) is computed in the frame of its root
+//! joint: there the root's columns are its motion subspace `S` (a free flyer's are the identity, so its rows
+//! are the `F_c` themselves), and the placements chain from the root's children on without the root's world
+//! placement. The backward pass accumulates `Y^c_λ += Y^c_i` and fills, for each joint, its rows over its
+//! subtree's columns (`F_c = Y^c_{j(c)} J_c` kept from the deeper joints) and the mirrored columns; entries
+//! between unrelated branches are structural zeros, never written.
 
 use mrqp_spatial::{Motion, OriginInertia, Se3, Vec3};
 
@@ -12,25 +17,58 @@ use crate::check;
 use crate::data::Data;
 use crate::error::DynamicsError;
 use crate::joint::JointType;
-use crate::kinematics::joint_placement;
 use crate::model::Model;
 
-pub(crate) fn composite_inertias_and_jacobians(model: &Model, data: &mut Data, q: &[f64]) {
+/// The forward pass: each joint's placement in its root joint's frame (`root_from_joint`, the identity for a
+/// root), its body's inertia and its columns of `J` in that frame; `parent_from_joint` too. The same steps as
+/// the world pass of [`crate::ccrba`], from the identity at each root.
+#[inline(never)]
+fn root_frame_pass(model: &Model, data: &mut Data, q: &[f64]) {
     let mut o = Se3::IDENTITY;
     for i in 1..model.njoints {
-        o = joint_placement(model, data, q, i, &o);
-        data.world_composite_inertia[i] = OriginInertia::from_placed(&o, &model.inertias[i]);
-        crate::jacobian::write_world_columns(model, data, i, &o);
+        o = root_placement(model, data, q, i, &o);
+        data.root_composite_inertia[i] = OriginInertia::from_placed(&o, &model.inertias[i]);
+        let (jt, axis) = (model.joints[i], model.joint_axes[i]);
+        let (iv, nvi) = (model.idx_v[i], model.nvs[i]);
+        let (cols, _) = data.root_jacobian[6 * iv..6 * (iv + nvi)].as_chunks_mut::<6>();
+        for (k, c) in cols.iter_mut().enumerate() {
+            *c = jt.world_subspace_column_on(axis, &o, k).to_array();
+        }
     }
-    data.world_composite_inertia[0] = OriginInertia::ZERO;
+}
+
+/// [`crate::kinematics::joint_placement`] in the root's frame: writes `parent_from_joint[i]` and
+/// `root_from_joint[i]` and returns the latter (the identity for a root; `parent_from_joint` for a root's
+/// child). `prev`: `root_from_joint[i - 1]`.
+#[inline(always)]
+fn root_placement(model: &Model, data: &mut Data, q: &[f64], i: usize, prev: &Se3) -> Se3 {
+    let jt = &model.joints[i];
+    let iq = model.idx_q[i];
+    let (placement, qi) = (&model.joint_placements[i], &q[iq..iq + model.nqs[i]]);
+    let unrotated = model.placement_unrotated[i];
+    let p = model.parents[i];
+    let (li, o) = if p == 0 {
+        (jt.placed_transform(placement, qi), Se3::IDENTITY)
+    } else if model.parents[p] == 0 {
+        let li = jt.placed_transform(placement, qi);
+        (li, li)
+    } else if p + 1 == i {
+        jt.placed_and_chained(placement, unrotated, prev, qi)
+    } else {
+        jt.placed_and_chained(placement, unrotated, &data.root_from_joint[p], qi)
+    };
+    data.parent_from_joint[i] = li;
+    data.root_from_joint[i] = o;
+    o
 }
 
 /// Computes the mass matrix `M(q)` into [`Data::mass_matrix`] (full, symmetric: both triangles written, the
 /// mirrored entries bit for bit equal). `q`: nq.
-/// Also writes the joint placements, the joint Jacobians and the composite inertias (world frame).
+/// Also writes `parent_from_joint`; not the world placements, the joint Jacobians or the world composite
+/// inertias (see [`crate::compute_joint_jacobians`] and [`crate::ccrba`]).
 pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynamicsError> {
     check::configuration(model, q)?;
-    composite_inertias_and_jacobians(model, data, q);
+    root_frame_pass(model, data, q);
     let nv = model.nv;
     if data.mass_matrix_dirty {
         // Entries between unrelated branches are structural zeros that this algorithm never writes.
@@ -40,14 +78,14 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynamicsErr
     // The joint Jacobian's columns and the columns' F as 6-vectors (`F_k = fcols[k]`), taken apart once: the
     // loops below index whole columns, with no slice arithmetic per joint.
     let Data {
-        jacobian_world,
+        root_jacobian,
         scratch6,
         mass_matrix,
-        world_composite_inertia: ycrb,
-        world_from_joint,
+        root_composite_inertia: ycrb,
+        root_from_joint,
         ..
     } = data;
-    let (jcols, _) = jacobian_world.as_chunks::<6>();
+    let (jcols, _) = root_jacobian.as_chunks::<6>();
     let (fcols, _) = scratch6.as_chunks_mut::<6>();
     let m = &mut mass_matrix[..nv * nv];
     for i in (1..model.njoints).rev() {
@@ -60,20 +98,26 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynamicsErr
             *fk = y.mul_motion(&Motion::from_slice(jk)).to_array();
         }
         let (jac, f) = (&jcols[iv..iv + nvi], &fcols[iv..end]);
+        let p = model.parents[i];
         match nvi {
             1 => joint_row(m, nv, iv, &jac[0], f),
-            3 if model.joints[i] == JointType::Spherical => {
-                spherical_rows(m, nv, iv, &world_from_joint[i], f)
+            // A root's columns are `S`: a ball joint's `[0; 1]`, a free flyer's the identity.
+            3 if model.joints[i] == JointType::Spherical && p == 0 => {
+                rows_with::<3>(m, nv, iv, f, |fc| [fc[3], fc[4], fc[5]])
             }
+            3 if model.joints[i] == JointType::Spherical => spherical_rows(m, nv, iv, &root_from_joint[i], f),
             3 => joint_rows::<3>(m, nv, iv, jac, f),
+            6 if model.joints[i] == JointType::FreeFlyer && p == 0 => rows_with::<6>(m, nv, iv, f, |fc| *fc),
             6 if model.joints[i] == JointType::FreeFlyer => {
-                free_flyer_rows(m, nv, iv, &world_from_joint[i], f)
+                free_flyer_rows(m, nv, iv, &root_from_joint[i], f)
             }
             6 => joint_rows::<6>(m, nv, iv, jac, f),
             _ => joint_rows_any(m, nv, iv, jac, f),
         }
-        let p = model.parents[i];
-        ycrb[p] += y;
+        if p != 0 {
+            // A root's composite inertia stays in its own frame; the universe's is never read.
+            ycrb[p] += y;
+        }
     }
     Ok(())
 }
@@ -103,7 +147,7 @@ fn joint_rows<const N: usize>(m: &mut [f64], nv: usize, iv: usize, jac: &[[f64; 
     });
 }
 
-/// The free flyer's six rows: its world columns are `[R_k; 0]` and `[p × R_k; R_k]` (R, p its world
+/// A free flyer's six rows: its columns (in its root's frame) are `[R_k; 0]` and `[p × R_k; R_k]` (R, p its world
 /// placement), so `J_kᵀ F = R_kᵀ f` and `R_kᵀ (n + f × p)` for `F = (f, n)`: 24 products per column instead
 /// of 36.
 #[inline(always)]
@@ -190,9 +234,9 @@ fn later_columns_in_pairs<const N: usize>(
     }
 }
 
-/// A ball joint's three rows: its world columns are `[p × R_k; R_k]` (R, p its world placement), so
-/// `J_kᵀ F = R_k · (n + f × p)` for `F = (f, n)`: 15 products per column instead of 18, and no transposed
-/// copy of the columns.
+/// A non-root ball joint's three rows: its columns are `[p × R_k; R_k]` (R, p its placement in its root's
+/// frame), so `J_kᵀ F = R_k · (n + f × p)` for `F = (f, n)`: 15 products per column instead of 18, and no
+/// transposed copy of the columns.
 #[inline(always)]
 fn spherical_rows(m: &mut [f64], nv: usize, iv: usize, o: &Se3, f: &[[f64; 6]]) {
     let (r, p) = (&o.rotation, o.translation);
@@ -258,10 +302,10 @@ fn rows_with<const N: usize>(
     prod: impl Fn(&[f64; 6]) -> [f64; N],
 ) {
     let (diag, rest) = f.split_at(N.min(f.len()));
-    // The diagonal block: rows r <= c of column c and their mirror (exactly symmetric). Six rows (measured:
-    // fewer instructions this way for six rows, more for three): assembled in a local 6 x 6 block and written
-    // one column of six contiguous entries at a time.
-    if N == 6 && diag.len() == N {
+    // The diagonal block: rows r <= c of column c and their mirror (exactly symmetric). Three or six rows
+    // (measured: 1.6k instructions fewer on the 22-ball-joint human this way for three rows): assembled in a
+    // local N x N block and written one column of N contiguous entries at a time.
+    if (N == 6 || N == 3) && diag.len() == N {
         let mut block = [[0.0; N]; N];
         for (t, fc) in diag.iter().enumerate() {
             let out = prod(fc);

@@ -36,7 +36,7 @@ pub struct Data {
     // --- CRBA / centroidal ---
     pub(crate) mass_matrix: Vec<f64>,
     pub(crate) mass_matrix_dirty: bool,
-    /// Composite inertia of each subtree, in the world frame (CRBA, centroidal).
+    /// Composite inertia of each subtree, in the world frame, written by [`crate::ccrba`].
     pub world_composite_inertia: Vec<OriginInertia>,
     pub(crate) centroidal_matrix: Vec<f64>,
     /// Centroidal momentum `h_G = [p; L_G]` (linear; angular about the CoM, world axes).
@@ -66,6 +66,13 @@ pub struct Data {
     pub(crate) aba_tau: Vec<f64>,
     // --- scratch for frame Jacobians and composite columns (6 × nv) ---
     pub(crate) scratch6: Vec<f64>,
+    // --- CRBA: each tree in the frame of its root joint ---
+    /// `root_from_joint(q)` of each joint, the root being the joint's ancestor whose parent is the universe.
+    pub(crate) root_from_joint: Vec<Se3>,
+    /// Composite inertia of each subtree in the frame of its tree's root joint.
+    pub(crate) root_composite_inertia: Vec<OriginInertia>,
+    /// The joint Jacobians' columns in the frame of their tree's root joint (6 × nv).
+    pub(crate) root_jacobian: Vec<f64>,
 }
 
 impl Data {
@@ -103,6 +110,9 @@ impl Data {
             aba_dinv: vec![[0.0; 36]; nj],
             aba_tau: vec![0.0; nv],
             scratch6: vec![0.0; 6 * nv],
+            root_from_joint: vec![Se3::IDENTITY; nj],
+            root_composite_inertia: vec![OriginInertia::ZERO; nj],
+            root_jacobian: vec![0.0; 6 * nv],
         }
     }
 

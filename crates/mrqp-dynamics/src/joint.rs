@@ -63,6 +63,33 @@ impl Axis {
     }
 }
 
+/// `R · rot(θ)` for a rotation mixing columns i and j: `col_i' = c col_i + s col_j`,
+/// `col_j' = -s col_i + c col_j`.
+#[inline(always)]
+fn rotate_cols(r: &Mat3, i: usize, j: usize, s: f64, c: f64) -> Mat3 {
+    let mut out = *r;
+    for row in 0..3 {
+        let (a, b) = (r.m[row][i], r.m[row][j]);
+        out.m[row][i] = c * a + s * b;
+        out.m[row][j] = -s * a + c * b;
+    }
+    out
+}
+
+/// `x · (rot(θ), 0)` from `(sin θ, cos θ)`: for an axis-aligned axis two columns of `x`'s rotation mixed (12
+/// products instead of a 3 x 3 product), inlined at the call so that nothing moves through memory.
+#[inline(always)]
+fn rotated(x: &Se3, ax: &Axis, s: f64, c: f64) -> Se3 {
+    let r = &x.rotation;
+    let rot = match ax {
+        Axis::X => rotate_cols(r, 1, 2, s, c),
+        Axis::Y => rotate_cols(r, 2, 0, s, c),
+        Axis::Z => rotate_cols(r, 0, 1, s, c),
+        Axis::Unaligned(_) => *r * ax.rotation(s, c),
+    };
+    Se3::new(rot, x.translation)
+}
+
 /// The type of a moving joint of a compiled [`crate::Model`] (fixed joints are merged away).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum JointType {
@@ -119,37 +146,12 @@ impl JointType {
     /// revolute joints touch two columns of the rotation; prismatic joints only the translation).
     #[inline(always)]
     pub fn placed_transform(&self, placement: &Se3, q: &[f64]) -> Se3 {
-        #[inline(always)]
-        fn rotate_cols(r: &Mat3, i: usize, j: usize, s: f64, c: f64) -> Mat3 {
-            // R · rot(θ) for a rotation mixing columns i and j: col_i' = c col_i + s col_j,
-            // col_j' = -s col_i + c col_j.
-            let mut out = *r;
-            for row in 0..3 {
-                let (a, b) = (r.m[row][i], r.m[row][j]);
-                out.m[row][i] = c * a + s * b;
-                out.m[row][j] = -s * a + c * b;
-            }
-            out
-        }
-        // `placement · rot(θ)`: for an axis-aligned axis two columns of the placement's rotation mixed (12
-        // products instead of a 3 x 3 product), inlined at the call so that nothing moves through memory.
-        #[inline(always)]
-        fn rev(placement: &Se3, ax: &Axis, s: f64, c: f64) -> Se3 {
-            let r = &placement.rotation;
-            let rot = match ax {
-                Axis::X => rotate_cols(r, 1, 2, s, c),
-                Axis::Y => rotate_cols(r, 2, 0, s, c),
-                Axis::Z => rotate_cols(r, 0, 1, s, c),
-                Axis::Unaligned(_) => *r * ax.rotation(s, c),
-            };
-            Se3::new(rot, placement.translation)
-        }
         match self {
             JointType::Revolute(ax) => {
                 let (s, c) = sin_cos(q[0]);
-                rev(placement, ax, s, c)
+                rotated(placement, ax, s, c)
             }
-            JointType::RevoluteUnbounded(ax) => rev(placement, ax, q[1], q[0]),
+            JointType::RevoluteUnbounded(ax) => rotated(placement, ax, q[1], q[0]),
             JointType::Prismatic(ax) => Se3::new(
                 placement.rotation,
                 placement.translation + placement.rotation * (ax.vector() * q[0]),
@@ -161,6 +163,37 @@ impl JointType {
             ),
             JointType::FreeFlyer => *placement * self.transform(q),
         }
+    }
+    /// `(placement · M(q), parent · placement · M(q))`: the joint's placement in its parent and, for `parent`
+    /// the parent's placement in some frame, the joint's in that frame.
+    ///
+    /// `unrotated` must be `placement.rotation == Mat3::IDENTITY` (`Model::placement_unrotated`: a URDF joint
+    /// origin without `rpy`, as every moving joint of JVRC-1). Then an axis-aligned revolute joint's rotation
+    /// mixes two columns of the parent's rotation directly: 12 products instead of 12 for `P · rot(θ)` and
+    /// 27 for the chain. The result is that of the two products (the terms they add are exact zeros).
+    #[inline(always)]
+    pub(crate) fn placed_and_chained(
+        &self,
+        placement: &Se3,
+        unrotated: bool,
+        parent: &Se3,
+        q: &[f64],
+    ) -> (Se3, Se3) {
+        debug_assert_eq!(unrotated, placement.rotation == Mat3::IDENTITY);
+        if unrotated
+            && let JointType::Revolute(ax) = self
+            && !matches!(ax, Axis::Unaligned(_))
+        {
+            let t = placement.translation;
+            let (s, c) = sin_cos(q[0]);
+            let o = rotated(parent, ax, s, c);
+            return (
+                Se3::new(ax.rotation(s, c), t),
+                Se3::new(o.rotation, parent.act_point(t)),
+            );
+        }
+        let li = self.placed_transform(placement, q);
+        (li, *parent * li)
     }
     /// Column `k` of `S` mapped to the world by `world_from_joint` (`world_from_joint · S_k`), without the
     /// general motion transform.

@@ -101,6 +101,10 @@ pub struct Model {
     /// free flyer's quaternion (4), ball joint's quaternion (4) and continuous joint's `(cos, sin)` (2). The
     /// configuration check walks these and not every joint.
     pub(crate) unit_norm_slices: Vec<(JointId, usize, usize)>,
+    /// Whether each joint's placement rotation is exactly the identity (a URDF origin without `rpy`), for
+    /// `JointType::placed_and_chained`. Derived from `joint_placements` at compile time, as `joint_axes` from
+    /// `joints`.
+    pub(crate) placement_unrotated: Vec<bool>,
     frame_index: HashMap<String, FrameId>,
     joint_index: HashMap<String, JointId>,
 }
@@ -245,6 +249,7 @@ impl<'s> Builder<'s> {
             JointType::Revolute(_) | JointType::Prismatic(_) => {}
         }
         m.parents.push(parent);
+        m.placement_unrotated.push(placement.rotation == Mat3::IDENTITY);
         m.joint_placements.push(placement);
         m.inertias.push(inertia);
         m.idx_q.push(m.nq);
@@ -405,6 +410,7 @@ impl Model {
                 gravity: Motion::new(spec.gravity, Vec3::ZERO),
                 joint_axes: vec![Vec3::ZERO],
                 unit_norm_slices: Vec::new(),
+                placement_unrotated: vec![true],
                 frame_index: HashMap::new(),
                 joint_index: HashMap::new(),
             },

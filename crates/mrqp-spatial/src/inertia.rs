@@ -161,6 +161,15 @@ impl OriginInertia {
             rotational: i_o,
         }
     }
+    /// The inertia `y` in origin form in its own frame (no change of frame).
+    #[inline]
+    pub fn from_local(y: &Inertia) -> OriginInertia {
+        OriginInertia {
+            mass: y.mass,
+            first_moment: y.lever * y.mass,
+            rotational: y.rotational_at_origin(),
+        }
+    }
     /// The momentum `Y v`.
     #[inline(always)]
     pub fn mul_motion(&self, v: &Motion) -> Force {
