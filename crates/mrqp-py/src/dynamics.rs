@@ -621,7 +621,8 @@ fn rnea<'py>(
     Ok(out_vector(py, &data.inner.tau))
 }
 
-/// The joint-space mass matrix `M(q)` (nv, nv; full and symmetric) into `data.M`. `q`: (nq,).
+/// The joint-space mass matrix `M(q)` (nv, nv; full and symmetric) into `data.M`. `q`: (nq,). Also writes
+/// `data.liMi`, not `data.oMi` or `data.J` (as Pinocchio's `crba` in its LOCAL convention).
 #[pyfunction]
 fn crba<'py>(
     py: Python<'py>,
