@@ -27,7 +27,10 @@ fn root_frame_pass(model: &Model, data: &mut Data, q: &[f64]) {
     let mut o = Se3::IDENTITY;
     for i in 1..model.njoints {
         o = root_placement(model, data, q, i, &o);
-        data.root_composite_inertia[i] = OriginInertia::from_placed(&o, &model.inertias[i]);
+        data.root_composite_inertia[i] = match &model.inertia_factors[i] {
+            Some(l) => OriginInertia::from_placed_factored(&o, &model.inertias[i], l),
+            None => OriginInertia::from_placed(&o, &model.inertias[i]),
+        };
         let (jt, axis) = (model.joints[i], model.joint_axes[i]);
         let (iv, nvi) = (model.idx_v[i], model.nvs[i]);
         let (cols, _) = data.root_jacobian[6 * iv..6 * (iv + nvi)].as_chunks_mut::<6>();

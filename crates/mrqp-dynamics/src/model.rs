@@ -105,6 +105,9 @@ pub struct Model {
     /// `JointType::placed_and_chained`. Derived from `joint_placements` at compile time, as `joint_axes` from
     /// `joints`.
     pub(crate) placement_unrotated: Vec<bool>,
+    /// The lower Cholesky factor of each body's rotational inertia (`Inertia::rotational_cholesky`), for
+    /// `OriginInertia::from_placed_factored`; `None` where it has none. Derived from `inertias` at compile time.
+    pub(crate) inertia_factors: Vec<Option<[f64; 6]>>,
     frame_index: HashMap<String, FrameId>,
     joint_index: HashMap<String, JointId>,
 }
@@ -411,6 +414,7 @@ impl Model {
                 joint_axes: vec![Vec3::ZERO],
                 unit_norm_slices: Vec::new(),
                 placement_unrotated: vec![true],
+                inertia_factors: Vec::new(),
                 frame_index: HashMap::new(),
                 joint_index: HashMap::new(),
             },
@@ -485,6 +489,8 @@ impl Model {
             });
         }
         m.njoints = m.joints.len();
+        // After the fixed children's inertias are merged into their joints'.
+        m.inertia_factors = m.inertias.iter().map(Inertia::rotational_cholesky).collect();
         // Subtree tables (depth-first order: children have larger ids than their parent).
         m.subtree_len = vec![1; m.njoints];
         m.subtree_nv = m.nvs.clone();

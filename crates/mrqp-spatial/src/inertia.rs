@@ -47,6 +47,28 @@ impl Inertia {
     pub fn bias_force(&self, v: &Motion) -> Force {
         v.cross_force(&self.mul_motion(v))
     }
+    /// The lower Cholesky factor `L` of `I_c` (`L Lᵀ = I_c`), as `[l₀₀, l₁₀, l₁₁, l₂₀, l₂₁, l₂₂]`, for
+    /// [`OriginInertia::from_placed_factored`]; `None` when a pivot is not positive (`I_c` singular or not
+    /// positive definite, e.g. a point mass), or a last pivot below zero.
+    pub fn rotational_cholesky(&self) -> Option<[f64; 6]> {
+        let i = &self.rotational.m;
+        if !(i[0][0] > 0.0) {
+            return None;
+        }
+        let l00 = i[0][0].sqrt();
+        let (l10, l20) = (i[1][0] / l00, i[2][0] / l00);
+        let d1 = i[1][1] - l10 * l10;
+        if !(d1 > 0.0) {
+            return None;
+        }
+        let l11 = d1.sqrt();
+        let l21 = (i[2][1] - l20 * l10) / l11;
+        let d2 = i[2][2] - l20 * l20 - l21 * l21;
+        if !(d2 >= 0.0) {
+            return None;
+        }
+        Some([l00, l10, l11, l20, l21, d2.sqrt()])
+    }
     /// Rotational inertia about the frame origin: `I_c - m [c]×²`.
     #[inline]
     pub fn rotational_at_origin(&self) -> Mat3 {
@@ -150,6 +172,40 @@ impl OriginInertia {
         for i in 0..3 {
             for j in i..3 {
                 let v = a.m[i][0] * r[j][0] + a.m[i][1] * r[j][1] + a.m[i][2] * r[j][2] - mc[i] * c[j];
+                i_o.m[i][j] = v;
+                i_o.m[j][i] = v;
+            }
+            i_o.m[i][i] += m * cc;
+        }
+        OriginInertia {
+            mass: m,
+            first_moment: mc,
+            rotational: i_o,
+        }
+    }
+    /// [`OriginInertia::from_placed`] from the lower Cholesky factor `l` of `y`'s rotational inertia
+    /// ([`Inertia::rotational_cholesky`]): `R I_c Rᵀ = (R L)(R L)ᵀ`, with `R L` in 18 products (L is
+    /// triangular) instead of 27 for `R I_c`, and the upper triangle of `(R L)(R L)ᵀ` in 18 as before. Equal to
+    /// [`OriginInertia::from_placed`] up to rounding (`L Lᵀ` is `I_c` to a few ulps).
+    #[inline]
+    pub fn from_placed_factored(x: &Se3, y: &Inertia, l: &[f64; 6]) -> OriginInertia {
+        let c = x.act_point(y.lever);
+        let m = y.mass;
+        let r = &x.rotation.m;
+        let row = |ri: &[f64; 3]| {
+            [
+                ri[0] * l[0] + ri[1] * l[1] + ri[2] * l[3],
+                ri[1] * l[2] + ri[2] * l[4],
+                ri[2] * l[5],
+            ]
+        };
+        let b = [row(&r[0]), row(&r[1]), row(&r[2])];
+        let mc = c * m;
+        let cc = c.norm_squared();
+        let mut i_o = Mat3::ZERO;
+        for i in 0..3 {
+            for j in i..3 {
+                let v = b[i][0] * b[j][0] + b[i][1] * b[j][1] + b[i][2] * b[j][2] - mc[i] * c[j];
                 i_o.m[i][j] = v;
                 i_o.m[j][i] = v;
             }

@@ -108,6 +108,27 @@ proptest! {
     }
 
     #[test]
+    fn factored_origin_inertia_matches_the_direct_one(x in se3(), y in inertia()) {
+        let l = y.rotational_cholesky().expect("a body inertia is positive definite");
+        // L Lᵀ = I_c, entry by entry, to rounding.
+        let lm = Mat3::from_rows([[l[0], 0.0, 0.0], [l[1], l[2], 0.0], [l[3], l[4], l[5]]]);
+        prop_assert!((lm * lm.transpose() - y.rotational).max_abs() < 1e-14 * y.rotational.max_abs().max(1.0));
+        let direct = OriginInertia::from_placed(&x, &y);
+        let factored = OriginInertia::from_placed_factored(&x, &y, &l);
+        prop_assert_eq!(factored.mass, direct.mass);
+        prop_assert_eq!(factored.first_moment, direct.first_moment);
+        let scale = direct.rotational.max_abs().max(1.0);
+        prop_assert!((factored.rotational - direct.rotational).max_abs() < 1e-14 * scale);
+        prop_assert_eq!(factored.rotational, factored.rotational.transpose());
+        // Negative control: the factor of another inertia gives another world inertia.
+        let mut other = y;
+        other.rotational.m[2][2] *= 1.5;
+        let lo = other.rotational_cholesky().expect("still positive definite");
+        let wrong = OriginInertia::from_placed_factored(&x, &y, &lo);
+        prop_assert!((wrong.rotational - direct.rotational).max_abs() > 1e-6 * scale);
+    }
+
+    #[test]
     fn mat6_matches_inertia_and_congruence(x in se3(), y in inertia(), m in motion()) {
         let ym = y.to_mat6().mul_motion(&m);
         prop_assert!(close_f(&ym, &y.mul_motion(&m), 1e-10));
@@ -171,4 +192,17 @@ fn exp6_small_angle_series_is_continuous() {
     let a = exp6(&Motion::new(v, w * 0.999_99e-4));
     let b = exp6(&Motion::new(v, w * 1.000_01e-4));
     assert!(a.max_abs_diff(&b) < 1e-8);
+}
+
+#[test]
+fn a_singular_or_indefinite_rotational_inertia_has_no_factor() {
+    let point = Inertia::from_parts(1.0, Vec3::new(0.1, 0.0, 0.0), Mat3::ZERO);
+    assert_eq!(point.rotational_cholesky(), None);
+    let rod = Inertia::from_parts(1.0, Vec3::ZERO, Mat3::diag(Vec3::new(0.0, 1.0, 1.0)));
+    assert_eq!(rod.rotational_cholesky(), None);
+    let indefinite = Inertia::from_parts(1.0, Vec3::ZERO, Mat3::diag(Vec3::new(1.0, 1.0, -1.0)));
+    assert_eq!(indefinite.rotational_cholesky(), None);
+    // A zero last pivot still factors (L Lᵀ = I_c with l₂₂ = 0).
+    let flat = Inertia::from_parts(1.0, Vec3::ZERO, Mat3::diag(Vec3::new(1.0, 4.0, 0.0)));
+    assert_eq!(flat.rotational_cholesky(), Some([1.0, 0.0, 2.0, 0.0, 0.0, 0.0]));
 }
