@@ -52,19 +52,19 @@ impl Inertia {
     /// positive definite, e.g. a point mass), or a last pivot below zero.
     pub fn rotational_cholesky(&self) -> Option<[f64; 6]> {
         let i = &self.rotational.m;
-        if !(i[0][0] > 0.0) {
+        if i[0][0].is_nan() || i[0][0] <= 0.0 {
             return None;
         }
         let l00 = i[0][0].sqrt();
         let (l10, l20) = (i[1][0] / l00, i[2][0] / l00);
         let d1 = i[1][1] - l10 * l10;
-        if !(d1 > 0.0) {
+        if d1.is_nan() || d1 <= 0.0 {
             return None;
         }
         let l11 = d1.sqrt();
         let l21 = (i[2][1] - l20 * l10) / l11;
         let d2 = i[2][2] - l20 * l20 - l21 * l21;
-        if !(d2 >= 0.0) {
+        if d2.is_nan() || d2 < 0.0 {
             return None;
         }
         Some([l00, l10, l11, l20, l21, d2.sqrt()])
