@@ -32,11 +32,39 @@ fn root_frame_pass(model: &Model, data: &mut Data, q: &[f64]) {
             None => OriginInertia::from_placed(&o, &model.inertias[i]),
         };
         let (jt, axis) = (model.joints[i], model.joint_axes[i]);
+        if matches!(jt, JointType::Spherical) && model.parents[i] != 0 {
+            // A non-root ball joint's F comes from its placement (`ball_forces`), its columns are not read.
+            continue;
+        }
         let (iv, nvi) = (model.idx_v[i], model.nvs[i]);
         let (cols, _) = data.root_jacobian[6 * iv..6 * (iv + nvi)].as_chunks_mut::<6>();
         for (k, c) in cols.iter_mut().enumerate() {
             *c = jt.world_subspace_column_on(axis, &o, k).to_array();
         }
+    }
+}
+
+/// The `F_k = Y J_k` of a non-root ball joint's three columns `J_k = [p × R_k; R_k]` (R, p its placement in
+/// its root's frame) for its composite inertia `Y = (m, h, I)`: `F_k = [d × R_k; B R_k]` with `d = m p - h`
+/// and `B = I - (h·p) 1 + p hᵀ` (as `h × (p × R_k) = p (h·R_k) - (h·p) R_k`): about 104 flops for the three,
+/// against 153 for the columns and three products `Y J_k`. `f`: the joint's three F.
+#[inline(always)]
+fn ball_forces(y: &OriginInertia, o: &Se3, f: &mut [[f64; 6]]) {
+    let (r, p, h) = (&o.rotation.m, o.translation, y.first_moment);
+    let d = p * y.mass - h;
+    let hp = h.dot(p);
+    let mut b = y.rotational.m;
+    for i in 0..3 {
+        for j in 0..3 {
+            b[i][j] += p[i] * h[j];
+        }
+        b[i][i] -= hp;
+    }
+    for (k, fk) in f.iter_mut().enumerate().take(3) {
+        let rk = Vec3::new(r[0][k], r[1][k], r[2][k]);
+        let lin = d.cross(rk);
+        let ang = |row: &[f64; 3]| row[0] * rk.x + row[1] * rk.y + row[2] * rk.z;
+        *fk = [lin.x, lin.y, lin.z, ang(&b[0]), ang(&b[1]), ang(&b[2])];
     }
 }
 
@@ -95,27 +123,48 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynamicsErr
         let (iv, nvi) = (model.idx_v[i], model.nvs[i]);
         let end = iv + model.subtree_nv[i];
         let y = ycrb[i];
-        // F_k = Y_i J_k for the joint's coordinates; the F of the deeper coordinates were written when their
-        // joints were visited.
-        for (fk, jk) in fcols[iv..iv + nvi].iter_mut().zip(&jcols[iv..iv + nvi]) {
-            *fk = y.mul_motion(&Motion::from_slice(jk)).to_array();
-        }
-        let (jac, f) = (&jcols[iv..iv + nvi], &fcols[iv..end]);
+        // F_k = Y_i J_k for the joint's coordinates (written first in each arm); the F of the deeper
+        // coordinates were written when their joints were visited.
         let p = model.parents[i];
+        let jac = &jcols[iv..iv + nvi];
+        let products = |fcols: &mut [[f64; 6]]| {
+            for (fk, jk) in fcols[iv..iv + nvi].iter_mut().zip(jac) {
+                *fk = y.mul_motion(&Motion::from_slice(jk)).to_array();
+            }
+        };
+        let ball = matches!(model.joints[i], JointType::Spherical);
+        let free = matches!(model.joints[i], JointType::FreeFlyer);
         match nvi {
-            1 => joint_row(m, nv, iv, &jac[0], f),
+            1 => {
+                fcols[iv] = y.mul_motion(&Motion::from_slice(&jac[0])).to_array();
+                joint_row(m, nv, iv, &jac[0], &fcols[iv..end])
+            }
             // A root's columns are `S`: a ball joint's `[0; 1]`, a free flyer's the identity.
-            3 if model.joints[i] == JointType::Spherical && p == 0 => {
-                rows_with::<3>(m, nv, iv, f, |fc| [fc[3], fc[4], fc[5]])
+            3 if ball && p == 0 => {
+                products(fcols);
+                rows_with::<3>(m, nv, iv, &fcols[iv..end], |fc| [fc[3], fc[4], fc[5]])
             }
-            3 if model.joints[i] == JointType::Spherical => spherical_rows(m, nv, iv, &root_from_joint[i], f),
-            3 => joint_rows::<3>(m, nv, iv, jac, f),
-            6 if model.joints[i] == JointType::FreeFlyer && p == 0 => rows_with::<6>(m, nv, iv, f, |fc| *fc),
-            6 if model.joints[i] == JointType::FreeFlyer => {
-                free_flyer_rows(m, nv, iv, &root_from_joint[i], f)
+            3 if ball => {
+                ball_forces(&y, &root_from_joint[i], &mut fcols[iv..iv + 3]);
+                spherical_rows(m, nv, iv, &root_from_joint[i], &fcols[iv..end])
             }
-            6 => joint_rows::<6>(m, nv, iv, jac, f),
-            _ => joint_rows_any(m, nv, iv, jac, f),
+            6 if free && p == 0 => {
+                products(fcols);
+                rows_with::<6>(m, nv, iv, &fcols[iv..end], |fc| *fc)
+            }
+            6 if free => {
+                products(fcols);
+                free_flyer_rows(m, nv, iv, &root_from_joint[i], &fcols[iv..end])
+            }
+            n => {
+                products(fcols);
+                let f = &fcols[iv..end];
+                match n {
+                    3 => joint_rows::<3>(m, nv, iv, jac, f),
+                    6 => joint_rows::<6>(m, nv, iv, jac, f),
+                    _ => joint_rows_any(m, nv, iv, jac, f),
+                }
+            }
         }
         if p != 0 {
             // A root's composite inertia stays in its own frame; the universe's is never read.
