@@ -20,10 +20,7 @@ fn composite_inertias_and_jacobians(model: &Model, data: &mut Data, q: &[f64]) {
     let mut o = Se3::IDENTITY;
     for i in 1..model.njoints {
         o = joint_placement(model, data, q, i, &o);
-        data.world_composite_inertia[i] = match &model.inertia_factors[i] {
-            Some(l) => OriginInertia::from_placed_factored(&o, &model.inertias[i], l),
-            None => OriginInertia::from_placed(&o, &model.inertias[i]),
-        };
+        data.world_composite_inertia[i] = model.placed_inertia(i, &o);
         crate::jacobian::write_world_columns(model, data, i, &o);
     }
     data.world_composite_inertia[0] = OriginInertia::ZERO;

@@ -27,10 +27,7 @@ fn root_frame_pass(model: &Model, data: &mut Data, q: &[f64]) {
     let mut o = Se3::IDENTITY;
     for i in 1..model.njoints {
         o = root_placement(model, data, q, i, &o);
-        data.root_composite_inertia[i] = match &model.inertia_factors[i] {
-            Some(l) => OriginInertia::from_placed_factored(&o, &model.inertias[i], l),
-            None => OriginInertia::from_placed(&o, &model.inertias[i]),
-        };
+        data.root_composite_inertia[i] = model.placed_inertia(i, &o);
         let (jt, axis) = (model.joints[i], model.joint_axes[i]);
         if matches!(jt, JointType::Spherical) && model.parents[i] != 0 {
             // A non-root ball joint's F comes from its placement (`ball_forces`), its columns are not read.

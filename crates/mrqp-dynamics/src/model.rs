@@ -2,7 +2,7 @@
 
 use std::collections::HashMap;
 
-use mrqp_spatial::{Inertia, Mat3, Motion, Se3, Vec3};
+use mrqp_spatial::{Inertia, Mat3, Motion, OriginInertia, Se3, Vec3};
 
 use crate::error::ModelError;
 use crate::joint::{Axis, JointType};
@@ -290,6 +290,15 @@ impl<'s> Builder<'s> {
 }
 
 impl Model {
+    /// Body `i`'s inertia in origin form in the frame in which joint `i` is placed at `x`
+    /// (`OriginInertia::from_placed_factored` with the body's Cholesky factor, `from_placed` without one).
+    #[inline(always)]
+    pub(crate) fn placed_inertia(&self, i: JointId, x: &Se3) -> OriginInertia {
+        match &self.inertia_factors[i] {
+            Some(l) => OriginInertia::from_placed_factored(x, &self.inertias[i], l),
+            None => OriginInertia::from_placed(x, &self.inertias[i]),
+        }
+    }
     /// Compiles a spec: validates it, orders joints depth-first, merges fixed joints into frames and their
     /// children's inertias into the moving parent body, and precomputes the tree's index tables.
     ///

@@ -165,23 +165,7 @@ impl OriginInertia {
         // triangle from A = R I_c, each mirrored (bit for bit symmetric, 18 products fewer than the full
         // product and the full outer product).
         let a = x.rotation * y.rotational;
-        let r = &x.rotation.m;
-        let mc = c * m;
-        let cc = c.norm_squared();
-        let mut i_o = Mat3::ZERO;
-        for i in 0..3 {
-            for j in i..3 {
-                let v = a.m[i][0] * r[j][0] + a.m[i][1] * r[j][1] + a.m[i][2] * r[j][2] - mc[i] * c[j];
-                i_o.m[i][j] = v;
-                i_o.m[j][i] = v;
-            }
-            i_o.m[i][i] += m * cc;
-        }
-        OriginInertia {
-            mass: m,
-            first_moment: mc,
-            rotational: i_o,
-        }
+        OriginInertia::shifted(&a.m, &x.rotation.m, m, c)
     }
     /// [`OriginInertia::from_placed`] from the lower Cholesky factor `l` of `y`'s rotational inertia
     /// ([`Inertia::rotational_cholesky`]): `R I_c Rᵀ = (R L)(R L)ᵀ`, with `R L` in 18 products (L is
@@ -200,12 +184,19 @@ impl OriginInertia {
             ]
         };
         let b = [row(&r[0]), row(&r[1]), row(&r[2])];
+        OriginInertia::shifted(&b, &b, m, c)
+    }
+    /// The origin form of mass `m` at `c` with the rotational inertia about `c` given as `A Bᵀ` (rows of `a`
+    /// and `b`, `A Bᵀ` symmetric): `I_O = A Bᵀ - m c cᵀ + m |c|² 1` from its upper triangle, each entry mirrored
+    /// (bit for bit symmetric).
+    #[inline(always)]
+    fn shifted(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3], m: f64, c: Vec3) -> OriginInertia {
         let mc = c * m;
         let cc = c.norm_squared();
         let mut i_o = Mat3::ZERO;
         for i in 0..3 {
             for j in i..3 {
-                let v = b[i][0] * b[j][0] + b[i][1] * b[j][1] + b[i][2] * b[j][2] - mc[i] * c[j];
+                let v = a[i][0] * b[j][0] + a[i][1] * b[j][1] + a[i][2] * b[j][2] - mc[i] * c[j];
                 i_o.m[i][j] = v;
                 i_o.m[j][i] = v;
             }
@@ -215,15 +206,6 @@ impl OriginInertia {
             mass: m,
             first_moment: mc,
             rotational: i_o,
-        }
-    }
-    /// The inertia `y` in origin form in its own frame (no change of frame).
-    #[inline]
-    pub fn from_local(y: &Inertia) -> OriginInertia {
-        OriginInertia {
-            mass: y.mass,
-            first_moment: y.lever * y.mass,
-            rotational: y.rotational_at_origin(),
         }
     }
     /// The momentum `Y v`.
