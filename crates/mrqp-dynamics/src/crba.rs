@@ -196,9 +196,9 @@ fn joint_rows<const N: usize>(m: &mut [f64], nv: usize, iv: usize, jac: &[[f64; 
     });
 }
 
-/// A free flyer's six rows: its columns (in its root's frame) are `[R_k; 0]` and `[p × R_k; R_k]` (R, p its world
-/// placement), so `J_kᵀ F = R_kᵀ f` and `R_kᵀ (n + f × p)` for `F = (f, n)`: 24 products per column instead
-/// of 36.
+/// A non-root free flyer's six rows: its columns are `[R_k; 0]` and `[p × R_k; R_k]` (R, p its placement in
+/// its root's frame), so `J_kᵀ F = R_kᵀ f` and `R_kᵀ (n + f × p)` for `F = (f, n)`: 24 products per column
+/// instead of 36.
 #[inline(always)]
 fn free_flyer_rows(m: &mut [f64], nv: usize, iv: usize, o: &Se3, f: &[[f64; 6]]) {
     let (r, p) = (&o.rotation, o.translation);

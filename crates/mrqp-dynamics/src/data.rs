@@ -71,7 +71,8 @@ pub struct Data {
     pub(crate) root_from_joint: Vec<Se3>,
     /// Composite inertia of each subtree in the frame of its tree's root joint.
     pub(crate) root_composite_inertia: Vec<OriginInertia>,
-    /// The joint Jacobians' columns in the frame of their tree's root joint (6 × nv).
+    /// The joint Jacobians' columns in the frame of their tree's root joint (6 × nv); not written for a
+    /// non-root ball joint, whose F CRBA takes from its placement.
     pub(crate) root_jacobian: Vec<f64>,
 }
 
